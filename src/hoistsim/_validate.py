@@ -1,0 +1,51 @@
+"""Tiny validation helpers that name the argument in backticks (scipy style)."""
+
+from __future__ import annotations
+
+import math
+
+from .errors import ParameterError
+
+
+def finite(name: str, value, unit: str = "") -> float:
+    """Return ``value`` as a finite float or raise naming ``name``."""
+    if isinstance(value, bool):
+        raise ParameterError(f"`{name}` = {value!r} must be a number{_u(unit)}, not a boolean")
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"`{name}` = {value!r} must be a number{_u(unit)}"
+        ) from None
+    if not math.isfinite(x):
+        raise ParameterError(f"`{name}` = {value!r} must be a finite number{_u(unit)}")
+    return x
+
+
+def positive(name: str, value, unit: str = "", why: str = "") -> float:
+    """Return ``value`` as a finite float > 0 or raise naming ``name``."""
+    x = finite(name, value, unit)
+    if x <= 0.0:
+        raise ParameterError(
+            f"`{name}` = {x:g}{_sp(unit)} must be positive{': ' + why if why else ''}; "
+            f"set {name.split('.')[-1]} > 0"
+        )
+    return x
+
+
+def non_negative(name: str, value, unit: str = "", why: str = "") -> float:
+    x = finite(name, value, unit)
+    if x < 0.0:
+        raise ParameterError(
+            f"`{name}` = {x:g}{_sp(unit)} must not be negative{': ' + why if why else ''}; "
+            f"set {name.split('.')[-1]} >= 0"
+        )
+    return x
+
+
+def _u(unit: str) -> str:
+    return f" [{unit}]" if unit else ""
+
+
+def _sp(unit: str) -> str:
+    return f" {unit}" if unit else ""

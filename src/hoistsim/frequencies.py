@@ -1,0 +1,512 @@
+"""Lateral natural frequencies of the frozen hoist, by every method of the paper and more.
+
+The frozen problem at rope length ``l`` [m] and acceleration ``a`` [m/s²] is
+
+    (T1 φ')' + rho1 ω² φ = 0  on 0 < x < l,   φ(0) = 0,
+    T1(l) φ'(l) + (2 ke − (m1 + me) ω²) φ(l) = 0,
+
+with ``T1 = [m1 + rho1 (l − x)](g − a)`` (Eqs. (3), (6), (7)).  Multiplying the
+end condition by the guide compliance ``w = 1/(2 ke)`` gives
+
+    (1 − (m1 + me) ω² w) φ(l) + w T1(l) φ'(l) = 0,
+
+which is finite and becomes the pinned condition φ(l) = 0 at ``l = L``.
+
+Methods (docs/theory.md §3):
+
+``modified``
+    φ = sin(ω x / c) with the paper's wave velocity c of Eq. (16) (closed form
+    :meth:`Hoist.wave_velocity`): the corrected Eq. (15).
+``constant``
+    The same with ``c = sqrt(Tc / rho1)``; ``Tc`` is the tension at the conveyance
+    (``"bottom"``, default), at the head sheave (``"top"``) or their mean.
+``exact``
+    Bessel functions J0/Y0 of ``z = 2 ω sqrt(s/(g − a))``, ``s = l − x + m1/rho1``.
+``numerical``
+    An independent Chebyshev-collocation generalised eigen-solve.
+
+Every bracketing method writes the frequency equation as
+``α sin Δ + β cos Δ = 0`` with ``β >= 0``, where Δ is the phase that the rope
+accumulates from the head sheave to the conveyance (``Δ = ω l / c`` for the sine
+methods, the Bessel phase difference for ``exact``).  Mode ``i`` is the unique
+root with ``(i − 1)π < Δ <= iπ`` (it has ``i − 1`` interior nodes), found by a
+vectorised bracketing solver on a function that is continuous on the bracket —
+so no mode can be missed or found twice, and ``w = 0`` needs no special case.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+import scipy.linalg
+from scipy import special
+from scipy.optimize.elementwise import find_root
+
+from .errors import ParameterError, SolverError
+from .jet import Jet
+from .model import Hoist
+
+__all__ = [
+    "METHODS",
+    "natural_frequencies",
+    "FrequencySpectrum",
+    "FrequencyHistory",
+    "frequencies_along",
+    "resonance_crossings",
+    "Crossing",
+]
+
+Method = Literal["modified", "constant", "exact", "numerical"]
+METHODS: tuple[str, ...] = ("modified", "constant", "exact", "numerical")
+_TOL = {"xrtol": 4 * np.finfo(float).eps, "xatol": 1e-300, "fatol": 0.0, "frtol": 0.0}
+
+
+# ----------------------------------------------------------------------------
+# wave velocities
+# ----------------------------------------------------------------------------
+def constant_wave_velocity(hoist: Hoist, l, a=0.0, tension: str = "bottom"):
+    """Constant-tension wave velocity ``sqrt(Tc/rho1)`` [m/s] of the `constant` method.
+
+    Parameters
+    ----------
+    tension : {"bottom", "top", "mean"}
+        Which tension ``Tc`` stands for the whole rope: at the conveyance
+        ``m1 (g − a)``, at the head sheave ``(m1 + rho1 l)(g − a)``, or their mean.
+    """
+    bottom = hoist.tension(l, l, a)
+    if tension == "bottom":
+        Tc = bottom
+    elif tension == "top":
+        Tc = hoist.tension(0.0, l, a)
+    elif tension == "mean":
+        Tc = 0.5 * (bottom + hoist.tension(0.0, l, a))
+    else:
+        raise ParameterError(
+            f"`constant_tension` = {tension!r} is not known; use \"bottom\", \"top\" or \"mean\""
+        )
+    return (Tc / hoist.rho1).sqrt() if isinstance(Tc, Jet) else np.sqrt(Tc / hoist.rho1)
+
+
+# ----------------------------------------------------------------------------
+# frequency equations, written once for arrays and for jets
+# ----------------------------------------------------------------------------
+def _sine_coefficients(hoist: Hoist, theta, l, a, c):
+    """α, β of the sine-mode frequency equation at phase θ = ω l / c (docs/theory.md Eq. 3.2)."""
+    w = hoist.guide_compliance(l)
+    omega = theta * c / l
+    alpha = 1.0 - hoist.end_mass * w * omega * omega
+    beta = w * hoist.tension(l, l, a) * theta / l
+    return alpha, beta
+
+
+def _bessel_phase(z: np.ndarray) -> np.ndarray:
+    """Continuous (unwrapped) phase θ0(z) of J0 + i Y0, DLMF 10.18 [rad]; θ0(0+) = −π/2."""
+    base = np.arctan2(special.y0(z), special.j0(z))
+    # DLMF 10.18.18 for nu = 0; accurate to < 1e-3 rad for z >= 3.5, where it picks the branch
+    zz = np.maximum(z, 3.5)
+    est = zz - 0.25 * np.pi - 1.0 / (8.0 * zz) + 25.0 / (384.0 * zz**3)
+    wrapped = base + 2.0 * np.pi * np.round((est - base) / (2.0 * np.pi))
+    return np.where(z < 3.5, base, wrapped)
+
+
+def _exact_z(hoist: Hoist, omega, l, a):
+    """Bessel arguments at the head sheave and at the conveyance (docs/theory.md §3.3)."""
+    ga = hoist.g - a
+    s_top = l + hoist.m1 / hoist.rho1
+    s_bot = hoist.m1 / hoist.rho1
+    return 2.0 * omega * np.sqrt(s_top / ga), 2.0 * omega * np.sqrt(s_bot / ga)
+
+
+def _exact_phase_function(omega, i, l, a, w, hoist: Hoist):
+    """G(ω) = Δ − (i−1)π − π/2 − atan2(α, β) for the exact (Bessel) method."""
+    z0, z1 = _exact_z(hoist, omega, l, a)
+    delta = _bessel_phase(z0) - _bessel_phase(z1)
+    j0, y0, j1, y1 = special.j0(z1), special.y0(z1), special.j1(z1), special.y1(z1)
+    M0 = np.hypot(j0, y0)
+    dM0 = -(j0 * j1 + y0 * y1) / M0
+    k = 2.0 * hoist.m1 * omega**2 / z1  # T1(l) dz/dx / y'(z) factor [N/m]
+    alpha = (1.0 - hoist.end_mass * omega**2 * w) * M0 - w * k * dM0
+    beta = w * k * 2.0 / (np.pi * z1 * M0)
+    return delta - (i - 1) * np.pi - 0.5 * np.pi - np.arctan2(alpha, beta)
+
+
+def _sine_phase_function(theta, i, l, a, c, hoist: Hoist):
+    alpha, beta = _sine_coefficients(hoist, theta, l, a, c)
+    return theta - (i - 1) * np.pi - 0.5 * np.pi - np.arctan2(alpha, beta)
+
+
+def _solve(f, lo, hi, args, what: str) -> np.ndarray:
+    res = find_root(f, (lo, hi), args=args, tolerances=_TOL)
+    if not np.all(res.success):
+        bad = np.flatnonzero(~np.asarray(res.success).ravel())
+        raise SolverError(
+            f"the {what} frequency equation could not be solved at {bad.size} point(s) "
+            f"(status {np.asarray(res.status).ravel()[bad[0]]}); this is a bug: please report "
+            "the case file"
+        )
+    return res.x
+
+
+# ----------------------------------------------------------------------------
+# the driver
+# ----------------------------------------------------------------------------
+def natural_frequencies(
+    hoist: Hoist,
+    lengths,
+    n_modes: int,
+    *,
+    method: Method = "exact",
+    accel=0.0,
+    constant_tension: str = "bottom",
+    n_cheb: int = 48,
+) -> np.ndarray:
+    """Natural frequencies ω_1..ω_N [rad/s] of the frozen hoist at each rope length.
+
+    Parameters
+    ----------
+    hoist : Hoist
+        The hoist (a rail-guided one from :meth:`Hoist.as_rail`).
+    lengths : (n_l,) array_like
+        Rope lengths l [m], each in 0 < l <= L.
+    n_modes : int
+        Number of modes N >= 1.
+    method : {"modified", "constant", "exact", "numerical"}
+        See the module docstring.
+    accel : float or (n_l,) array_like
+        Rope acceleration a [m/s²] (frozen), a < g.
+    constant_tension : {"bottom", "top", "mean"}
+        Tension of the `constant` method.
+    n_cheb : int
+        Chebyshev polynomial degree of the `numerical` method.
+
+    Returns
+    -------
+    omega : (n_l, N) ndarray
+        Ascending natural frequencies [rad/s].
+    """
+    l = np.atleast_1d(np.asarray(lengths, dtype=float))
+    hoist.check_length("lengths", l)
+    a = np.broadcast_to(np.asarray(accel, dtype=float), l.shape)
+    hoist.check_acceleration("accel", a)
+    n_modes = _check_modes(n_modes)
+    if method == "numerical":
+        return _numerical(hoist, l, a, n_modes, n_cheb)
+    i = np.arange(1, n_modes + 1)[None, :]
+    L2, A2 = l[:, None], a[:, None]
+    if method in ("modified", "constant"):
+        c = (
+            hoist.wave_velocity(L2, A2)
+            if method == "modified"
+            else constant_wave_velocity(hoist, L2, A2, constant_tension)
+        )
+        # G < 0 for θ <= (i-1)π and G > 0 for θ > iπ; G has no root outside that
+        # branch, so the bracket may overhang it: the pinned root θ = iπ is then
+        # inside, not on the edge where round-off could flip the sign
+        lo = np.maximum(i - 1.25, 0.0) * np.pi + np.zeros_like(L2)
+        hi = (i + 0.25) * np.pi + np.zeros_like(L2)
+        theta = _solve(
+            lambda th, i, l, a, c: _sine_phase_function(th, i, l, a, c, hoist),
+            lo, hi, (i, L2, A2, c), method,
+        )
+        return theta * c / L2
+    if method == "exact":
+        # Δ(ω) lies in [ω τ, ω τ + π/4] with τ = l / c_modified (docs/theory.md §3.3)
+        tau = L2 / hoist.wave_velocity(L2, A2)
+        w = hoist.guide_compliance(L2)
+        lo = np.maximum((i - 1.25) * np.pi, 1e-9) / tau
+        hi = (i + 0.25) * np.pi / tau
+        return _solve(
+            lambda om, i, l, a, w: _exact_phase_function(om, i, l, a, w, hoist),
+            lo, hi, (i, L2, A2, w), method,
+        )
+    raise ParameterError(f"`method` = {method!r} is not known; use one of {', '.join(METHODS)}")
+
+
+def _check_modes(n_modes) -> int:
+    if isinstance(n_modes, bool) or int(n_modes) != n_modes or int(n_modes) < 1:
+        raise ParameterError(f"`modes` = {n_modes!r} must be a whole number >= 1")
+    return int(n_modes)
+
+
+# ----------------------------------------------------------------------------
+# independent check: Chebyshev collocation
+# ----------------------------------------------------------------------------
+def _cheb(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Chebyshev points on [0, 1] (0 first) and the differentiation matrix (Trefethen)."""
+    k = np.arange(n + 1)
+    u = np.cos(np.pi * k / n)  # 1 .. -1
+    cc = np.where((k == 0) | (k == n), 2.0, 1.0) * (-1.0) ** k
+    du = u[:, None] - u[None, :]
+    D = np.outer(cc, 1.0 / cc) / (du + np.eye(n + 1))
+    D -= np.diag(D.sum(axis=1))
+    xi = (1.0 - u) / 2.0  # 0 .. 1
+    return xi, -2.0 * D  # d/dxi = -2 d/du
+
+
+def _numerical(hoist: Hoist, l, a, n_modes: int, n: int) -> np.ndarray:
+    """Generalised eigen-solve A φ = ω² B φ on Chebyshev points in ξ = x/l."""
+    if n < 2 * n_modes + 8:
+        n = 2 * n_modes + 8
+    xi, D = _cheb(n)
+    out = np.empty((l.size, n_modes))
+    w_all = hoist.guide_compliance(l)
+    for k, (lk, ak, wk) in enumerate(zip(l, a, w_all, strict=True)):
+        T = hoist.tension(lk * xi, lk, ak)
+        Dx = D / lk
+        A = -(Dx @ (T[:, None] * Dx))
+        B = np.eye(n + 1) * hoist.rho1
+        # row n: the conveyance equation in compliance form
+        A[n] = wk * T[n] * Dx[n]
+        A[n, n] += 1.0
+        B[n] = 0.0
+        B[n, n] = wk * hoist.end_mass
+        # y(0) = 0: drop row and column 0; then equilibrate the rows (the pencil's
+        # eigenvalues do not change, and the round-off of the small ones drops from
+        # ~1e-8 to ~1e-13: LAPACK's ggev does not balance)
+        A, B = A[1:, 1:], B[1:, 1:]
+        r = 1.0 / np.abs(A).max(axis=1)
+        lam = scipy.linalg.eigvals(A * r[:, None], B * r[:, None])
+        lam = lam[np.isfinite(lam)]
+        lam = np.sort(lam.real[(np.abs(lam.imag) <= 1e-8 * np.abs(lam)) & (lam.real > 0)])
+        if lam.size < n_modes:
+            raise SolverError(
+                f"the Chebyshev eigen-solve found only {lam.size} modes at l = {lk:g} m; "
+                "increase `n_cheb`"
+            )
+        out[k] = np.sqrt(lam[:n_modes])
+    return out
+
+
+# ----------------------------------------------------------------------------
+# frequencies along a motion, with time derivatives
+# ----------------------------------------------------------------------------
+def _sine_residual(hoist, theta, l, a, c):
+    """α sin θ + β cos θ: smooth in θ, l, a; its roots are the sine-method frequencies."""
+    alpha, beta = _sine_coefficients(hoist, theta, l, a, c)
+    return alpha * theta.sin() + beta * theta.cos()
+
+
+def _bessel_jets(z: Jet):
+    """J0, Y0, J1, Y1 of a jet argument, from J0' = −J1, J1' = J0 − J1/z (and the same for Y)."""
+    out = []
+    for f0, f1 in ((special.j0, special.j1), (special.y0, special.y1)):
+        v0, v1 = f0(z.f), f1(z.f)
+        out.append(z._chain(v0, -v1, -v0 + v1 / z.f))
+        out.append(z._chain(v1, v0 - v1 / z.f, -v1 - v0 / z.f + 2.0 * v1 / z.f**2))
+    j0, j1, y0, y1 = out
+    return j0, y0, j1, y1
+
+
+def _exact_residual(hoist: Hoist, omega: Jet, l: Jet, a: Jet):
+    """Determinant form of the exact frequency equation, smooth in ω, l and a."""
+    ga = hoist.g - a
+    z0 = 2.0 * omega * ((l + hoist.m1 / hoist.rho1) / ga).sqrt()
+    z1 = 2.0 * omega * ((hoist.m1 / hoist.rho1) / ga).sqrt()
+    w = hoist.guide_compliance(l)
+    J0t, Y0t, _, _ = _bessel_jets(z0)
+    J0b, Y0b, J1b, Y1b = _bessel_jets(z1)
+    k = 2.0 * hoist.m1 * omega * omega / z1
+    m = 1.0 - hoist.end_mass * omega * omega * w
+    RJ = m * J0b + w * k * J1b
+    RY = m * Y0b + w * k * Y1b
+    return J0t * RY - Y0t * RJ
+
+
+def _implicit_jet(residual, x0: np.ndarray, *jets: Jet) -> Jet:
+    """Time derivatives of the root x(t) of residual(x, *jets) = 0 (implicit differentiation)."""
+    frozen = [Jet.constant(j.f) for j in jets]
+    dx = residual(Jet(x0, np.ones_like(x0), np.zeros_like(x0)), *frozen).f1
+    r1 = residual(Jet.constant(x0), *jets).f1
+    x1 = -r1 / dx
+    r2 = residual(Jet(x0, x1, np.zeros_like(x0)), *jets).f2
+    return Jet(x0, x1, -r2 / dx)
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """A resonance crossing: ω_mode(t) equals an excitation frequency.
+
+    Attributes
+    ----------
+    mode : int; frequency : [rad/s]; time : [s]; length : [m];
+    rising : bool (True when ω_mode grows through the excitation frequency)
+    """
+
+    mode: int
+    frequency: float
+    time: float
+    length: float
+    rising: bool
+
+
+@dataclass(frozen=True)
+class FrequencySpectrum:
+    """Natural frequencies against rope length.
+
+    Attributes
+    ----------
+    lengths : (n_l,) [m]; omega : (n_l, n_modes) [rad/s]; method : str; accel : [m/s²];
+    rail : bool
+    """
+
+    lengths: np.ndarray
+    omega: np.ndarray
+    method: str
+    accel: float = 0.0
+    rail: bool = False
+
+    def to_xarray(self):
+        import xarray as xr
+
+        modes = np.arange(1, self.omega.shape[1] + 1)
+        return xr.Dataset(
+            {"omega": (("length", "mode"), self.omega, _attrs("rad/s", "natural frequency"))},
+            coords={
+                "length": ("length", self.lengths, _attrs("m", "hoisting rope length")),
+                "mode": ("mode", modes, {"long_name": "mode number"}),
+            },
+            attrs={"method": self.method, "acceleration_m_s2": self.accel, "rail": int(self.rail)},
+        )
+
+
+@dataclass(frozen=True)
+class FrequencyHistory:
+    """Natural frequencies along a motion, with their time derivatives.
+
+    Attributes
+    ----------
+    time : (n_t,) [s]; length : (n_t,) [m]; omega, omega_dot, omega_ddot :
+    (n_t, n_modes) [rad/s], [rad/s²], [rad/s³]; method : str;
+    crossings : tuple of Crossing
+    """
+
+    time: np.ndarray
+    length: np.ndarray
+    omega: np.ndarray
+    omega_dot: np.ndarray
+    omega_ddot: np.ndarray
+    method: str
+    crossings: tuple[Crossing, ...] = field(default=())
+
+    def to_xarray(self):
+        import xarray as xr
+
+        modes = np.arange(1, self.omega.shape[1] + 1)
+        tm = ("time", "mode")
+        return xr.Dataset(
+            {
+                "length": ("time", self.length, _attrs("m", "hoisting rope length")),
+                "omega": (tm, self.omega, _attrs("rad/s", "natural frequency")),
+                "omega_dot": (tm, self.omega_dot, _attrs("rad/s^2", "d omega / dt")),
+                "omega_ddot": (tm, self.omega_ddot, _attrs("rad/s^3", "d2 omega / dt2")),
+            },
+            coords={
+                "time": ("time", self.time, _attrs("s", "time")),
+                "mode": ("mode", modes, {"long_name": "mode number"}),
+            },
+            attrs={"method": self.method},
+        )
+
+
+def _attrs(units: str, long_name: str) -> dict:
+    return {"units": units, "long_name": long_name}
+
+
+def frequencies_along(
+    hoist: Hoist,
+    motion,
+    time,
+    n_modes: int,
+    *,
+    method: Method = "modified",
+    frozen_acceleration: bool = True,
+    constant_tension: str = "bottom",
+    excitation_frequencies=(),
+) -> FrequencyHistory:
+    """ω_i(t), dω_i/dt and d²ω_i/dt² of the frozen hoist along a motion.
+
+    Parameters
+    ----------
+    hoist : Hoist
+    motion : callable
+        A motion profile (``motion(t) -> MotionState``).
+    time : (n_t,) array_like
+        Times [s].
+    n_modes : int
+    method : {"modified", "constant", "exact", "numerical"}
+        Derivatives are exact (implicit differentiation of the frequency equation) for
+        all but ``numerical``, whose derivatives are those of ``exact``.
+    frozen_acceleration : bool
+        If True the tension uses a(t) (the paper's choice: ω jumps where a jumps);
+        if False a = 0, so that ω depends on l alone and is as smooth as l(t).
+    excitation_frequencies : sequence of float
+        Ω [rad/s] for which resonance crossings are listed.
+    """
+    st = motion(np.asarray(time, dtype=float))
+    hoist.check_length("motion length", st.length)
+    acc = st.acceleration if frozen_acceleration else np.zeros_like(st.acceleration)
+    hoist.check_acceleration("motion acceleration", acc)
+    jerk = st.jerk if frozen_acceleration else np.zeros_like(st.jerk)
+    omega = natural_frequencies(
+        hoist, st.length, n_modes, method=method, accel=acc, constant_tension=constant_tension
+    )
+    lj = Jet(st.length[:, None], st.velocity[:, None], st.acceleration[:, None])
+    aj = Jet(acc[:, None], jerk[:, None], np.zeros_like(acc)[:, None])
+    if method in ("modified", "constant"):
+
+        def speed(l, a):
+            if method == "modified":
+                return hoist.wave_velocity(l, a)
+            return constant_wave_velocity(hoist, l, a, constant_tension)
+
+        c = speed(lj, aj)
+        theta0 = omega * st.length[:, None] / c.f
+        th = _implicit_jet(lambda th, l, a: _sine_residual(hoist, th, l, a, speed(l, a)),
+                           theta0, lj, aj)
+        om = th * speed(lj, aj) / lj
+    else:
+        om = _implicit_jet(lambda o, l, a: _exact_residual(hoist, o, l, a), omega, lj, aj)
+    crossings = resonance_crossings(st.time, st.length, omega, excitation_frequencies)
+    return FrequencyHistory(st.time, st.length, omega, om.f1, om.f2, method, crossings)
+
+
+def resonance_crossings(time, length, omega, excitation_frequencies) -> tuple[Crossing, ...]:
+    """Times and lengths where ω_i(t) crosses each excitation frequency (linear interpolation).
+
+    Parameters
+    ----------
+    time, length : (n_t,) arrays [s], [m]
+    omega : (n_t, n_modes) array [rad/s]
+    excitation_frequencies : sequence of float [rad/s]
+    """
+    out: list[Crossing] = []
+    time = np.asarray(time, float)
+    length = np.asarray(length, float)
+    for W in np.atleast_1d(np.asarray(excitation_frequencies, dtype=float)):
+        d = omega - W
+        for m in range(omega.shape[1]):
+            s = np.sign(d[:, m])
+            idx = np.flatnonzero(s[:-1] * s[1:] < 0)
+            exact = np.flatnonzero(s[1:-1] == 0) + 1
+            for k in idx:
+                f = d[k, m] / (d[k, m] - d[k + 1, m])
+                out.append(
+                    Crossing(
+                        m + 1,
+                        float(W),
+                        float(time[k] + f * (time[k + 1] - time[k])),
+                        float(length[k] + f * (length[k + 1] - length[k])),
+                        bool(d[k + 1, m] > d[k, m]),
+                    )
+                )
+            for k in exact:
+                out.append(
+                    Crossing(m + 1, float(W), float(time[k]), float(length[k]),
+                             bool(d[k + 1, m] > d[k - 1, m]))
+                )
+    return tuple(sorted(out, key=lambda c: (c.time, c.mode)))
+
+
+__all__ += ["constant_wave_velocity"]

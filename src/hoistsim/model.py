@@ -1,0 +1,201 @@
+"""The physical model of a cable-guided hoist (the paper's Section 2, Eqs. (3) and (8)).
+
+Coordinates: ``x`` [m] runs down the hoisting rope from the head sheave
+(``x = 0``) to the conveyance (``x = l(t)``); the guide ropes run from their top
+anchor (``z = 0``) to their bottom anchor (``z = L``).  The rope translates with
+``v = dl/dt`` [m/s] and ``a = d²l/dt²`` [m/s²]; ``a > 0`` when the descent speeds
+up or the ascent slows down.
+
+The two guide ropes hold the conveyance laterally like a spring of stiffness
+``2 ke(l)`` [N/m] with an equivalent mass ``me`` [kg].  Where ``ke`` is infinite
+(the conveyance at the guide anchors, ``l = L``) the model works with the
+*compliance* ``w = 1/(2 ke)`` [m/N], which is finite (zero) there; every solver
+uses ``w`` so that the pinned limit is reached without overflow.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from . import _validate as v
+from .errors import ParameterError
+from .jet import Jet, as_jet
+
+__all__ = ["Hoist", "GuideStiffness"]
+
+GuideStiffness = Literal["paper", "exact"]
+
+
+@dataclass(frozen=True)
+class Hoist:
+    """A cable-guided hoist (SI units).
+
+    Parameters
+    ----------
+    rho1 : float
+        Linear density of the hoisting rope [kg/m].
+    rho2 : float
+        Linear density of each guide rope [kg/m].
+    m1 : float
+        Mass of the conveyance (hoisting mass) [kg].
+    L : float
+        Length of the guide ropes, i.e. depth of their bottom anchor [m].
+    T0 : float
+        Preload of each guide rope at its bottom anchor [N].
+    g : float, optional
+        Gravitational acceleration [m/s²], default 9.81.
+    guide_stiffness : {"paper", "exact"}, optional
+        ``"paper"``: Eq. (8), ``ke = (T0 + rho2 g L)/l + T0/(L - l)``.
+        ``"exact"``: the static stiffness of a heavy guide rope under a point load,
+        ``ke = [∫_0^l dz/T2]⁻¹ + [∫_l^L dz/T2]⁻¹`` with ``T2(z) = T0 + rho2 g (L - z)``.
+    rail_stiffness : float or None, optional
+        If given, a rail-guided hoist: the guides are a constant spring ``2 ke``
+        with ``ke = rail_stiffness`` [N/m] (the paper uses 1e8) and no guide mass.
+        ``numpy.inf`` gives the pinned limit ``y(l) = 0``.
+    """
+
+    rho1: float
+    rho2: float
+    m1: float
+    L: float
+    T0: float
+    g: float = 9.81
+    guide_stiffness: GuideStiffness = "paper"
+    rail_stiffness: float | None = None
+
+    def __post_init__(self) -> None:
+        for name, unit in (("rho1", "kg/m"), ("m1", "kg"), ("L", "m"), ("g", "m/s^2")):
+            object.__setattr__(self, name, v.positive(name, getattr(self, name), unit))
+        object.__setattr__(self, "rho2", v.positive("rho2", self.rho2, "kg/m"))
+        object.__setattr__(
+            self, "T0", v.positive("T0", self.T0, "N", why="a guide rope without preload is slack")
+        )
+        if self.guide_stiffness not in ("paper", "exact"):
+            raise ParameterError(
+                f"`guide_stiffness` = {self.guide_stiffness!r} is not known; "
+                "use \"paper\" (Eq. (8)) or \"exact\""
+            )
+        if self.rail_stiffness is not None:
+            k = float(self.rail_stiffness)
+            if not k > 0:
+                raise ParameterError(
+                    f"`rail_stiffness` = {self.rail_stiffness!r} N/m must be positive "
+                    "(use inf for the pinned limit)"
+                )
+            object.__setattr__(self, "rail_stiffness", k)
+
+    # ------------------------------------------------------------------
+    @property
+    def me(self) -> float:
+        """Equivalent mass of the two guide ropes, Eq. (8): ``(2/3) rho2 L`` [kg] (0 if rail)."""
+        return 0.0 if self.rail else 2.0 / 3.0 * self.rho2 * self.L
+
+    @property
+    def rail(self) -> bool:
+        """True for a rail-guided hoist (constant guide stiffness)."""
+        return self.rail_stiffness is not None
+
+    @property
+    def end_mass(self) -> float:
+        """``m1 + me`` [kg], the mass that moves with the rope's lower end."""
+        return self.m1 + self.me
+
+    def as_rail(self, stiffness: float = np.inf) -> Hoist:
+        """The rail-guided hoist with the same rope and conveyance (Section 4.1)."""
+        from dataclasses import replace
+
+        return replace(self, rail_stiffness=stiffness)
+
+    # ------------------------------------------------------------------
+    def tension(self, x, l, a=0.0):
+        """Hoisting-rope tension, Eq. (3): ``T1 = [m1 + rho1 (l - x)] (g - a)`` [N].
+
+        Parameters
+        ----------
+        x, l : array_like or Jet
+            Position along the rope and rope length [m] (broadcastable).
+        a : array_like or Jet
+            Rope acceleration [m/s²].
+        """
+        return (self.m1 + self.rho1 * (l - x)) * (self.g - a)
+
+    def ke(self, l):
+        """Stiffness of *one* guide rope at the conveyance, ``ke(l)`` [N/m] (Eq. (8)).
+
+        Infinite at ``l = L``.  Accepts a :class:`~hoistsim.jet.Jet` and then returns
+        ``dke/dt`` and ``d²ke/dt²`` along the motion as well (cf. the printed Eq. (21)).
+        """
+        if self.rail:
+            return as_jet(self.rail_stiffness) if isinstance(l, Jet) else self.rail_stiffness
+        if isinstance(l, Jet):
+            return 0.5 * self.guide_compliance(l).reciprocal()
+        with np.errstate(divide="ignore"):
+            return 0.5 / np.asarray(self.guide_compliance(l), dtype=float)
+
+    def guide_compliance(self, l):
+        """Lateral compliance of both guide ropes together, ``w = 1/(2 ke)`` [m/N].
+
+        Finite everywhere in ``0 < l <= L`` and zero at ``l = L`` (pinned limit).
+
+        Parameters
+        ----------
+        l : array_like or Jet
+            Rope length (conveyance depth) [m].
+        """
+        if self.rail:
+            w = 0.5 / self.rail_stiffness
+            if isinstance(l, Jet):
+                zero = np.zeros_like(np.asarray(l.f, float))
+                return Jet(zero + w, zero, zero)
+            return np.zeros_like(np.asarray(l, float)) + w
+        L, T0 = self.L, self.T0
+        if self.guide_stiffness == "paper":
+            # 1/(2ke) with ke = A/l + T0/(L-l), written without the pole at l = L
+            A = T0 + self.rho2 * self.g * L
+            return l * (L - l) / (2.0 * (A * (L - l) + T0 * l))
+        # exact heavy-rope stiffness: I = ∫ dz / T2 over each segment
+        q = self.rho2 * self.g  # tension gradient of a guide rope [N/m]
+        T2_at_l = T0 + q * (L - l)
+        i_up = (q * l / T2_at_l).log1p() if isinstance(l, Jet) else np.log1p(q * l / T2_at_l)
+        lo = q * (L - l) / T0
+        i_low = lo.log1p() if isinstance(lo, Jet) else np.log1p(lo)
+        # w = 1 / (2 (1/I_up + 1/I_low)) = I_up I_low / (2 (I_up + I_low)); the 1/q cancels once
+        return i_up * i_low / (2.0 * q * (i_up + i_low))
+
+    # ------------------------------------------------------------------
+    def wave_velocity(self, l, a=0.0):
+        """Modified wave velocity, Eq. (16), in closed form [m/s].
+
+        ``c = l / ∫_0^l sqrt(rho1/T1) dx = ½ sqrt((g - a)/rho1) (sqrt(m1 + rho1 l) + sqrt(m1))``:
+        the mean of the wave speeds at the two ends of the rope (docs/theory.md §2).
+        """
+        ga = self.g - a
+        if isinstance(l, Jet) or isinstance(a, Jet):
+            ga = as_jet(ga)
+            top = (self.m1 + self.rho1 * as_jet(l)).sqrt()
+            return 0.5 * (ga / self.rho1).sqrt() * (top + np.sqrt(self.m1))
+        return 0.5 * np.sqrt(ga / self.rho1) * (np.sqrt(self.m1 + self.rho1 * l) + np.sqrt(self.m1))
+
+    def check_length(self, name: str, l) -> None:
+        """Raise unless every ``l`` lies in ``0 < l <= L`` (the conveyance within the guides)."""
+        arr = np.asarray(l, dtype=float)
+        bad = ~np.isfinite(arr) | (arr <= 0.0) | (arr > self.L * (1 + 1e-12))
+        if np.any(bad):
+            x = arr[bad].flat[0]
+            raise ParameterError(
+                f"`{name}` = {x:g} m puts the conveyance outside the guide ropes: "
+                f"it needs 0 < l <= L = {self.L:g} m"
+            )
+
+    def check_acceleration(self, name: str, a) -> None:
+        """Raise if ``a >= g`` anywhere (the hoisting rope would go slack)."""
+        arr = np.asarray(a, dtype=float)
+        if np.any(~np.isfinite(arr)) or np.any(arr >= self.g):
+            x = float(np.nanmax(np.where(np.isfinite(arr), arr, np.inf)))
+            raise ParameterError(
+                f"`{name}` = {x:g} m/s^2 would make the hoisting rope slack "
+                f"(needs a < g = {self.g:g} m/s^2)"
+            )

@@ -1,0 +1,96 @@
+"""All figures of hoistsim (the only module that imports matplotlib).
+
+Each function draws one of the paper's figures from computed data, labels every
+axis with its unit and saves it atomically (format from the file suffix).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .io import atomic_path  # noqa: E402
+
+__all__ = ["fig2_profile", "fig3_frequencies", "fig4_rail"]
+
+_METHOD_STYLE = {
+    "modified": dict(color="C0", ls="-", label="modified c(t)"),
+    "constant": dict(color="C1", ls="--", label="constant c"),
+    "exact": dict(color="k", ls=":", lw=2.0, label="exact (Bessel)"),
+    "numerical": dict(color="C2", ls="-.", label="numerical (Chebyshev)"),
+}
+
+
+def _save(fig, path: str | Path) -> None:
+    with atomic_path(path) as tmp:
+        fmt = Path(path).suffix.lstrip(".") or "png"
+        fig.savefig(tmp, dpi=150, bbox_inches="tight", format=fmt)
+    plt.close(fig)
+
+
+def fig2_profile(time, length, velocity, acceleration, path, *, title="Movement profile"):
+    """Fig. 2: l(t) [m], v(t) [m/s] and a(t) [m/s²] in three panels."""
+    fig, ax = plt.subplots(3, 1, sharex=True, figsize=(6, 6.5))
+    for axis, y, lab in zip(
+        ax, (length, velocity, acceleration),
+        ("length l [m]", "velocity v [m/s]", "acceleration a [m/s²]"), strict=True,
+    ):
+        axis.plot(time, y, "k-")
+        axis.set_ylabel(lab)
+        axis.grid(alpha=0.3)
+    ax[-1].set_xlabel("time t [s]")
+    ax[0].set_title(title)
+    _save(fig, path)
+
+
+def fig3_frequencies(
+    lengths, omegas: Mapping[str, np.ndarray], path, *, excitation: Sequence[float] = (),
+    title="First natural frequencies against rope length",
+):
+    """Fig. 3: ω_i(l) [rad/s] by each method, with the excitation frequency lines."""
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for method, om in omegas.items():
+        style = dict(_METHOD_STYLE.get(method, {"label": method}))
+        for i in range(om.shape[1]):
+            ax.plot(lengths, om[:, i], **(style if i == 0 else {**style, "label": None}))
+    _excitation_lines(ax, excitation)
+    _frequency_axes(ax, lengths, omegas, excitation, title)
+    _save(fig, path)
+
+
+def fig4_rail(lengths, cable, rail, path, *, excitation: Sequence[float] = (), method="exact"):
+    """Fig. 4: cable-guided against rail-guided natural frequencies [rad/s]."""
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for i in range(cable.shape[1]):
+        ax.plot(lengths, cable[:, i], "C0-", label="cable-guided" if i == 0 else None)
+        ax.plot(lengths, rail[:, i], "C3--", label="rail-guided" if i == 0 else None)
+    _excitation_lines(ax, excitation)
+    _frequency_axes(
+        ax, lengths, {"c": cable, "r": rail}, excitation,
+        f"Cable-guided against rail-guided frequencies ({method})",
+    )
+    _save(fig, path)
+
+
+def _excitation_lines(ax, excitation) -> None:
+    for k, W in enumerate(excitation):
+        ax.axhline(W, color="r", lw=1.0, label="excitation frequency" if k == 0 else None)
+
+
+def _frequency_axes(ax, lengths, omegas, excitation, title) -> None:
+    # the short-rope frequencies are huge: show the band where resonances happen
+    top = max([np.nanmax(om[:, -1][lengths >= 0.25 * lengths.max()]) for om in omegas.values()]
+              + [1.2 * max(excitation, default=0.0)])
+    ax.set_ylim(0.0, 1.15 * top)
+    ax.set_xlim(lengths.min(), lengths.max())
+    ax.set_xlabel("rope length l [m]")
+    ax.set_ylabel("natural frequency ω [rad/s]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right")

@@ -1,0 +1,166 @@
+"""The command line and the case-file contract: outputs, headers, and every bad input."""
+
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from hoistsim import CaseFileError, load_case
+from hoistsim.cli import main
+
+from .conftest import PAPER_TOML
+
+PAPER = PAPER_TOML.read_text()
+
+
+def _edit(text: str, key: str, value: str) -> str:
+    """Replace the value of `key = ...` (first occurrence) in the TOML text."""
+    new, n = re.subn(rf"(?m)^{re.escape(key)}\s*=.*$", f"{key} = {value}", text, count=1)
+    assert n == 1, key
+    return new
+
+
+def run(args, tmp_path):
+    return CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
+
+
+def test_paper_case_loads():
+    case = load_case(PAPER_TOML)
+    assert case.hoist.m1 == 530.0 and case.motion.duration == pytest.approx(73.0)
+    assert case.solver.modes == 20 and case.output.above_mass == (30.0,)
+    assert case.time_grid().size == 7301
+
+
+def test_frequencies_cli_lengths(tmp_path):
+    out = tmp_path / "f.csv"
+    r = run(["frequencies", PAPER_TOML, "--lengths", "5:390:5", "--modes", "6", "--method",
+             "exact", "--out", out, "--plot", tmp_path / "fig3.png"], tmp_path)
+    assert r.exit_code == 0, r.output
+    lines = out.read_text().splitlines()
+    assert lines[0] == "length,omega_1,omega_2,omega_3,omega_4,omega_5,omega_6"
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert data[0, 0] == 5.0 and data[-1, 0] == 390.0 and data.shape == (78, 7)  # STOP included
+    assert (tmp_path / "fig3.png").stat().st_size > 10_000
+
+
+def test_frequencies_cli_follows_motion_and_lists_crossings(tmp_path):
+    out, cr = tmp_path / "ft.csv", tmp_path / "cr.csv"
+    r = run(["frequencies", PAPER_TOML, "--modes", "6", "--method", "modified",
+             "--out", out, "--crossings", cr], tmp_path)
+    assert r.exit_code == 0, r.output
+    assert out.read_text().splitlines()[0].startswith("time,length,omega_1,")
+    crossings = np.loadtxt(cr, delimiter=",", skiprows=1)
+    assert np.sum(crossings[:, 0] == 6) == 2
+    assert "resonance crossings" in r.stdout
+
+
+def test_rail_plot_and_profile(tmp_path):
+    r = run(["frequencies", PAPER_TOML, "--lengths", "5:395:10", "--rail", "--out",
+             tmp_path / "r.csv", "--plot", tmp_path / "fig4.svg"], tmp_path)
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "fig4.svg").read_text().lstrip().startswith("<?xml")
+    r = run(["profile", PAPER_TOML, "--out", tmp_path / "p.csv", "--plot", tmp_path / "f2.png"],
+            tmp_path)
+    assert r.exit_code == 0, r.output
+    p = np.loadtxt(tmp_path / "p.csv", delimiter=",", skiprows=1)
+    assert (tmp_path / "p.csv").read_text().startswith("time,length,velocity,acceleration\n")
+    assert p.shape == (7301, 4) and p[-1, 0] == pytest.approx(73.0)
+
+
+def test_help_states_units():
+    r = CliRunner().invoke(main, ["frequencies", "--help"])
+    for unit in ("[m]", "[rad/s]", "[m/s^2]", "[N/m]"):
+        assert unit in r.output
+    assert "m/s^2" in CliRunner().invoke(main, ["profile", "--help"]).output
+    assert "SI units" in CliRunner().invoke(main, ["--help"]).output
+
+
+BAD = [
+    # (key, new value, words the message must contain)
+    ("rho1", '"heavy"', "`system.rho1` = 'heavy' must be a number"),
+    ("rho1", "nan", "`system.rho1` = nan must be a finite number"),
+    ("m1", "inf", "`system.m1` = inf must be a finite number"),
+    ("rho1", "-1.8", "`system.rho1` = -1.8 kg/m must be positive"),
+    ("rho2", "0.0", "`system.rho2` = 0 kg/m must be positive"),
+    ("m1", "0", "`system.m1` = 0 kg must be positive"),
+    ("L", "-395.0", "`system.L` = -395 m must be positive"),
+    ("T0", "0.0", "`system.T0` = 0 N must be positive"),
+    ("dt", "0.0", "`solver.dt` = 0 s must be positive"),
+    ("dt", "-0.01", "`solver.dt` = -0.01 s must be positive"),
+    ("modes", "0", "`solver.modes` = 0 must be at least 1"),
+    ("modes", "2.5", "`solver.modes` = 2.5 must be a whole number"),
+    ("a_max", "9.81", "`motion.a_max` = 9.81 m/s^2 would make the rope slack"),
+    ("a_max", "12.0", "`motion.a_max` = 12 m/s^2 would make the rope slack"),
+    ("l_start", "0.0", "`motion.l_start` = 0 m"),
+    ("l_end", "400.0", "`motion.l_end` = 400 m puts the conveyance outside the guide ropes"),
+    ("l_start", "-5.0", "`motion.l_start` = -5 m"),
+    ("above_mass", "[30.0, -1.0]", "`output.above_mass[1]` = -1 m is negative"),
+    ("profile", '"parabolic"', "`motion.profile` = 'parabolic' is not known"),
+    ("kind", '"square"', "`excitation.kind` = 'square' is not known"),
+    ("v_max", "true", "`motion.v_max` = True must be a number"),
+]
+
+
+@pytest.mark.parametrize("key,value,words", BAD, ids=[f"{k}={v}" for k, v, _ in BAD])
+def test_bad_input_exit_2_names_key_writes_nothing(tmp_path, key, value, words):
+    case = tmp_path / "case.toml"
+    case.write_text(_edit(PAPER, key, value))
+    with pytest.raises(CaseFileError, match=re.escape(words)):
+        load_case(case)
+    for cmd in (["frequencies", case, "--lengths", "5:390:5"], ["frequencies", case],
+                ["profile", case]):
+        out = tmp_path / "out.csv"
+        r = run([*cmd, "--out", out, "--plot", tmp_path / "p.png"], tmp_path)
+        assert r.exit_code == 2, (cmd, r.output)
+        assert words in r.stderr and "Traceback" not in r.output
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["case.toml"]
+
+
+@pytest.mark.parametrize(
+    "text,words",
+    [
+        (PAPER + "\n[system]\nrho3 = 1\n", "is not valid TOML"),
+        (PAPER.replace("[motion]", "[motion\n"), "is not valid TOML"),
+        (PAPER.replace("rho2 = 1.0", "rho2 = 1.0\nrho3 = 2.0"), "unknown key `system.rho3`"),
+        (PAPER + "\n[extras]\nx = 1\n", "unknown table [extras]"),
+        (PAPER.replace("v_max = 6.0", ""), "`motion.v_max` is missing"),
+        (PAPER.replace("T0 = 3.0e4", ""), "`system.T0` is missing"),
+    ],
+    ids=["duplicate-table", "broken-header", "unknown-key", "unknown-table", "missing-vmax",
+         "missing-T0"],
+)
+def test_malformed_case_files(tmp_path, text, words):
+    case = tmp_path / "case.toml"
+    case.write_text(text)
+    r = run(["frequencies", case, "--out", tmp_path / "f.csv"], tmp_path)
+    assert r.exit_code == 2 and words in r.stderr and "Traceback" not in r.output
+    assert not (tmp_path / "f.csv").exists()
+
+
+@pytest.mark.parametrize(
+    "args,words",
+    [
+        (["--lengths", "5:400:5"], "`--lengths` = '5:400:5' contains l = 400 m"),
+        (["--lengths", "5:390"], "must be START:STOP:STEP"),
+        (["--lengths", "5:390:-5"], "STEP > 0"),
+        (["--lengths", "5:390:5", "--accel", "10"], "`--accel` = 10 m/s^2 would make"),
+        (["--rail-stiffness", "1e8"], "`--rail-stiffness` needs `--rail`"),
+    ],
+)
+def test_bad_cli_options(tmp_path, args, words):
+    r = run(["frequencies", PAPER_TOML, *args, "--out", tmp_path / "f.csv"], tmp_path)
+    assert r.exit_code == 2 and words in r.stderr and "Traceback" not in r.output
+    assert not (tmp_path / "f.csv").exists()
+
+
+def test_missing_case_file_and_real_process_exit_status(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "hoistsim.cli", "profile", str(tmp_path / "nope.toml"), "--out",
+         str(tmp_path / "p.csv")], capture_output=True, text=True,
+    )
+    assert proc.returncode == 2
+    assert "nope.toml" in proc.stderr and "does not exist" in proc.stderr
+    assert "Traceback" not in proc.stderr and not (tmp_path / "p.csv").exists()
