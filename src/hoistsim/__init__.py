@@ -27,7 +27,8 @@ from .frequencies import (
     resonance_crossings,
 )
 from .model import Hoist
-from .motion import MotionState, TableProfile, s_curve, time_grid, trapezoidal
+from .motion import MotionState, TableProfile, s_curve, stationary, time_grid, trapezoidal
+from .simulate import SimulationResult, simulate
 
 __all__ = [
     "__version__",
@@ -37,5 +38,6 @@ __all__ = [
     "METHODS", "Crossing", "FrequencyHistory", "FrequencySpectrum",
     "frequencies_along", "natural_frequencies", "resonance_crossings",
     "Hoist",
-    "MotionState", "TableProfile", "s_curve", "time_grid", "trapezoidal",
+    "MotionState", "TableProfile", "s_curve", "stationary", "time_grid", "trapezoidal",
+    "SimulationResult", "simulate",
 ]

@@ -55,6 +55,7 @@ _SCHEMA: dict[str, dict[str, tuple[str, str, bool]]] = {
         "v_max": (_NUM, "m/s", False),
         "a_max": (_NUM, "m/s^2", False),
         "j_max": (_NUM, "m/s^3", False),
+        "duration": (_NUM, "s", False),
         "file": (_STR, "", False),
         "smoothing": (_NUM, "", False),
     },
@@ -73,9 +74,20 @@ _SCHEMA: dict[str, dict[str, tuple[str, str, bool]]] = {
         "modes": (_INT, "", False),
         "dt": (_NUM, "s", False),
         "t_end": (_NUM, "s", False),
+        "formulation": (_STR, "", False),
+        "basis": (_STR, "", False),
+        "beta": (_NUM, "", False),
+        "gamma": (_NUM, "", False),
+        "quadrature": (_INT, "", False),
     },
     "output": {
         "above_mass": (_LIST, "m", False),
+        "depths": (_LIST, "m", False),
+        "field_points": (_INT, "", False),
+    },
+    "initial": {
+        "kind": (_STR, "", True),
+        "amplitude": (_NUM, "m", False),
     },
 }
 _REQUIRED_TABLES = ("system", "motion")
@@ -83,6 +95,7 @@ _PROFILE_KEYS = {
     "trapezoidal": ("l_start", "l_end", "v_max", "a_max"),
     "s-curve": ("l_start", "l_end", "v_max", "a_max", "j_max"),
     "table": ("file",),
+    "stationary": ("l_start", "duration"),
 }
 _EXCITATION_KEYS = {
     "none": (),
@@ -104,11 +117,24 @@ class SolverSettings:
         Time step [s].
     t_end : float or None
         End time [s]; None means the end of the motion.
+    formulation : {"consistent", "paper"}
+        Galerkin formulation (docs/theory.md §6–§7).
+    basis : {"true", "amm"}
+        Time-varying true modes or assumed modes.
+    beta, gamma : float
+        Newmark parameters (average acceleration: 1/4, 1/2).
+    quadrature : int or None
+        Gauss–Legendre points along the rope (default 2·modes + 12).
     """
 
     modes: int = 20
     dt: float = 0.01
     t_end: float | None = None
+    formulation: str = "consistent"
+    basis: str = "true"
+    beta: float = 0.25
+    gamma: float = 0.5
+    quadrature: int | None = None
 
 
 @dataclass(frozen=True)
@@ -119,14 +145,28 @@ class OutputSettings:
     ----------
     above_mass : tuple of float
         Distances above the conveyance of the rope points to follow [m].
+    depths : tuple of float
+        Fixed depths below the head sheave at which to follow the rope [m].
+    field_points : int
+        If > 0, store the field y(x, t) on this many points ξ = x/l.
     """
 
     above_mass: tuple[float, ...] = (30.0,)
+    depths: tuple[float, ...] = ()
+    field_points: int = 0
 
 
 @dataclass(frozen=True)
 class InitialState:
-    """Initial lateral state (kind "rest": q = dq/dt = 0)."""
+    """Initial lateral state.
+
+    Attributes
+    ----------
+    kind : {"rest", "sine"}
+        ``rest``: q = q̇ = 0 (the paper's); ``sine``: y(x,0) = amplitude·sin(πx/l(0)) at rest.
+    amplitude : float
+        [m], for ``sine``.
+    """
 
     kind: str = "rest"
     amplitude: float = 0.0
@@ -335,6 +375,7 @@ def _build(data: dict, base: Path, path: Path | None) -> Case:
         raise CaseFileError(
             f"`solver.dt` = {dt:g} s is longer than the motion ({motion.duration:g} s)"
         )
+    solver = SolverSettings(int(modes), float(dt), t_end, **_solver_options(sv, int(modes)))
     out = data.get("output", {})
     above = tuple(float(d) for d in out.get("above_mass", [30.0]))
     for k, d in enumerate(above):
@@ -343,9 +384,65 @@ def _build(data: dict, base: Path, path: Path | None) -> Case:
                 f"`output.above_mass[{k}]` = {d:g} m is negative: it is a distance *above* "
                 "the conveyance; use a value >= 0"
             )
+    depths = tuple(float(d) for d in out.get("depths", []))
+    for k, d in enumerate(depths):
+        if not 0.0 <= d <= hoist.L:
+            raise CaseFileError(
+                f"`output.depths[{k}]` = {d:g} m must lie between the head sheave (0) and the "
+                f"guide anchors (L = {hoist.L:g} m)"
+            )
+    field_points = out.get("field_points", 0)
+    if field_points < 0 or field_points == 1:
+        raise CaseFileError(
+            f"`output.field_points` = {field_points} must be 0 (no field) or at least 2"
+        )
     return Case(
-        hoist, motion, excitation, SolverSettings(int(modes), float(dt), t_end),
-        OutputSettings(above), InitialState(), data, path,
+        hoist, motion, excitation, solver, OutputSettings(above, depths, int(field_points)),
+        _initial(data.get("initial", {"kind": "rest"})), data, path,
+    )
+
+
+def _solver_options(sv: dict, modes: int) -> dict:
+    formulation = sv.get("formulation", "consistent")
+    if formulation not in ("consistent", "paper"):
+        raise CaseFileError(
+            f"`solver.formulation` = {formulation!r} is not known; use \"consistent\" (the "
+            "weak form, default) or \"paper\" (Eq. (23) as printed)"
+        )
+    basis = sv.get("basis", "true")
+    if basis not in ("true", "amm"):
+        raise CaseFileError(
+            f"`solver.basis` = {basis!r} is not known; use \"true\" (time-varying true modes) "
+            "or \"amm\" (assumed modes)"
+        )
+    beta, gamma = sv.get("beta", 0.25), sv.get("gamma", 0.5)
+    if not 0.0 <= beta <= 0.5:
+        raise CaseFileError(f"`solver.beta` = {beta:g} must lie in [0, 0.5]; 0.25 is standard")
+    if not 0.0 < gamma <= 1.0:
+        raise CaseFileError(f"`solver.gamma` = {gamma:g} must lie in (0, 1]; 0.5 is standard")
+    quadrature = sv.get("quadrature")
+    if quadrature is not None and quadrature < modes + 2:
+        raise CaseFileError(
+            f"`solver.quadrature` = {quadrature} is too few points for {modes} modes; "
+            f"use at least {modes + 2} (default {2 * modes + 12})"
+        )
+    return {"formulation": formulation, "basis": basis, "beta": float(beta),
+            "gamma": float(gamma), "quadrature": quadrature}
+
+
+def _initial(ini: dict) -> InitialState:
+    kind = ini["kind"]
+    if kind == "rest":
+        if "amplitude" in ini:
+            raise CaseFileError("`initial.amplitude` is given but `initial.kind` = \"rest\"; "
+                                "use kind = \"sine\" or drop the amplitude")
+        return InitialState()
+    if kind == "sine":
+        if "amplitude" not in ini:
+            raise CaseFileError("`initial.amplitude` is missing; kind = \"sine\" needs it [m]")
+        return InitialState("sine", float(ini["amplitude"]))
+    raise CaseFileError(
+        f"`initial.kind` = {kind!r} is not known; use \"rest\" (q = dq/dt = 0) or \"sine\""
     )
 
 
@@ -365,12 +462,16 @@ def _build_motion(m: dict, hoist: Hoist, base: Path):
         hoist.check_acceleration("motion.file", st.acceleration)
         return motion
     for key in ("l_start", "l_end"):
+        if key not in m:
+            continue
         value = m[key]
         if not 0.0 < value <= hoist.L:
             raise CaseFileError(
                 f"`motion.{key}` = {value:g} m puts the conveyance outside the guide ropes: "
                 f"it needs 0 < {key} <= system.L = {hoist.L:g} m"
             )
+    if profile == "stationary":
+        return mot.stationary(m["l_start"], m["duration"])
     if m["a_max"] >= hoist.g:
         raise CaseFileError(
             f"`motion.a_max` = {m['a_max']:g} m/s^2 would make the rope slack (the tension is "

@@ -133,11 +133,55 @@ def _exact_phase_function(omega, i, l, a, w, hoist: Hoist):
 
 
 def _sine_phase_function(theta, i, l, a, c, hoist: Hoist):
-    alpha, beta = _sine_coefficients(hoist, theta, l, a, c)
-    return theta - (i - 1) * np.pi - 0.5 * np.pi - np.arctan2(alpha, beta)
+    """G(θ) of Eq. (3.3) and its derivative dG/dθ."""
+    w = hoist.guide_compliance(l)
+    r = hoist.end_mass * w * (c / l) ** 2  # α = 1 − r θ²
+    p = w * hoist.tension(l, l, a) / l  # β = p θ
+    alpha, beta = 1.0 - r * theta**2, p * theta
+    d_atan = (beta * (-2.0 * r * theta) - alpha * p) / (alpha**2 + beta**2)
+    return theta - (i - 1) * np.pi - 0.5 * np.pi - np.arctan2(alpha, beta), 1.0 - d_atan
+
+
+def _newton_bracketed(f, lo, hi, args, what: str, max_iter: int = 100) -> np.ndarray:
+    """Vectorised Newton iteration kept inside a shrinking bracket (bisection fallback).
+
+    ``f(x, *args) -> (value, derivative)`` elementwise, with ``f(lo) < 0 < f(hi)``.
+    Only the elements that have not converged are evaluated again (an active set), so
+    the few roots near a steep veering cost iterations without slowing the rest.
+    """
+    lo, hi = np.broadcast_arrays(np.asarray(lo, float), np.asarray(hi, float), *args)[:2]
+    shape = lo.shape
+    args = [np.broadcast_to(a, shape).ravel() for a in args]
+    lo, hi = lo.ravel().copy(), hi.ravel().copy()
+    x = 0.5 * (lo + hi)
+    active = np.arange(x.size)
+    eps4 = 4 * np.finfo(float).eps
+    for _ in range(max_iter):
+        xa, la, ha = x[active], lo[active], hi[active]
+        g, dg = f(xa, *(a[active] for a in args))
+        la = np.where(g < 0, xa, la)
+        ha = np.where(g > 0, xa, ha)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = g / dg
+        xn = xa - step
+        bad = ~np.isfinite(xn) | (xn < la) | (xn > ha)
+        # G is a sum of terms of the size of the bracket, so its rounding is absolute
+        done = (np.abs(g) <= eps4 * (np.abs(la) + np.abs(ha) + 1.0)) | (
+            ~bad & (np.abs(step) <= eps4 * np.abs(xa))
+        )
+        x[active] = np.where(bad, 0.5 * (la + ha), xn)
+        lo[active], hi[active] = la, ha
+        active = active[~done]
+        if active.size == 0:
+            return x.reshape(shape)
+    raise SolverError(
+        f"the {what} frequency equation did not converge in {max_iter} Newton steps; "
+        "this is a bug: please report the case file"
+    )
 
 
 def _solve(f, lo, hi, args, what: str) -> np.ndarray:
+    """Chandrupatla's bracketing method (scipy), for the exact method's phase function."""
     res = find_root(f, (lo, hi), args=args, tolerances=_TOL)
     if not np.all(res.success):
         bad = np.flatnonzero(~np.asarray(res.success).ravel())
@@ -206,7 +250,7 @@ def natural_frequencies(
         # inside, not on the edge where round-off could flip the sign
         lo = np.maximum(i - 1.25, 0.0) * np.pi + np.zeros_like(L2)
         hi = (i + 0.25) * np.pi + np.zeros_like(L2)
-        theta = _solve(
+        theta = _newton_bracketed(
             lambda th, i, l, a, c: _sine_phase_function(th, i, l, a, c, hoist),
             lo, hi, (i, L2, A2, c), method,
         )
@@ -509,4 +553,43 @@ def resonance_crossings(time, length, omega, excitation_frequencies) -> tuple[Cr
     return tuple(sorted(out, key=lambda c: (c.time, c.mode)))
 
 
-__all__ += ["constant_wave_velocity"]
+def harmonic_response(hoist: Hoist, length: float, Omega: float, x, accel: float = 0.0):
+    """Exact steady-state sway of a stationary hoist driven by ``e(t) = sin(Ω t)`` at the top.
+
+    Solves ``(T1 y')' + rho1 Ω² y = 0``, ``y(0) = 1`` and the conveyance condition
+    ``(1 − (m1+me) Ω² w) y(l) + w T1(l) y'(l) = 0`` with Bessel functions (§3.3), so the
+    response is ``y(x) sin(Ω t)``.
+
+    Parameters
+    ----------
+    hoist : Hoist
+    length : float
+        Rope length l [m].
+    Omega : float
+        Excitation frequency Ω [rad/s], not a natural frequency.
+    x : array_like
+        Depths 0 <= x <= l [m].
+    accel : float
+        Frozen acceleration [m/s²].
+
+    Returns
+    -------
+    ndarray
+        Amplitude of y at ``x`` per metre of head-sheave amplitude [m/m].
+    """
+    hoist.check_length("length", length)
+    x = np.asarray(x, dtype=float)
+    ga = hoist.g - accel
+    s = length - x + hoist.m1 / hoist.rho1
+    z = 2.0 * Omega * np.sqrt(s / ga)
+    z0, z1 = _exact_z(hoist, Omega, length, accel)
+    w = float(hoist.guide_compliance(length))
+    k = 2.0 * hoist.m1 * Omega**2 / z1
+    m = 1.0 - hoist.end_mass * Omega**2 * w
+    RJ = m * special.j0(z1) + w * k * special.j1(z1)
+    RY = m * special.y0(z1) + w * k * special.y1(z1)
+    A, B = np.linalg.solve([[special.j0(z0), special.y0(z0)], [RJ, RY]], [1.0, 0.0])
+    return A * special.j0(z) + B * special.y0(z)
+
+
+__all__ += ["constant_wave_velocity", "harmonic_response"]

@@ -27,6 +27,7 @@ __all__ = [
     "PiecewiseJerkProfile",
     "trapezoidal",
     "s_curve",
+    "stationary",
     "TableProfile",
     "time_grid",
 ]
@@ -196,6 +197,13 @@ def s_curve(
     a0 = s * np.array([0.0, ap, ap, 0.0, 0.0, -ap, -ap])
     keep = durations > 1e-14
     return _assemble(l_start, durations[keep], a0[keep], jerks[keep], "s-curve")
+
+
+def stationary(l_start: float, duration: float) -> PiecewiseJerkProfile:
+    """A hoist at rest at rope length ``l_start`` [m] for ``duration`` [s] (no winding)."""
+    l_start = val.positive("motion.l_start", l_start, "m", why="the rope needs a length")
+    duration = val.positive("motion.duration", duration, "s")
+    return _assemble(l_start, np.array([duration]), np.zeros(1), np.zeros(1), "stationary")
 
 
 def _assemble(l_start, durations, a0, jerks, kind) -> PiecewiseJerkProfile:
