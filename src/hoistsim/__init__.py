@@ -28,7 +28,7 @@ from .frequencies import (
 )
 from .model import Hoist
 from .motion import MotionState, TableProfile, s_curve, stationary, time_grid, trapezoidal
-from .simulate import SimulationResult, simulate
+from .response import SimulationResult, simulate
 
 __all__ = [
     "__version__",

@@ -202,6 +202,63 @@ def profile(case, out, plot) -> None:
                f"l = {st.length[0]:g} -> {st.length[-1]:g} m", err=True)
 
 
+# ----------------------------------------------------------------------------
+@main.command(name="simulate")
+@click.argument("case", type=click.Path(dir_okay=False))
+@click.option("--out", required=True, type=click.Path(dir_okay=False),
+              help="Output NetCDF file (time [s], mode, above_mass [m]; every variable with "
+                   "units).")
+@click.option("--formulation", type=click.Choice(["consistent", "paper"]), default=None,
+              help="consistent: weak form with the conveyance equation as natural boundary "
+                   "condition (default); paper: Eq. (23) as printed.")
+@click.option("--basis", type=click.Choice(["true", "amm"]), default=None,
+              help="true: time-varying true modes sin(kappa_i(t) x) (default); amm: assumed "
+                   "modes x/l and sin(i pi x/l).")
+@click.option("--modes", type=click.IntRange(min=1), default=None,
+              help="Number of modes (overrides solver.modes).")
+@click.option("--dt", type=float, default=None, help="Time step [s] (overrides solver.dt).")
+@click.option("--plot", "plot_dir", type=click.Path(file_okay=False), default=None,
+              help="Folder for Fig. 5 (conveyance and rope point) and Fig. 6 (q1..q6).")
+@click.option("--csv", "csv", is_flag=True,
+              help="Also write the scalar series [s, m, m/s, m/s^2] as CSV beside --out.")
+@click.option("--progress/--no-progress", default=None,
+              help="Progress bar on stderr (default: only on a terminal).")
+@_guarded
+def simulate_cmd(case, out, formulation, basis, modes, dt, plot_dir, csv, progress) -> None:
+    """Lateral response of the hoist in CASE along its motion (NetCDF, optional CSV, plots)."""
+    from pathlib import Path
+
+    from .io import write_netcdf
+    from .response import simulate
+
+    c = _case(case)
+    if dt is not None and not (np.isfinite(dt) and dt > 0):
+        raise ParameterError(f"`--dt` = {dt:g} s must be positive")
+    res = simulate(c, formulation=formulation, basis=basis, modes=modes, dt=dt,
+                   progress=progress)
+    if plot_dir:
+        from . import plots
+
+        folder = Path(plot_dir)
+        plots.fig5_response(res, folder / "fig5.png")
+        plots.fig6_coordinates(res, folder / "fig6.png")
+    if csv:
+        k = res.kin
+        cols = [res.time, k.l, k.v, k.a, k.e, res.mass_displacement]
+        header = ["time", "length", "velocity", "acceleration", "excitation",
+                  "mass_displacement"]
+        for j, d in enumerate(res.above_mass):
+            header.append(f"displacement_above_mass_{d:g}")
+            cols.append(res.displacement_above_mass[:, j])
+        write_csv(Path(out).with_suffix(".csv"), header, cols)
+    write_netcdf(res.to_xarray(), out)
+    Y = np.abs(res.mass_displacement)
+    k = int(np.argmax(Y))
+    click.echo(f"wrote {out}: {res.time.size} steps, {res.q.shape[1]} modes "
+               f"({res.settings['formulation']}, basis {res.settings['basis']})", err=True)
+    click.echo(f"max |Y| = {Y[k]:.6g} m at t = {res.time[k]:.2f} s, l = {res.kin.l[k]:.2f} m")
+
+
 if __name__ == "__main__":  # pragma: no cover
     main()
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["atomic_path", "write_csv"]
+__all__ = ["atomic_path", "write_csv", "write_netcdf"]
 
 
 @contextlib.contextmanager
@@ -38,3 +38,9 @@ def write_csv(path: str | Path, header: Sequence[str], columns: Sequence[np.ndar
     data = np.column_stack([np.asarray(c, dtype=float) for c in columns])
     with atomic_path(path) as tmp:
         np.savetxt(tmp, data, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
+
+
+def write_netcdf(dataset, path: str | Path) -> None:
+    """Write an ``xarray.Dataset`` to NetCDF-4 atomically."""
+    with atomic_path(path) as tmp:
+        dataset.to_netcdf(tmp, engine="netcdf4")

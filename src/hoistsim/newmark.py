@@ -116,21 +116,22 @@ def newmark(
     c4 = gamma * dt
     pred = np.empty(2 * n)  # (v*, q*)
     vs, qs = pred[:n], pred[n:]
-    for k in range(nt - 1):
-        np.multiply(c1[k], qdd[k], out=vs)
-        vs += qd[k]
-        np.multiply(c2[k], qdd[k], out=qs)
-        qs += q[k]
-        qs += dt[k] * qd[k]
-        acc = f[k] - G[k] @ pred
-        qdd[k + 1] = acc
-        q[k + 1] = qs + c3[k] * acc
-        qd[k + 1] = vs + c4[k] * acc
-        if (k & 1023) == 1023:
-            if not np.all(np.isfinite(q[k + 1])):
-                _nonfinite(time, q, k + 1)
-            if progress is not None:
-                progress(k + 1)
+    with np.errstate(invalid="ignore", over="ignore"):  # non-finite states are checked
+        for k in range(nt - 1):
+            np.multiply(c1[k], qdd[k], out=vs)
+            vs += qd[k]
+            np.multiply(c2[k], qdd[k], out=qs)
+            qs += q[k]
+            qs += dt[k] * qd[k]
+            acc = f[k] - G[k] @ pred
+            qdd[k + 1] = acc
+            q[k + 1] = qs + c3[k] * acc
+            qd[k + 1] = vs + c4[k] * acc
+            if (k & 1023) == 1023:
+                if not np.all(np.isfinite(q[k + 1])):
+                    _nonfinite(time, q, k + 1)
+                if progress is not None:
+                    progress(k + 1)
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
         _nonfinite(time, q, nt - 1)
     if progress is not None:

@@ -17,7 +17,7 @@ import numpy as np  # noqa: E402
 
 from .io import atomic_path  # noqa: E402
 
-__all__ = ["fig2_profile", "fig3_frequencies", "fig4_rail"]
+__all__ = ["fig2_profile", "fig3_frequencies", "fig4_rail", "fig5_response", "fig6_coordinates"]
 
 _METHOD_STYLE = {
     "modified": dict(color="C0", ls="-", label="modified c(t)"),
@@ -94,3 +94,38 @@ def _frequency_axes(ax, lengths, omegas, excitation, title) -> None:
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right")
+
+
+def fig5_response(result, path, *, above_index: int = 0):
+    """Fig. 5: (a) the conveyance's displacement Y(t) [m]; (b) the rope point d above it."""
+    fig, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 5.5))
+    t = result.time
+    ax[0].plot(t, result.mass_displacement, "k-", lw=0.8)
+    ax[0].set_ylabel("Y(t) [m]")
+    ax[0].set_title("a) lateral displacement of the conveyance")
+    if result.above_mass.size:
+        d = result.above_mass[above_index]
+        ax[1].plot(t, np.nan_to_num(result.displacement_above_mass[:, above_index]), "k-", lw=0.8)
+        ax[1].set_title(f"b) rope point {d:g} m above the conveyance (x = l(t) − {d:g} m)")
+        ax[1].set_ylabel("y [m]")
+    for a in ax:
+        a.grid(alpha=0.3)
+    ax[1].set_xlabel("time t [s]")
+    _save(fig, path)
+
+
+def fig6_coordinates(result, path, *, n_show: int = 6):
+    """Fig. 6: q_1..q_n(t) [m] with the resonance crossings ω_i(t) = Ω marked."""
+    n = min(n_show, result.q.shape[1])
+    fig, ax = plt.subplots(n, 1, sharex=True, figsize=(7, 1.6 * n + 1))
+    ax = np.atleast_1d(ax)
+    for i in range(n):
+        ax[i].plot(result.time, result.q[:, i], "k-", lw=0.7)
+        for c in result.crossings:
+            if c.mode == i + 1:
+                ax[i].axvline(c.time, color="r", ls="--", lw=1.0)
+        ax[i].set_ylabel(f"q{i + 1} [m]")
+        ax[i].grid(alpha=0.3)
+    ax[0].set_title("Generalised coordinates (red: ω_i(t) = excitation frequency)")
+    ax[-1].set_xlabel("time t [s]")
+    _save(fig, path)
