@@ -34,7 +34,8 @@ def test_paper_case_runs_to_the_anchor(paper_result):
     r = paper_result
     assert r.time[-1] == pytest.approx(73.0) and r.kin.l[-1] == pytest.approx(395.0)
     assert np.all(np.isfinite(r.q)) and np.all(np.isfinite(r.mass_displacement))
-    assert abs(r.mass_displacement[-1]) < 1e-12  # pinned at the guide anchors
+    # pinned at the guide anchors by 2ke capped at 5e14 N/m: |Y| ~ T1 y_x / 2ke ~ 1e-11 m
+    assert abs(r.mass_displacement[-1]) < 1e-9
     assert r.status == "success"
 
 

@@ -25,7 +25,7 @@ carries the conveyance.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
@@ -117,16 +117,45 @@ class BasisValues:
     spring: np.ndarray
 
 
-def _sine_values(kappa: Jet, x: np.ndarray, kin: Kinematics):
-    """U, Ux, DU, DDU of sin(κ x) for κ jets ``(n_c, n)`` at points ``x (n_c, n_q)``."""
+def _sine_values(kappa: Jet, xi: np.ndarray, kin: Kinematics):
+    """U, Ux, DU, DDU of sin(κ x) for κ jets ``(n_c, n)`` at ``x = l ξ``, ξ ``(n_q,)``."""
     k, kd, kdd = (c[:, None, :] for c in (kappa.f, kappa.f1, kappa.f2))
-    X = x[:, :, None]
+    X = (kin.l[:, None] * xi[None, :])[:, :, None]
     v, a = kin.v[:, None, None], kin.a[:, None, None]
-    arg = X * k
-    S, Co = np.sin(arg), np.cos(arg)
+    S, Co = _sin_cos(kappa.f * kin.l[:, None], xi)
     Q = X * kd + v * k  # D(κx)/Dt
     P = X * kdd + 2.0 * v * kd + a * k  # D²(κx)/Dt²
     return S, k * Co, Co * Q, Co * P - S * Q * Q
+
+
+def _sin_cos(theta: np.ndarray, xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """sin and cos of θ_i ξ_q, ``(n_c, n_q, n)``, for θ ``(n_c, n)`` and nodes ξ ``(n_q,)``.
+
+    Gauss–Legendre nodes are symmetric, ξ = ½(1 ± u): with A = θ/2 and B = θu/2,
+    sin(A ± B) and cos(A ± B) need the trigonometric functions of B on the nodes
+    u > 0 only — half the cost of the assembly's dominant operation.  Nodes that are
+    not symmetric about ½ are evaluated directly.
+    """
+    u = 2.0 * xi - 1.0
+    nq, half = u.size, u.size // 2
+    symmetric = nq > 1 and np.allclose(u, -u[::-1], rtol=0.0, atol=1e-14) and np.all(
+        np.diff(u) > 0
+    )
+    if not symmetric:
+        arg = theta[:, None, :] * xi[None, :, None]
+        return np.sin(arg), np.cos(arg)
+    A = 0.5 * theta[:, None, :]
+    B = A * u[nq - half :][None, :, None]  # the nodes with u > 0, ascending
+    sA, cA, sB, cB = np.sin(A), np.cos(A), np.sin(B), np.cos(B)
+    p, m = sA * cB, cA * sB
+    cc, ss = cA * cB, sA * sB
+    S = np.empty((theta.shape[0], nq, theta.shape[1]))
+    Co = np.empty_like(S)
+    S[:, nq - half :], S[:, :half] = p + m, (p - m)[:, ::-1]
+    Co[:, nq - half :], Co[:, :half] = cc - ss, (cc + ss)[:, ::-1]
+    if nq % 2:  # the middle node, ξ = ½
+        S[:, half], Co[:, half] = sA[:, 0], cA[:, 0]
+    return S, Co
 
 
 def _jet_rows(j: Jet, s: slice) -> Jet:
@@ -140,21 +169,36 @@ class TrueModeBasis:
     ``a = 0``; its time derivatives come from implicit differentiation *through both*
     ``ω_i`` and ``c`` (the print keeps only ``∂U/∂ω · dω/dt``).
 
+    Near the guide anchors the conveyance's own mode (ω ≈ sqrt(2 ke/(m1+me)) → ∞)
+    climbs through the whole spectrum; a finite basis would lose it and pin the
+    conveyance, and the top modes would veer ever faster.  The modes are therefore
+    those of the hoist with a compliance ``w_s = 1/((m1+me) (0.75 ω_n(L))²)`` in series
+    with the guides: identical to the true modes wherever ``w ≫ w_s`` (mid-shaft), and
+    keeping the conveyance mode inside the basis to the end (docs/theory.md §6.4).
+    The physical stiffness enters K exactly, whatever the basis.
+
     Parameters
     ----------
     hoist : Hoist
     n_modes : int
+    soften : bool
+        Use the series compliance (default True); False gives the unmodified modes.
     """
 
     name = "true"
 
-    def __init__(self, hoist: Hoist, n_modes: int) -> None:
+    def __init__(self, hoist: Hoist, n_modes: int, soften: bool = True) -> None:
         self.hoist = hoist
         self.n = n_modes
+        self.modal_hoist = hoist
+        if soften and not (hoist.rail and np.isinf(hoist.rail_stiffness)):
+            top = natural_frequencies(hoist.as_rail(), [hoist.L], n_modes, method="modified")
+            w_s = 1.0 / (hoist.end_mass * (0.75 * top[0, -1]) ** 2)
+            self.modal_hoist = replace(hoist, series_compliance=w_s)
 
     def phases(self, kin: Kinematics) -> Jet:
         """θ_i(t) = κ_i l with its time derivatives, ``(n_t, n)``."""
-        h = self.hoist
+        h = self.modal_hoist
         omega = natural_frequencies(h, kin.l, self.n, method="modified", accel=0.0)
         zero = Jet.constant(np.zeros_like(kin.l)[:, None])
         theta0 = omega * kin.l[:, None] / h.wave_velocity(kin.l[:, None])
@@ -169,13 +213,12 @@ class TrueModeBasis:
         return np.sin(theta.f[:, None, :] * xi[:, :, None])
 
     def evaluate(self, kin: Kinematics, xi: np.ndarray, theta: Jet) -> BasisValues:
-        h = self.hoist
+        h = self.modal_hoist
         kappa = theta / kin.length_jet()
-        x = kin.l[:, None] * xi[None, :]
-        U, Ux, DU, DDU = _sine_values(kappa, x, kin)
+        U, Ux, DU, DDU = _sine_values(kappa, xi, kin)
         phi = theta.sin()
         w = h.guide_compliance(kin.l)[:, None]
-        # s_i = U_i(l)/w, finite at w = 0: from α sinθ + β cosθ = 0 (docs/theory.md §6.3)
+        # s_i = U_i(l)/w_b, finite at w_b = 0: from α sinθ + β cosθ = 0 (docs/theory.md §6.3)
         th, c = theta.f, h.wave_velocity(kin.l)[:, None]
         alpha = 1.0 - h.end_mass * w * (th * c / kin.l[:, None]) ** 2
         good = np.abs(alpha) >= 0.5
@@ -183,6 +226,11 @@ class TrueModeBasis:
         with np.errstate(divide="ignore", invalid="ignore"):
             direct = phi.f / w
         s = np.where(good, via_root, direct)
+        # 2 ke U_i(l) U_j(l) = (w_b²/w) s_i s_j with the physical w; ke = inf is capped
+        # at 5e14 N/m where the softened modes do not vanish at the conveyance
+        w_true = self.hoist.guide_compliance(kin.l)[:, None]
+        if h is not self.hoist:
+            w = w**2 / np.maximum(w_true, 1e-15)
         spring = w[:, :, None] * s[:, :, None] * s[:, None, :]
         return BasisValues(U, Ux, DU, DDU, phi.f, phi.f1, phi.f2, spring)
 
@@ -212,8 +260,7 @@ class AssumedModeBasis:
         h = self.hoist
         nc, nq = kin.l.size, xi.size
         kappa = theta / kin.length_jet()  # (n_c, n-1)
-        x = kin.l[:, None] * xi[None, :]
-        S, Sx, DS, DDS = _sine_values(kappa, x, kin)
+        S, Sx, DS, DDS = _sine_values(kappa, xi, kin)
         l, v, a = kin.l[:, None], kin.v[:, None], kin.a[:, None]
         # ξ = x/l at a material point: Dξ/Dt = (v/l)(1 − ξ), D²ξ/Dt² = (1 − ξ)(a/l − 2v²/l²)
         one_m = 1.0 - xi[None, :]
@@ -417,7 +464,7 @@ class GalerkinModel:
             self.basis = AssumedModeBasis(hoist, self.n)
         self.phases = self.basis.phases(kin)  # the root solves, once for the whole grid
 
-    def assemble(self, chunk: int = 512, progress=None):
+    def assemble(self, chunk: int = 128, progress=None):
         """M, C, K ``(n_t, n, n)`` and F ``(n_t, n)`` on the whole grid."""
         nt, n = self.kin.time.size, self.n
         M, C, K = (np.empty((nt, n, n)) for _ in range(3))

@@ -55,6 +55,10 @@ class Hoist:
         If given, a rail-guided hoist: the guides are a constant spring ``2 ke``
         with ``ke = rail_stiffness`` [N/m] (the paper uses 1e8) and no guide mass.
         ``numpy.inf`` gives the pinned limit ``y(l) = 0``.
+    series_compliance : float, optional
+        A compliance [m/N] in series with the guides, 0 for the physical hoist.  The
+        Galerkin basis uses the modes of such a softened hoist so that its conveyance
+        mode never leaves the basis as ke → ∞ (docs/theory.md §6.4).
     """
 
     rho1: float
@@ -65,6 +69,7 @@ class Hoist:
     g: float = 9.81
     guide_stiffness: GuideStiffness = "paper"
     rail_stiffness: float | None = None
+    series_compliance: float = 0.0
 
     def __post_init__(self) -> None:
         for name, unit in (("rho1", "kg/m"), ("m1", "kg"), ("L", "m"), ("g", "m/s^2")):
@@ -138,13 +143,18 @@ class Hoist:
     def guide_compliance(self, l):
         """Lateral compliance of both guide ropes together, ``w = 1/(2 ke)`` [m/N].
 
-        Finite everywhere in ``0 < l <= L`` and zero at ``l = L`` (pinned limit).
+        Finite everywhere in ``0 < l <= L`` and zero at ``l = L`` (pinned limit), plus
+        ``series_compliance``.
 
         Parameters
         ----------
         l : array_like or Jet
             Rope length (conveyance depth) [m].
         """
+        w = self._guide_compliance(l)
+        return w + self.series_compliance if self.series_compliance else w
+
+    def _guide_compliance(self, l):
         if self.rail:
             w = 0.5 / self.rail_stiffness
             if isinstance(l, Jet):
