@@ -79,6 +79,9 @@ _SCHEMA: dict[str, dict[str, tuple[str, str, bool]]] = {
         "beta": (_NUM, "", False),
         "gamma": (_NUM, "", False),
         "quadrature": (_INT, "", False),
+        "method": (_STR, "", False),
+        "elements": (_INT, "", False),
+        "order": (_INT, "", False),
     },
     "output": {
         "above_mass": (_LIST, "m", False),
@@ -125,6 +128,10 @@ class SolverSettings:
         Newmark parameters (average acceleration: 1/4, 1/2).
     quadrature : int or None
         Gauss–Legendre points along the rope (default 2·modes + 12).
+    method : {"modal", "direct"}
+        Galerkin + Newmark, or the spectral-element solution of the PDE.
+    elements, order : int
+        Direct solver: number of spectral elements and their polynomial order.
     """
 
     modes: int = 20
@@ -135,6 +142,9 @@ class SolverSettings:
     beta: float = 0.25
     gamma: float = 0.5
     quadrature: int | None = None
+    method: str = "modal"
+    elements: int = 16
+    order: int = 6
 
 
 @dataclass(frozen=True)
@@ -426,8 +436,19 @@ def _solver_options(sv: dict, modes: int) -> dict:
             f"`solver.quadrature` = {quadrature} is too few points for {modes} modes; "
             f"use at least {modes + 2} (default {2 * modes + 12})"
         )
+    method = sv.get("method", "modal")
+    if method not in ("modal", "direct"):
+        raise CaseFileError(
+            f"`solver.method` = {method!r} is not known; use \"modal\" (Galerkin, default) "
+            "or \"direct\" (spectral elements)"
+        )
+    elements, order = sv.get("elements", 16), sv.get("order", 6)
+    for key, value in (("elements", elements), ("order", order)):
+        if value < 1:
+            raise CaseFileError(f"`solver.{key}` = {value} must be at least 1")
     return {"formulation": formulation, "basis": basis, "beta": float(beta),
-            "gamma": float(gamma), "quadrature": quadrature}
+            "gamma": float(gamma), "quadrature": quadrature, "method": method,
+            "elements": int(elements), "order": int(order)}
 
 
 def _initial(ini: dict) -> InitialState:

@@ -502,6 +502,10 @@ class GalerkinModel:
             return self.basis.shape(self.phases, xi, self.kin)
         return self.basis.shape(self.phases, xi)
 
+    def displacement(self, xi: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """y [m] at relative positions ``xi (n_t, n_x)`` from coordinates ``q (n_t, n)``."""
+        return self.lift(xi) + np.einsum("txn,tn->tx", self.shape(xi), q)
+
     def lift(self, xi: np.ndarray) -> np.ndarray:
         """The head-sheave lift ``h = e (1 − ξ)`` [m] at ``xi (n_t, n_x)``."""
         return self.kin.e[:, None] * (1.0 - np.asarray(xi, dtype=float))

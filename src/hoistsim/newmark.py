@@ -18,7 +18,7 @@ import numpy as np
 
 from .errors import ParameterError, SolverError
 
-__all__ = ["NewmarkResult", "newmark"]
+__all__ = ["NewmarkResult", "newmark", "newmark_stepwise"]
 
 
 @dataclass(frozen=True)
@@ -55,6 +55,10 @@ def newmark(
 ) -> NewmarkResult:
     """Integrate ``M q̈ + C q̇ + K q = F`` from ``(q0, qd0)`` over ``time``.
 
+    All step matrices are factorised at once (batched), so the loop does one
+    matrix–vector product per step.  For systems too large to hold on the whole
+    grid use :func:`newmark_stepwise`.
+
     Parameters
     ----------
     time : (n_t,) array
@@ -68,7 +72,7 @@ def newmark(
     beta, gamma : float
         Newmark parameters, ``0 <= beta <= 1/2``, ``0 < gamma <= 1``.
     progress : callable or None
-        Called as ``progress(n_done)`` every few hundred steps.
+        Called as ``progress(n_done)`` every 1,024 steps and at the end.
 
     Returns
     -------
@@ -87,33 +91,65 @@ def newmark(
             f"`M`, `C`, `K` must have shape {(nt, n, n)} to match `F` {F.shape}; got "
             f"{M.shape}, {C.shape}, {K.shape}"
         )
-    dt = np.diff(time)
-    if np.any(dt <= 0):
-        raise ParameterError("`time` must be strictly increasing")
-    q0, qd0 = np.asarray(q0, dtype=float), np.asarray(qd0, dtype=float)
-    qdd = np.empty((1, n))
-    try:
-        qdd[0] = np.linalg.solve(M[0], F[0] - C[0] @ qd0 - K[0] @ q0)
-        # the step matrices for every step at once: S = M + γ Δt C + β Δt² K
-        g = (gamma * dt)[:, None, None]
-        b = (beta * dt**2)[:, None, None]
-        S_inv = np.linalg.inv(M[1:] + g * C[1:] + b * K[1:])
-        # q̈_{k+1} = S⁻¹F − S⁻¹[C K] (v*, q*): one product per step in the loop below
+    dt = _steps(time)
+    with _singular_is_error():
+        qdd0 = np.linalg.solve(M[0], F[0] - C[0] @ qd0 - K[0] @ q0)
+        # the step matrices for every step at once: S = M + γ Δt C + β Δt² K, and
+        # q̈_{k+1} = S⁻¹F − S⁻¹[C K] (v*, q*): one product per step
+        S_inv = np.linalg.inv(M[1:] + (gamma * dt)[:, None, None] * C[1:]
+                              + (beta * dt**2)[:, None, None] * K[1:])
         G = S_inv @ np.concatenate([C[1:], K[1:]], axis=2)
         f = np.einsum("kij,kj->ki", S_inv, F[1:])
-    except np.linalg.LinAlgError as err:
-        raise SolverError(
-            f"a Newmark step matrix is singular ({err}); the mass matrix must be positive "
-            "definite — check the number of modes against the quadrature"
-        ) from None
-    q = np.empty((nt, n))
-    qd = np.empty((nt, n))
-    qdd = np.concatenate([qdd, np.empty((nt - 1, n))])
-    q[0], qd[0] = q0, qd0
-    c1 = (1.0 - gamma) * dt
-    c2 = (0.5 - beta) * dt**2
-    c3 = beta * dt**2
-    c4 = gamma * dt
+
+    def step(k, pred):
+        return f[k] - G[k] @ pred
+
+    return _integrate(time, step, q0, qd0, qdd0, beta, gamma, progress)
+
+
+def newmark_stepwise(
+    time: np.ndarray,
+    system,
+    q0: np.ndarray,
+    qd0: np.ndarray,
+    *,
+    beta: float = 0.25,
+    gamma: float = 0.5,
+    progress=None,
+    solve=np.linalg.solve,
+) -> NewmarkResult:
+    """Newmark-β for a system given step by step: ``system(k) -> (M, C, K, F)`` at ``time[k]``.
+
+    Each step solves one linear system; memory is O(n²), not O(n_t n²).  ``M, C, K``
+    may be any matrices with ``+``, scalar ``*`` and ``@`` (dense arrays, or
+    :class:`hoistsim.banded.Banded` with ``solve=hoistsim.banded.solve``).
+    Parameters and result as in :func:`newmark`.
+    """
+    beta, gamma = _check(beta, gamma)
+    time = np.asarray(time, dtype=float)
+    dt = _steps(time)
+    M0, C0, K0, F0 = system(0)
+    with _singular_is_error():
+        qdd0 = solve(M0, F0 - C0 @ qd0 - K0 @ q0)
+    n = q0.size
+
+    def step(k, pred):
+        M, C, K, F = system(k + 1)
+        S = M + (gamma * dt[k]) * C + (beta * dt[k] ** 2) * K
+        with _singular_is_error():
+            return solve(S, F - C @ pred[:n] - K @ pred[n:])
+
+    return _integrate(time, step, q0, qd0, qdd0, beta, gamma, progress)
+
+
+def _integrate(time, step, q0, qd0, qdd0, beta, gamma, progress) -> NewmarkResult:
+    """The Newmark recurrence: predict (v*, q*), solve for q̈_{k+1}, correct."""
+    nt, n = time.size, np.size(q0)
+    dt = np.diff(time)
+    q, qd, qdd = np.empty((nt, n)), np.empty((nt, n)), np.empty((nt, n))
+    q[0], qd[0], qdd[0] = q0, qd0, qdd0
+    c1, c2 = (1.0 - gamma) * dt, (0.5 - beta) * dt**2
+    c3, c4 = beta * dt**2, gamma * dt
     pred = np.empty(2 * n)  # (v*, q*)
     vs, qs = pred[:n], pred[n:]
     with np.errstate(invalid="ignore", over="ignore"):  # non-finite states are checked
@@ -123,7 +159,7 @@ def newmark(
             np.multiply(c2[k], qdd[k], out=qs)
             qs += q[k]
             qs += dt[k] * qd[k]
-            acc = f[k] - G[k] @ pred
+            acc = step(k, pred)
             qdd[k + 1] = acc
             q[k + 1] = qs + c3[k] * acc
             qd[k + 1] = vs + c4[k] * acc
@@ -137,6 +173,28 @@ def newmark(
     if progress is not None:
         progress(nt - 1)
     return NewmarkResult(q, qd, qdd, beta, gamma)
+
+
+def _steps(time: np.ndarray) -> np.ndarray:
+    dt = np.diff(time)
+    if dt.size == 0 or np.any(dt <= 0):
+        raise ParameterError("`time` must have at least two strictly increasing values")
+    return dt
+
+
+class _singular_is_error:
+    """Turn a singular step matrix into a SolverError that says what to check."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, err, tb):
+        if kind is not None and issubclass(kind, np.linalg.LinAlgError):
+            raise SolverError(
+                f"a Newmark step matrix is singular ({err}); the mass matrix must be positive "
+                "definite — check the number of modes against the quadrature"
+            ) from None
+        return False
 
 
 def _nonfinite(time, q, upto) -> None:

@@ -13,12 +13,13 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__
+from . import __version__, banded
 from .case import Case
 from .errors import ParameterError
 from .frequencies import Crossing, natural_frequencies, resonance_crossings
+from .direct import DirectModel
 from .galerkin import GalerkinModel, Kinematics, kinematics
-from .newmark import newmark
+from .newmark import newmark, newmark_stepwise
 
 __all__ = ["SimulationResult", "simulate"]
 
@@ -55,6 +56,10 @@ class SimulationResult:
         Where ω_i(t) crosses an excitation frequency.
     settings : dict
         Solver settings actually used.
+    model : GalerkinModel or DirectModel
+        The discretisation, which evaluates the field from ``state``.
+    state : (n_t, n_state) ndarray
+        ``q`` for the modal solver, the nodal values for the direct solver.
     """
 
     case: Case
@@ -71,7 +76,8 @@ class SimulationResult:
     displacement_at_depth: np.ndarray
     crossings: tuple[Crossing, ...]
     settings: dict
-    model: GalerkinModel = field(repr=False, compare=False)
+    model: Any = field(repr=False, compare=False)
+    state: np.ndarray = field(repr=False, compare=False)
     status: str = "success"
     message: str = "The run reached t_end."
 
@@ -95,10 +101,7 @@ class SimulationResult:
         xi = np.asarray(xi, dtype=float)
         if xi.ndim == 1:
             xi = np.broadcast_to(xi, (self.time.size, xi.size))
-        inside = (xi >= 0.0) & (xi <= 1.0)
-        xc = np.clip(xi, 0.0, 1.0)
-        y = self.model.lift(xc) + np.einsum("txn,tn->tx", self.model.shape(xc), self.q)
-        return np.where(inside, y, np.nan)
+        return _at(self.model, self.state, xi)
 
     def field(self, n_points: int = 51) -> tuple[np.ndarray, np.ndarray]:
         """``y(x, t)`` on ``n_points`` equally spaced ``ξ = x/l``: ``(xi, (n_t, n_points))``."""
@@ -179,78 +182,132 @@ def _progress_bar(total: int, enabled: bool | None, desc: str):
 def simulate(
     case: Case,
     *,
+    method: str | None = None,
     formulation: str | None = None,
     basis: str | None = None,
     modes: int | None = None,
     dt: float | None = None,
+    elements: int | None = None,
+    order: int | None = None,
     progress: bool | None = None,
 ) -> SimulationResult:
-    """Lateral response of the hoist in ``case`` along its motion (Galerkin + Newmark-β).
+    """Lateral response of the hoist in ``case`` along its motion.
 
     Parameters
     ----------
     case : Case
+    method : {"modal", "direct"}, optional
+        Galerkin on time-varying modes with Newmark-β (default), or the spectral-element
+        solution of the PDE in ξ = x/l (docs/theory.md §8).  Overrides ``solver.method``.
     formulation : {"consistent", "paper"}, optional
-        Overrides ``solver.formulation``.
+        Modal only; overrides ``solver.formulation``.
     basis : {"true", "amm"}, optional
-        Overrides ``solver.basis``.
+        Modal only; overrides ``solver.basis``.
     modes : int, optional
-        Overrides ``solver.modes``.
+        Overrides ``solver.modes`` (for the direct solver: the number of orders its field
+        is projected on).
     dt : float, optional
         Overrides ``solver.dt`` [s].
+    elements, order : int, optional
+        Direct only: spectral elements and their polynomial order.
     progress : bool or None
         Show a progress bar on stderr; None: only on a terminal.
     """
-    sv = case.solver
-    formulation = formulation or sv.formulation
-    basis = basis or sv.basis
-    n = int(modes if modes is not None else sv.modes)
-    step = float(dt if dt is not None else sv.dt)
-    if step <= 0 or not np.isfinite(step):
-        raise ParameterError(f"`solver.dt` = {step:g} s must be positive")
     from .motion import time_grid
 
+    sv = case.solver
+    method = method or sv.method
+    if method not in ("modal", "direct"):
+        raise ParameterError(f"`solver.method` = {method!r} is not known; use \"modal\" or "
+                             "\"direct\"")
+    n = int(modes if modes is not None else sv.modes)
+    step = float(dt if dt is not None else sv.dt)
+    if not (np.isfinite(step) and step > 0):
+        raise ParameterError(f"`solver.dt` = {step:g} s must be positive")
     time = time_grid(case.t_end, step)
     kin = kinematics(case.motion, case.excitation, time)
     case.hoist.check_length("motion length", kin.l)
     case.hoist.check_acceleration("motion acceleration", kin.a)
-    model = GalerkinModel(case.hoist, kin, n, formulation=formulation, basis=basis,
-                          n_quad=sv.quadrature)
     nt = time.size
-    update, close = _progress_bar(2 * nt, progress, "hoistsim")
-    try:
-        M, C, K, F = model.assemble(progress=update)
-        q0, qd0 = initial_state(case, model, M[0])
-        done = (lambda k: update(nt + k)) if update else None
-        res = newmark(time, M, C, K, F, q0, qd0, beta=sv.beta, gamma=sv.gamma, progress=done)
-    finally:
-        close()
-    phi = model.shape(np.ones(1))[:, 0, :]
-    Y = np.einsum("tn,tn->t", phi, res.q)
+    if method == "modal":
+        formulation = formulation or sv.formulation
+        basis = basis or sv.basis
+        model = GalerkinModel(case.hoist, kin, n, formulation=formulation, basis=basis,
+                              n_quad=sv.quadrature)
+        update, close = _progress_bar(2 * nt, progress, "hoistsim")
+        try:
+            M, C, K, F = model.assemble(progress=update)
+            q0, qd0 = initial_state(case, model, M[0])
+            done = (lambda k: update(nt + k)) if update else None
+            res = newmark(time, M, C, K, F, q0, qd0, beta=sv.beta, gamma=sv.gamma,
+                          progress=done)
+        finally:
+            close()
+        state, q, q_dot = res.q, res.q, res.qd
+        phi = model.shape(np.ones(1))[:, 0, :]
+        extra = {"formulation": formulation, "basis": model.basis.name,
+                 "quadrature": int(model.xi.size)}
+    else:
+        model = DirectModel(case.hoist, kin, elements or sv.elements, order or sv.order)
+        u0, ud0 = model.initial_state(case)
+        update, close = _progress_bar(nt, progress, "hoistsim direct")
+        try:
+            res = newmark_stepwise(time, model.system, u0, ud0, beta=sv.beta, gamma=sv.gamma,
+                                   progress=update, solve=banded.solve)
+        finally:
+            close()
+        state = model.full_state(res.q)
+        q, phi = project_on_modes(case.hoist, kin, model, state, n)
+        q_dot = np.gradient(q, time, axis=0)
+        extra = {"formulation": "pde", "basis": "spectral-elements",
+                 "elements": model.mesh.elements, "order": model.mesh.order,
+                 "degrees_of_freedom": model.n_dof}
+    Y = np.einsum("tn,tn->t", phi, q) if method == "modal" else state[:, -1]
     above = np.asarray(case.output.above_mass, dtype=float)
-    y_above = _at(model, res.q, 1.0 - above[None, :] / kin.l[:, None])
+    y_above = _at(model, state, 1.0 - above[None, :] / kin.l[:, None])
     depths = np.asarray(case.output.depths, dtype=float)
-    y_depth = _at(model, res.q, depths[None, :] / kin.l[:, None])
+    y_depth = _at(model, state, depths[None, :] / kin.l[:, None])
     omega = natural_frequencies(case.hoist, kin.l, n, method="modified", accel=kin.a)
     crossings = resonance_crossings(time, kin.l, omega, case.excitation.frequencies)
     settings = {
-        "method": "modal", "formulation": formulation, "basis": model.basis.name, "modes": n,
-        "dt": step, "t_end": float(time[-1]), "beta": res.beta, "gamma": res.gamma,
-        "quadrature": int(model.xi.size), "initial": case.initial.kind,
-        "field_points": int(case.output.field_points),
+        "method": method, "modes": n, "dt": step, "t_end": float(time[-1]),
+        "beta": res.beta, "gamma": res.gamma, "initial": case.initial.kind,
+        "field_points": int(case.output.field_points), **extra,
     }
     return SimulationResult(
-        case, time, kin, omega, res.q, res.qd, phi, Y, above, y_above, depths, y_depth,
-        crossings, settings, model,
+        case, time, kin, omega, q, q_dot, phi, Y, above, y_above, depths, y_depth,
+        crossings, settings, model, state,
     )
 
 
-def _at(model: GalerkinModel, q: np.ndarray, xi: np.ndarray) -> np.ndarray:
+def project_on_modes(hoist, kin: Kinematics, direct: DirectModel, u: np.ndarray, n: int):
+    """The orders of a direct solution: its projection on the true modes.
+
+    ``q(t) = M(t)⁻¹ b(t)``, ``b_j = ρ1 ∫ U_j (y − h) dx + (m1 + me) U_j(l) Y`` — the
+    coordinates of the true-mode expansion closest to ``y`` in the kinetic-energy norm.
+
+    Returns
+    -------
+    q : (n_t, n) ndarray; phi : (n_t, n) ndarray of ``U_i(l)``.
+    """
+    g = GalerkinModel(hoist, kin, n)
+    xi, wq = g.xi, g.wq
+    B = direct.mesh.interpolation(xi)  # (n_q, n_dof), constant
+    y = u @ B.T  # (n_t, n_q)
+    U = g.shape(xi)  # (n_t, n_q, n)
+    phi = g.shape(np.ones(1))[:, 0, :]
+    W = hoist.rho1 * kin.l[:, None] * wq[None, :]
+    b = np.einsum("tq,tqj->tj", W * (y - g.lift(np.broadcast_to(xi, y.shape))), U)
+    b += hoist.end_mass * phi * u[:, -1:]
+    M = np.swapaxes(U * W[:, :, None], 1, 2) @ U + hoist.end_mass * phi[:, :, None] * phi[:, None, :]
+    return np.linalg.solve(M, b[..., None])[..., 0], phi
+
+
+def _at(model, state: np.ndarray, xi: np.ndarray) -> np.ndarray:
     """y at relative positions ``xi (n_t, n_x)``; NaN outside the rope (ξ < 0 or ξ > 1)."""
-    xi = np.broadcast_to(xi, (q.shape[0], xi.shape[1]))
+    xi = np.broadcast_to(np.asarray(xi, dtype=float), (state.shape[0], np.shape(xi)[-1]))
     inside = (xi >= -1e-12) & (xi <= 1.0 + 1e-12)
-    xc = np.clip(xi, 0.0, 1.0)
-    y = model.lift(xc) + np.einsum("txn,tn->tx", model.shape(xc), q)
+    y = model.displacement(np.clip(xi, 0.0, 1.0), state)
     return np.where(inside, y, np.nan)
 
 

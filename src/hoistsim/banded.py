@@ -1,0 +1,69 @@
+"""A small banded square matrix: enough algebra for a Newmark step (+, scalar ·, @, solve).
+
+Storage is LAPACK's (``scipy.linalg.solve_banded`` with ``l = u = p``):
+``ab[p + i − j, j] = A[i, j]``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import solve_banded
+
+__all__ = ["Banded", "solve"]
+
+
+class Banded:
+    """Square matrix of half-bandwidth ``p`` stored as ``ab (2p + 1, n)``."""
+
+    __array_ufunc__ = None  # ``float * Banded`` uses Banded.__rmul__
+
+    def __init__(self, ab: np.ndarray, p: int) -> None:
+        self.ab, self.p = ab, p
+
+    @classmethod
+    def from_dense(cls, A: np.ndarray, p: int) -> Banded:
+        n = A.shape[0]
+        ab = np.zeros((2 * p + 1, n))
+        for d in range(-p, p + 1):  # d = i − j
+            i = np.arange(max(0, d), min(n, n + d))
+            ab[p + d, i - d] = A[i, i - d]
+        if not np.allclose(cls(ab, p).todense(), A, rtol=0, atol=1e-12 * np.abs(A).max()):
+            raise ValueError(f"matrix is not banded with half-bandwidth {p}")
+        return cls(ab, p)
+
+    def todense(self) -> np.ndarray:
+        n, p = self.ab.shape[1], self.p
+        A = np.zeros((n, n))
+        for d in range(-p, p + 1):
+            i = np.arange(max(0, d), min(n, n + d))
+            A[i, i - d] = self.ab[p + d, i - d]
+        return A
+
+    def __add__(self, other: Banded) -> Banded:
+        return Banded(self.ab + other.ab, self.p)
+
+    def __mul__(self, c: float) -> Banded:
+        return Banded(c * self.ab, self.p)
+
+    __rmul__ = __mul__
+
+    def __matmul__(self, x: np.ndarray) -> np.ndarray:
+        # y_i = Σ_r ab[r, i + p − r] x_{i + p − r}: sums along the shifted rows of ab·x
+        n, p = self.ab.shape[1], self.p
+        Z = np.zeros((2 * p + 1, n + 2 * p))
+        np.multiply(self.ab, x, out=Z[:, p : p + n])
+        r = np.arange(2 * p + 1)
+        windows = np.lib.stride_tricks.sliding_window_view(Z, n, axis=1)
+        return windows[r, 2 * p - r].sum(axis=0)
+
+    def add_to_diagonal(self, index: int, value: float) -> Banded:
+        ab = self.ab.copy()
+        ab[self.p, index] += value
+        return Banded(ab, self.p)
+
+
+def solve(A, b: np.ndarray) -> np.ndarray:
+    """Solve ``A x = b`` for a :class:`Banded` or dense ``A``."""
+    if isinstance(A, Banded):
+        return solve_banded((A.p, A.p), A.ab, b, check_finite=False)
+    return np.linalg.solve(A, b)

@@ -1,0 +1,118 @@
+"""The direct (high-fidelity) solver: the PDE on the fixed domain ξ = x/l(t) ∈ [0, 1].
+
+The lateral displacement ``y(x,t) = u(ξ,t)`` is discretised by spectral elements in ξ;
+the head-sheave node is driven by e(t) and the last node *is* the conveyance.  The
+semi-discrete equations are the Euler–Lagrange equations of the discretised
+Lagrangian (docs/theory.md §8)
+
+    L = ½ ∫₀¹ ρ1 l (u_t + (v/l)(1 − ξ) u_ξ)² dξ + ½ (m1 + me) u_t(1)²
+        − ½ ∫₀¹ T1 u_ξ² / l dξ − ½ (2 ke) u(1)²,
+
+which share no modal assumption with the Galerkin solver and inherit the energy
+balance of the PDE (no spurious growth when hoisting):
+
+    Mass ü + C u̇ + K u = 0,
+    Mass = ρ1 l P0 + (m1 + me) e_N e_Nᵀ,
+    C    = ρ1 v (P0 + P1 − P1ᵀ),
+    K    = ρ1 a P1 − (ρ1 v²/l) P2 + ((g − a)/l)(m1 D0 + ρ1 l D1) + 2 ke e_N e_Nᵀ.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .banded import Banded
+from .fem import SpectralMesh
+from .galerkin import Kinematics
+from .model import Hoist
+
+__all__ = ["DirectModel"]
+
+
+class DirectModel:
+    """Spectral-element model of the hoist on ξ ∈ [0, 1].
+
+    Parameters
+    ----------
+    hoist : Hoist
+    kin : Kinematics
+        Prescribed motion and excitation on the time grid.
+    elements : int
+        Number of spectral elements.
+    order : int
+        Polynomial order of each element.
+    """
+
+    def __init__(self, hoist: Hoist, kin: Kinematics, elements: int = 16, order: int = 6):
+        self.hoist, self.kin = hoist, kin
+        self.mesh = SpectralMesh(int(elements), int(order))
+        m = self.mesh.matrices()
+        m["skew"] = m["P0"] + m["P1"] - m["P1"].T
+        self.n_dof = self.mesh.n_dof
+        p = self.mesh.order
+        f = slice(1, None)  # free nodes; node 0 is driven by e(t)
+        self._free = {k: Banded.from_dense(v[f, f], p) for k, v in m.items()}
+        self._top = {k: v[f, 0] for k, v in m.items()}
+        # 2 ke, capped at 5e14 N/m where the guides pin the conveyance (l = L)
+        self._spring = 1.0 / np.maximum(hoist.guide_compliance(kin.l), 1e-15)
+
+    # ------------------------------------------------------------------
+    def coefficients(self, k: int) -> dict[str, float]:
+        """The scalar coefficients of the constant matrices at time index ``k``."""
+        h, kin = self.hoist, self.kin
+        l, v, a = kin.l[k], kin.v[k], kin.a[k]
+        ga = h.g - a
+        return {
+            "mass_P0": h.rho1 * l,
+            "damp": h.rho1 * v,
+            "K_P1": h.rho1 * a,
+            "K_P2": -h.rho1 * v * v / l,
+            "K_D0": ga * h.m1 / l,
+            "K_D1": ga * h.rho1,
+        }
+
+    def system(self, k: int):
+        """Mass, damping, stiffness (banded) and load on the free nodes at time index ``k``."""
+        c = self.coefficients(k)
+        fr, tp = self._free, self._top
+        last = self.n_dof - 2
+        M = (c["mass_P0"] * fr["P0"]).add_to_diagonal(last, self.hoist.end_mass)
+        C = c["damp"] * fr["skew"]
+        K = (c["K_P1"] * fr["P1"] + c["K_P2"] * fr["P2"] + c["K_D0"] * fr["D0"]
+             + c["K_D1"] * fr["D1"]).add_to_diagonal(last, self._spring[k])
+        kin = self.kin
+        m_top = c["mass_P0"] * tp["P0"]
+        c_top = c["damp"] * tp["skew"]
+        k_top = (c["K_P1"] * tp["P1"] + c["K_P2"] * tp["P2"] + c["K_D0"] * tp["D0"]
+                 + c["K_D1"] * tp["D1"])
+        F = -(m_top * kin.edd[k] + c_top * kin.ed[k] + k_top * kin.e[k])
+        return M, C, K, F
+
+    def full_state(self, u_free: np.ndarray) -> np.ndarray:
+        """Nodal values ``(n_t, n_dof)`` with the driven head-sheave node prepended."""
+        return np.concatenate([self.kin.e[:, None], u_free], axis=1)
+
+    def displacement(self, xi: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """y [m] at relative positions ``xi (n_t, n_x)`` from nodal values ``u (n_t, n_dof)``."""
+        out = np.empty(xi.shape)
+        for j in range(xi.shape[1]):
+            B = self.mesh.interpolation(xi[:, j])
+            out[:, j] = np.einsum("tk,tk->t", B, u)
+        return out
+
+    def initial_state(self, case) -> tuple[np.ndarray, np.ndarray]:
+        """Free-node ``u(0)``, ``u̇(0)`` for the case's ``[initial]`` table (nodal interpolation).
+
+        ``rest`` is the paper's ``ȳ = ȳ_t = 0``: ``y = e(0)(1 − ξ)``, ``y_t = ė(0)(1 − ξ)``.
+        ``sine``: ``y = A sin(πξ)`` with ``y_t = 0`` (the motion starts from rest).
+        """
+        xi = self.mesh.nodes[1:]
+        e0, ed0 = float(self.kin.e[0]), float(self.kin.ed[0])
+        v, l = float(self.kin.v[0]), float(self.kin.l[0])
+        if case.initial.kind == "sine":
+            A = case.initial.amplitude
+            y, y_t, y_x = A * np.sin(np.pi * xi), 0.0 * xi, A * np.pi / l * np.cos(np.pi * xi)
+        else:
+            y, y_t, y_x = e0 * (1.0 - xi), ed0 * (1.0 - xi), -e0 / l + 0.0 * xi
+        # the state is u(ξ, t) = y(l ξ, t): at fixed ξ, u_t = y_t + ξ v y_x
+        return y, y_t + xi * v * y_x
