@@ -15,9 +15,9 @@ import numpy as np
 
 from . import __version__, banded
 from .case import Case
+from .direct import DirectModel
 from .errors import ParameterError
 from .frequencies import Crossing, natural_frequencies, resonance_crossings
-from .direct import DirectModel
 from .galerkin import GalerkinModel, Kinematics, kinematics
 from .newmark import newmark, newmark_stepwise
 
@@ -299,7 +299,8 @@ def project_on_modes(hoist, kin: Kinematics, direct: DirectModel, u: np.ndarray,
     W = hoist.rho1 * kin.l[:, None] * wq[None, :]
     b = np.einsum("tq,tqj->tj", W * (y - g.lift(np.broadcast_to(xi, y.shape))), U)
     b += hoist.end_mass * phi * u[:, -1:]
-    M = np.swapaxes(U * W[:, :, None], 1, 2) @ U + hoist.end_mass * phi[:, :, None] * phi[:, None, :]
+    M = np.swapaxes(U * W[:, :, None], 1, 2) @ U
+    M += hoist.end_mass * phi[:, :, None] * phi[:, None, :]
     return np.linalg.solve(M, b[..., None])[..., 0], phi
 
 
