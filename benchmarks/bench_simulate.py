@@ -37,4 +37,5 @@ if __name__ == "__main__":
     print(f"  roots and derivatives of the basis : {t_basis:.3f} s")
     print(f"  assembly of M, C, K, F             : {t_assemble:.3f} s")
     print(f"  Newmark-beta                       : {t_newmark:.3f} s")
-    print(f"  rest (outputs, frequencies, setup) : {total - t_basis - t_assemble - t_newmark:.3f} s")
+    rest = total - t_basis - t_assemble - t_newmark
+    print(f"  rest (outputs, frequencies, setup) : {rest:.3f} s")

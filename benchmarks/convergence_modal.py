@@ -3,7 +3,6 @@
     python benchmarks/convergence_modal.py > /tmp/modal.md
 """
 
-from dataclasses import replace
 
 import numpy as np
 

@@ -208,6 +208,13 @@ def profile(case, out, plot) -> None:
 @click.option("--out", required=True, type=click.Path(dir_okay=False),
               help="Output NetCDF file (time [s], mode, above_mass [m]; every variable with "
                    "units).")
+@click.option("--method", type=click.Choice(["modal", "direct"]), default=None,
+              help="modal: Galerkin on time-varying modes + Newmark (default); direct: "
+                   "spectral elements on x/l, the independent high-fidelity solver.")
+@click.option("--elements", type=click.IntRange(min=1), default=None,
+              help="Direct solver: number of spectral elements (default 16).")
+@click.option("--order", type=click.IntRange(min=1), default=None,
+              help="Direct solver: polynomial order of the elements (default 6).")
 @click.option("--formulation", type=click.Choice(["consistent", "paper"]), default=None,
               help="consistent: weak form with the conveyance equation as natural boundary "
                    "condition (default); paper: Eq. (23) as printed.")
@@ -224,7 +231,8 @@ def profile(case, out, plot) -> None:
 @click.option("--progress/--no-progress", default=None,
               help="Progress bar on stderr (default: only on a terminal).")
 @_guarded
-def simulate_cmd(case, out, formulation, basis, modes, dt, plot_dir, csv, progress) -> None:
+def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, dt, plot_dir,
+                 csv, progress) -> None:
     """Lateral response of the hoist in CASE along its motion (NetCDF, optional CSV, plots)."""
     from pathlib import Path
 
@@ -234,8 +242,8 @@ def simulate_cmd(case, out, formulation, basis, modes, dt, plot_dir, csv, progre
     c = _case(case)
     if dt is not None and not (np.isfinite(dt) and dt > 0):
         raise ParameterError(f"`--dt` = {dt:g} s must be positive")
-    res = simulate(c, formulation=formulation, basis=basis, modes=modes, dt=dt,
-                   progress=progress)
+    res = simulate(c, method=method, formulation=formulation, basis=basis, modes=modes, dt=dt,
+                   elements=elements, order=order, progress=progress)
     if plot_dir:
         from . import plots
 
@@ -252,11 +260,13 @@ def simulate_cmd(case, out, formulation, basis, modes, dt, plot_dir, csv, progre
             cols.append(res.displacement_above_mass[:, j])
         write_csv(Path(out).with_suffix(".csv"), header, cols)
     write_netcdf(res.to_xarray(), out)
-    Y = np.abs(res.mass_displacement)
-    k = int(np.argmax(Y))
-    click.echo(f"wrote {out}: {res.time.size} steps, {res.q.shape[1]} modes "
-               f"({res.settings['formulation']}, basis {res.settings['basis']})", err=True)
-    click.echo(f"max |Y| = {Y[k]:.6g} m at t = {res.time[k]:.2f} s, l = {res.kin.l[k]:.2f} m")
+    from .summary import peak
+
+    Ymax, t_max = peak(res.time, res.mass_displacement)
+    click.echo(f"wrote {out}: {res.time.size} steps, {res.settings['method']} "
+               f"({res.settings['formulation']}, {res.settings['basis']})", err=True)
+    click.echo(f"max |Y| = {Ymax:.6g} m at t = {t_max:.2f} s, "
+               f"l = {np.interp(t_max, res.time, res.kin.l):.2f} m")
 
 
 if __name__ == "__main__":  # pragma: no cover
