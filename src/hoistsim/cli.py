@@ -17,7 +17,7 @@ from . import __version__
 from .case import Case, load_case
 from .errors import HoistsimError, ParameterError, SolverError
 from .frequencies import METHODS, frequencies_along, natural_frequencies
-from .io import write_csv
+from .io import write_csv, write_table
 
 
 def _fail(message: str, status: int) -> None:
@@ -250,6 +250,10 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
         folder = Path(plot_dir)
         plots.fig5_response(res, folder / "fig5.png")
         plots.fig6_coordinates(res, folder / "fig6.png")
+        if res.settings.get("formulation") != "paper":
+            from .energy import energy
+
+            plots.fig7_energy(energy(res), folder / "fig7.png")
     if csv:
         k = res.kin
         cols = [res.time, k.l, k.v, k.a, k.e, res.mass_displacement]
@@ -267,6 +271,55 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
                f"({res.settings['formulation']}, {res.settings['basis']})", err=True)
     click.echo(f"max |Y| = {Ymax:.6g} m at t = {t_max:.2f} s, "
                f"l = {np.interp(t_max, res.time, res.kin.l):.2f} m")
+
+
+# ----------------------------------------------------------------------------
+@main.command()
+@click.argument("case", type=click.Path(dir_okay=False))
+@click.option("--out", required=True, type=click.Path(dir_okay=False),
+              help="Output CSV, one row per direction: direction,fraction_energy_rate_negative,"
+                   "energy_start,energy_end,verdict,... [J]; the energy series go to the "
+                   "NetCDF file of the same name.")
+@click.option("--amplitude", type=float, default=0.01, show_default=True,
+              help="Initial amplitude A [m] of y(x,0) = A sin(pi x/l(0)), at rest, e = 0.")
+@click.option("--method", type=click.Choice(["modal", "direct"]), default=None,
+              help="Solver (default: the case's, modal).")
+@click.option("--modes", type=click.IntRange(min=1), default=None, help="Number of modes.")
+@click.option("--dt", type=float, default=None, help="Time step [s].")
+@click.option("--plot", "plot_dir", type=click.Path(file_okay=False), default=None,
+              help="Folder for Fig. 8 (dE/dt when lowering and hoisting, by term).")
+@click.option("--progress/--no-progress", default=None,
+              help="Progress bar on stderr (default: only on a terminal).")
+@_guarded
+def stability(case, out, amplitude, method, modes, dt, plot_dir, progress) -> None:
+    """Free vibration along CASE's motion and its reverse: the sign of dE/dt [W]."""
+    from pathlib import Path
+
+    from .io import write_netcdf
+    from .stability import stability as run
+
+    c = _case(case)
+    if not (np.isfinite(amplitude) and amplitude != 0):
+        raise ParameterError(f"`--amplitude` = {amplitude:g} m must be a non-zero number")
+    if dt is not None and not (np.isfinite(dt) and dt > 0):
+        raise ParameterError(f"`--dt` = {dt:g} s must be positive")
+    kw = {k: v for k, v in (("modes", modes), ("dt", dt)) if v is not None}
+    res = run(c, amplitude=amplitude, method=method, progress=progress, **kw)
+    cols = ["direction", "fraction_energy_rate_negative", "energy_start", "energy_end",
+            "verdict", "energy_max", "work_top_flux", "work_jerk", "work_guide",
+            "fraction_energy_rate_paper_negative"]
+    rows = [[getattr(d, k) for k in cols] for d in res.directions]
+    if plot_dir:
+        from . import plots
+
+        plots.fig8_stability(res, Path(plot_dir) / "fig8.png")
+    write_netcdf(res.to_xarray(), Path(out).with_suffix(".nc"))
+    write_table(out, cols, rows)
+    click.echo(f"{'direction':<9} {'dE/dt<0':>8} {'E start [J]':>12} {'E end [J]':>12} "
+               f"{'verdict':<8} main driver (work of the term)")
+    for d in res.directions:
+        click.echo(f"{d.direction:<9} {100 * d.fraction_energy_rate_negative:>7.1f}% "
+                   f"{d.energy_start:>12.5g} {d.energy_end:>12.5g} {d.verdict:<8} {d.driver}")
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -94,13 +94,15 @@ class SpectralMesh:
             out["D1"][ix] += (dV * (w * one_m)[:, None]).T @ dV
         return out
 
-    def interpolation(self, xi: np.ndarray) -> np.ndarray:
-        """Matrix ``(n_x, n_dof)`` that evaluates the FE field at points ``xi`` in [0, 1]."""
+    def interpolation(self, xi: np.ndarray, derivative: bool = False) -> np.ndarray:
+        """Matrix ``(n_x, n_dof)`` that evaluates the field (or ``d/dξ``) at ``xi`` in [0, 1]."""
         xi = np.clip(np.asarray(xi, dtype=float), 0.0, 1.0)
         e = np.minimum((xi * self.elements).astype(int), self.elements - 1)
         h = 1.0 / self.elements
         local = 2.0 * (xi - e * h) / h - 1.0
-        V, _ = _lagrange(self._ref, local)  # (n_x, p + 1), all points at once
+        V, dV = _lagrange(self._ref, local)  # (n_x, p + 1), all points at once
+        if derivative:
+            V = dV * (2.0 / h)
         out = np.zeros((xi.size, self.n_dof))
         cols = e[:, None] * self.order + np.arange(self.order + 1)[None, :]
         out[np.arange(xi.size)[:, None], cols] = V

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["atomic_path", "write_csv", "write_netcdf"]
+__all__ = ["atomic_path", "write_csv", "write_netcdf", "write_table"]
 
 
 @contextlib.contextmanager
@@ -44,3 +44,16 @@ def write_netcdf(dataset, path: str | Path) -> None:
     """Write an ``xarray.Dataset`` to NetCDF-4 atomically."""
     with atomic_path(path) as tmp:
         dataset.to_netcdf(tmp, engine="netcdf4")
+
+
+def write_table(path: str | Path, header: Sequence[str], rows) -> None:
+    """Write rows of mixed text and numbers as CSV (numbers with 10 digits), atomically."""
+    import csv
+
+    def cell(x):
+        return f"{x:.10g}" if isinstance(x, float) else str(x)
+
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        w.writerows([[cell(x) for x in r] for r in rows])

@@ -98,6 +98,14 @@ class PiecewiseJerkProfile:
         """Rope length at the end of the motion [m]."""
         return float(self(np.array([self.duration])).length[0])
 
+    def reversed(self) -> PiecewiseJerkProfile:
+        """The same motion run backwards, ``l_r(t) = l(T − t)`` (lowering ↔ hoisting)."""
+        d = self.durations[::-1]
+        a_end = (self.a0 + self.jerks * self.durations)[::-1]  # a at each segment's end
+        kind = f"{self.kind} (reversed)" if not self.kind.endswith("(reversed)") else \
+            self.kind.removesuffix(" (reversed)")
+        return _assemble(self.l_end, d, a_end, -self.jerks[::-1], kind)
+
     def __call__(self, t) -> MotionState:
         """Evaluate the motion at times ``t`` [s] (array, any shape flattened to 1-D)."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
@@ -253,6 +261,10 @@ class TableProfile:
     @property
     def duration(self) -> float:
         return float(self.t[-1])
+
+    def reversed(self) -> TableProfile:
+        """The same motion run backwards, ``l_r(t) = l(T − t)``."""
+        return TableProfile(self.t[-1] - self.t[::-1], self.l[::-1], self.smoothing)
 
     @property
     def l_start(self) -> float:

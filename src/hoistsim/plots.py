@@ -17,7 +17,10 @@ import numpy as np  # noqa: E402
 
 from .io import atomic_path  # noqa: E402
 
-__all__ = ["fig2_profile", "fig3_frequencies", "fig4_rail", "fig5_response", "fig6_coordinates"]
+__all__ = [
+    "fig2_profile", "fig3_frequencies", "fig4_rail", "fig5_response", "fig6_coordinates",
+    "fig7_energy", "fig8_stability",
+]
 
 _METHOD_STYLE = {
     "modified": dict(color="C0", ls="-", label="modified c(t)"),
@@ -28,6 +31,7 @@ _METHOD_STYLE = {
 
 
 def _save(fig, path: str | Path) -> None:
+    fig.tight_layout()
     with atomic_path(path) as tmp:
         fmt = Path(path).suffix.lstrip(".") or "png"
         fig.savefig(tmp, dpi=150, bbox_inches="tight", format=fmt)
@@ -127,5 +131,49 @@ def fig6_coordinates(result, path, *, n_show: int = 6):
         ax[i].set_ylabel(f"q{i + 1} [m]")
         ax[i].grid(alpha=0.3)
     ax[0].set_title("Generalised coordinates (red: ω_i(t) = excitation frequency)")
+    ax[-1].set_xlabel("time t [s]")
+    _save(fig, path)
+
+
+def fig7_energy(history, path, *, title="Vibration energy under the head-sheave excitation"):
+    """Fig. 7: (a) E(t) [J]; (b) dE/dt [W] — corrected, numerical and as printed."""
+    fig, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 5.5))
+    t = history.time
+    ax[0].plot(t, history.energy, "k-", lw=0.8)
+    ax[0].set_ylabel("E [J]")
+    ax[0].set_title("a) " + title)
+    ax[1].plot(t, history.energy_rate_paper, color="C1", lw=0.7, label="Eq. (29) as printed")
+    ax[1].plot(t, history.energy_rate_numeric, color="0.6", lw=2.0, label="numerical dE/dt")
+    ax[1].plot(t, history.energy_rate, "k-", lw=0.7, label="corrected control volume")
+    ax[1].set_ylabel("dE/dt [W]")
+    ax[1].set_title("b) rate of change of the energy")
+    ax[1].legend(loc="upper left", fontsize=8)
+    for a in ax:
+        a.grid(alpha=0.3)
+    ax[1].set_xlabel("time t [s]")
+    _save(fig, path)
+
+
+def fig8_stability(stability_result, path):
+    """Fig. 8: dE/dt [W] of the free vibration, (a) lowering and (b) hoisting, by term."""
+    dirs = stability_result.directions
+    fig, ax = plt.subplots(len(dirs), 1, figsize=(7, 2.8 * len(dirs)))
+    ax = np.atleast_1d(ax)
+    for a, d in zip(ax, dirs, strict=True):
+        h, t = d.history, d.history.time
+        a.plot(t, h.energy_rate, "k-", lw=0.9, label="dE/dt (corrected)")
+        a.plot(t, h.top_flux, color="C0", lw=0.7, label="head-sheave flux")
+        a.plot(t, h.guide_term, color="C3", lw=0.7, label="guide stiffness")
+        a.plot(t, h.jerk_term, color="C2", lw=0.7, label="jerk")
+        a.plot(t, h.energy_rate_paper, color="C1", ls="--", lw=0.7, label="Eq. (29) as printed")
+        a.axhline(0.0, color="0.5", lw=0.5)
+        a.set_ylabel("dE/dt [W]")
+        a.set_title(f"{d.direction}: dE/dt < 0 for {100 * d.fraction_energy_rate_negative:.0f} % "
+                    f"of the time, E {d.energy_start:.3g} → {d.energy_end:.3g} J ({d.verdict})",
+                    fontsize=9)
+        a.grid(alpha=0.3)
+        lim = np.nanpercentile(np.abs(h.energy_rate), 99.5)
+        a.set_ylim(-1.3 * lim, 1.3 * lim)
+    ax[0].legend(loc="upper left", fontsize=7, ncol=2)
     ax[-1].set_xlabel("time t [s]")
     _save(fig, path)

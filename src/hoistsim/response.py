@@ -58,8 +58,9 @@ class SimulationResult:
         Solver settings actually used.
     model : GalerkinModel or DirectModel
         The discretisation, which evaluates the field from ``state``.
-    state : (n_t, n_state) ndarray
-        ``q`` for the modal solver, the nodal values for the direct solver.
+    state, state_dot : (n_t, n_state) ndarray
+        ``q`` and ``q̇`` for the modal solver, the nodal values and their rates at
+        fixed ξ (head-sheave node included) for the direct solver.
     """
 
     case: Case
@@ -78,6 +79,7 @@ class SimulationResult:
     settings: dict
     model: Any = field(repr=False, compare=False)
     state: np.ndarray = field(repr=False, compare=False)
+    state_dot: np.ndarray = field(repr=False, compare=False)
     status: str = "success"
     message: str = "The run reached t_end."
 
@@ -143,6 +145,11 @@ class SimulationResult:
             coords["depth"] = ("depth", self.depths, {"units": "m", "long_name": "fixed depth x"})
             data["displacement_at_depth"] = v(("time", "depth"), self.displacement_at_depth, "m",
                                               "rope displacement at a fixed depth")
+        if self.settings.get("formulation") != "paper":
+            from .energy import energy
+
+            for name, (values, units, long_name) in energy(self).variables().items():
+                data[name] = v("time", values, units, long_name)
         n_field = int(self.settings.get("field_points", 0))
         if n_field:
             xi, y = self.field(n_field)
@@ -243,7 +250,7 @@ def simulate(
                           progress=done)
         finally:
             close()
-        state, q, q_dot = res.q, res.q, res.qd
+        state, state_dot, q, q_dot = res.q, res.qd, res.q, res.qd
         phi = model.shape(np.ones(1))[:, 0, :]
         extra = {"formulation": formulation, "basis": model.basis.name,
                  "quadrature": int(model.xi.size)}
@@ -257,6 +264,7 @@ def simulate(
         finally:
             close()
         state = model.full_state(res.q)
+        state_dot = np.concatenate([kin.ed[:, None], res.qd], axis=1)
         q, phi = project_on_modes(case.hoist, kin, model, state, n)
         q_dot = np.gradient(q, time, axis=0)
         extra = {"formulation": "pde", "basis": "spectral-elements",
@@ -276,7 +284,7 @@ def simulate(
     }
     return SimulationResult(
         case, time, kin, omega, q, q_dot, phi, Y, above, y_above, depths, y_depth,
-        crossings, settings, model, state,
+        crossings, settings, model, state, state_dot,
     )
 
 
@@ -317,27 +325,32 @@ def initial_state(case: Case, model: GalerkinModel, M0: np.ndarray) -> tuple[Any
 
     ``rest`` (default, the paper's): ``q = q̇ = 0``, i.e. ``ȳ = ȳ_t = 0`` and hence
     ``y_t(x,0) = ė(0)(1 − x/l(0))``.  ``sine``: ``y(x,0) = A sin(πx/l(0))`` with
-    ``y_t(x,0) = 0``, projected onto the basis in the inner product of M(0)
-    (rope mass plus the conveyance's).
+    ``y_t(x,0) = 0``, projected onto the basis in the inner product of M(0) (rope mass
+    plus the conveyance's) *with the conveyance's displacement imposed exactly*
+    (``U(l)ᵀq = 0``, a constrained least-squares projection).  Without the
+    constraint a residual ``Y(0) ~ 1e-8 m`` against the pinning spring of a hoist that
+    starts at the guide anchors holds megajoules and destroys the run.
     """
     n = model.n
     ini = case.initial
     if ini.kind == "rest":
         return np.zeros(n), np.zeros(n)
     k0 = model.kin[slice(0, 1)]
-    xi, wq = model.xi, model.wq
-    l0 = float(k0.l[0])
-    U = model.shape(xi)[0]  # (n_q, n)
-    W = case.hoist.rho1 * l0 * wq
-    y0 = ini.amplitude * np.sin(np.pi * xi) - float(k0.e[0]) * (1.0 - xi)
-    b = U.T @ (W * y0)  # the end value of the sine (and of the lift) is zero
-    q0 = np.linalg.solve(M0, b)
-    # at rest: y_t = 0 = h_t + Σ U_i q̇_i + Σ U_i,t q_i; U_i,t = 0 when v(0) = 0
     if abs(float(k0.v[0])) > 0.0:
         raise ParameterError(
             "`initial.kind` = \"sine\" needs the motion to start from rest (v(0) = 0); "
             f"this motion starts at v = {float(k0.v[0]):g} m/s"
         )
-    ht = float(k0.ed[0]) * (1.0 - xi)
-    qd0 = np.linalg.solve(M0, -(U.T @ (W * ht)))
+    xi, wq = model.xi, model.wq
+    l0 = float(k0.l[0])
+    U = model.shape(xi)[0]  # (n_q, n)
+    phi = model.shape(np.ones(1))[0, 0]  # (n,)
+    W = case.hoist.rho1 * l0 * wq
+    # y − h with h = e(1 − ξ); the sine and the lift vanish at the conveyance: Y(0) = 0
+    y0 = ini.amplitude * np.sin(np.pi * xi) - float(k0.e[0]) * (1.0 - xi)
+    # at rest (v(0) = 0, so U_t = 0): Σ U q̇ = −h_t = −ė(1 − ξ), and Ẏ(0) = 0
+    yd0 = -float(k0.ed[0]) * (1.0 - xi)
+    kkt = np.block([[M0, phi[:, None]], [phi[None, :], np.zeros((1, 1))]])
+    q0 = np.linalg.solve(kkt, np.concatenate([U.T @ (W * y0), [0.0]]))[:n]
+    qd0 = np.linalg.solve(kkt, np.concatenate([U.T @ (W * yd0), [0.0]]))[:n]
     return q0, qd0

@@ -1,0 +1,145 @@
+"""Energy, its rate of change, and the stability study."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import xarray as xr
+from click.testing import CliRunner
+
+import hoistsim as hs
+from hoistsim.cli import main
+from hoistsim.energy import energy
+from hoistsim.stability import stability
+
+from .conftest import PAPER_TOML
+
+
+@pytest.fixture(scope="module")
+def short_cases():
+    """The paper's case for 40 s (lowering to 215 m) and its hoisting counterpart."""
+    case = hs.load_case(PAPER_TOML)
+    low = replace(case, solver=replace(case.solver, t_end=40.0))
+    up = replace(low, motion=case.motion.reversed())
+    return {"lowering": low, "hoisting": up}
+
+
+@pytest.mark.parametrize("direction,pointwise", [("lowering", 0.01), ("hoisting", 0.015)])
+def test_direct_energy_rate_matches_the_derivative_of_the_energy(short_cases, direction,
+                                                                 pointwise):
+    """The corrected control-volume rate is dE/dt of the direct solution.
+
+    Integrated, the balance E(t) = E(0) + ∫ dE/dt + corner jumps closes to 1e-3 of max E.
+    Pointwise against central differences: 0.66 % of max|dE/dt| lowering; 1.2 % hoisting,
+    where a ripple of ~1e-5 E from undamped high-frequency modes (excited where the
+    acceleration jumps) is amplified by the differencing — it does not shrink with Δt or
+    elements, while the integrated balance does close.
+    """
+    from scipy.integrate import cumulative_trapezoid
+
+    r = hs.simulate(short_cases[direction], method="direct", elements=12, progress=False)
+    E = energy(r)
+    ok = E.smooth
+    S = np.abs(E.energy_rate_numeric[ok]).max()
+    assert np.abs(E.energy_rate - E.energy_rate_numeric)[ok].max() < pointwise * S
+    closed = E.energy[0] + cumulative_trapezoid(E.energy_rate, r.time, initial=0.0)
+    closed += np.cumsum(E.corner_jump)
+    assert np.abs(E.energy - closed).max() < 1e-3 * E.energy.max()
+    # the printed Eq. (29) is no derivative of the energy
+    assert np.abs(E.energy_rate_paper - E.energy_rate_numeric)[ok].max() > 0.2 * S
+
+
+@pytest.mark.parametrize("direction", ["lowering", "hoisting"])
+def test_modal_energy_rate_and_energy(short_cases, direction):
+    """The modal field: E equals the direct solver's to 1 % of max E; its flux-form rate
+    carries the truncation error of the head-sheave slope y_x(0) (measured 1.8 % at
+    20 modes on the whole paper's case), here within 3 %."""
+    m = energy(hs.simulate(short_cases[direction], progress=False))
+    d = energy(hs.simulate(short_cases[direction], method="direct", elements=12,
+                           progress=False))
+    assert np.abs(m.energy - d.energy).max() < 0.01 * d.energy.max()
+    ok = m.smooth
+    S = np.abs(m.energy_rate_numeric[ok]).max()
+    assert np.abs(m.energy_rate - m.energy_rate_numeric)[ok].max() < 0.03 * S
+
+
+def test_energy_jumps_at_the_corners_of_a_trapezoid(short_cases):
+    """Where a jumps, T1 ∝ (g − a) jumps and E jumps by −(Δa/2)∫[m1 + ρ1(l − x)] y_x² dx."""
+    r = hs.simulate(short_cases["lowering"], method="direct", elements=12, progress=False)
+    E = energy(r)
+    k = np.flatnonzero(E.corner_jump)
+    assert list(r.time[k]) == [8.0]  # the end of the acceleration phase
+    dt = r.time[1] - r.time[0]
+    observed = E.energy[k] - E.energy[k - 1] - 0.5 * (E.energy_rate[k] + E.energy_rate[k - 1]) * dt
+    np.testing.assert_allclose(observed, E.corner_jump[k], rtol=0.1)
+
+
+def test_stationary_free_energy_is_conserved():
+    """No motion, no excitation: E is constant (the direct solver's discrete Lagrangian)."""
+    from hoistsim.case import case_from_dict
+
+    case = case_from_dict({
+        "system": dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4),
+        "motion": dict(profile="stationary", l_start=150.0, duration=20.0),
+        "initial": dict(kind="sine", amplitude=0.01),
+        "solver": dict(dt=0.01),
+    })
+    for method in ("modal", "direct"):
+        E = energy(hs.simulate(case, method=method, progress=False))
+        assert np.abs(E.energy / E.energy[0] - 1).max() < 1e-3, method
+        assert np.abs(E.energy_rate).max() < 1e-3 * E.energy[0]
+
+
+def test_paper_formulation_has_no_energy():
+    case = replace(hs.load_case(PAPER_TOML), solver=replace(hs.load_case(PAPER_TOML).solver,
+                                                            t_end=5.0))
+    r = hs.simulate(case, formulation="paper", progress=False)
+    with pytest.raises(hs.ParameterError, match=r"`formulation` = \"paper\": the printed"):
+        energy(r)
+    assert "energy" not in r.to_xarray()
+
+
+def test_stability_of_the_paper_case():
+    """Hoisting pumps energy in (dE/dt > 0 nearly always); lowering drains it early and is
+    pumped by the stiffening guides late in the descent (the paper's verdict fails there)."""
+    s = stability(hs.load_case(PAPER_TOML), progress=False, dt=0.02)
+    low, up = s.directions
+    assert (low.direction, up.direction) == ("lowering", "hoisting")
+    assert up.verdict == "unstable" and up.energy_end > 5 * up.energy_start
+    assert low.verdict == "mixed" and low.energy_end < 0.5 * low.energy_start
+    assert low.work_top_flux < 0 and low.work_guide > 0.5 * abs(low.work_top_flux)
+    t = low.history.time
+    late = t > 60.0
+    assert np.mean(low.history.energy_rate[late] > 0) > 0.5  # the late descent gains energy
+
+
+def test_stability_cli_table(tmp_path):
+    case = tmp_path / "short.toml"
+    case.write_text(PAPER_TOML.read_text().replace("dt = 0.01", "dt = 0.02\nt_end = 30.0"))
+    out = tmp_path / "s.csv"
+    r = CliRunner().invoke(main, ["stability", str(case), "--out", str(out), "--plot",
+                                  str(tmp_path / "figs")])
+    assert r.exit_code == 0, r.output
+    lines = out.read_text().splitlines()
+    assert lines[0].startswith(
+        "direction,fraction_energy_rate_negative,energy_start,energy_end,verdict")
+    assert [x.split(",")[0] for x in lines[1:]] == ["lowering", "hoisting"]
+    ds = xr.open_dataset(tmp_path / "s.nc")
+    assert ds["energy_rate"].dims == ("direction", "time") and ds["energy"].attrs["units"] == "J"
+    ds.close()
+    assert (tmp_path / "figs" / "fig8.png").exists()
+    assert "lowering" in r.stdout and "hoisting" in r.stdout
+
+
+def test_simulate_netcdf_has_energy_variables(tmp_path):
+    case = tmp_path / "short.toml"
+    case.write_text(PAPER_TOML.read_text().replace("dt = 0.01", "dt = 0.02\nt_end = 10.0"))
+    out = tmp_path / "r.nc"
+    r = CliRunner().invoke(main, ["simulate", str(case), "--out", str(out), "--modes", "6"])
+    assert r.exit_code == 0, r.output
+    ds = xr.open_dataset(out)
+    for name, unit in (("energy", "J"), ("energy_rate", "W"), ("energy_rate_numeric", "W"),
+                       ("energy_rate_paper", "W"), ("energy_rate_top_flux", "W"),
+                       ("energy_rate_jerk", "W"), ("energy_rate_guide", "W")):
+        assert ds[name].attrs["units"] == unit and ds[name].dims == ("time",)
+    ds.close()
