@@ -322,6 +322,52 @@ def stability(case, out, amplitude, method, modes, dt, plot_dir, progress) -> No
                    f"{d.energy_start:>12.5g} {d.energy_end:>12.5g} {d.verdict:<8} {d.driver}")
 
 
+# ----------------------------------------------------------------------------
+@main.command()
+@click.option("--out", required=True, type=click.Path(file_okay=False),
+              help="Folder for fig2…fig8 (PNG and SVG), their data (CSV, NetCDF) and "
+                   "report.html.")
+@click.option("--progress/--no-progress", default=None,
+              help="Progress bars on stderr (default: only on a terminal).")
+@_guarded
+def paper(out, progress) -> None:
+    """Reproduce every figure and claim of the paper from scratch (its Section 4 case)."""
+    import time
+
+    from .report import paper_report
+
+    t0 = time.perf_counter()
+    claims = paper_report(out, progress=progress)
+    for c in claims:
+        mark = "reproduced" if c.reproduced else "DIFFERS   "
+        click.echo(f"{mark}  {c.claim}")
+        click.echo(f"            hoistsim: {c.computed}")
+    click.echo(f"wrote {out}/report.html and fig2…fig8 in {time.perf_counter() - t0:.1f} s",
+               err=True)
+
+
+@main.command()
+@click.argument("case", type=click.Path(dir_okay=False))
+@click.option("--out", required=True, type=click.Path(file_okay=False),
+              help="Folder for the figures (PNG, SVG), data (NetCDF, CSV) and report.html.")
+@click.option("--method", type=click.Choice(["modal", "direct"]), default=None,
+              help="Solver (default: the case's, modal).")
+@click.option("--progress/--no-progress", default=None,
+              help="Progress bars on stderr (default: only on a terminal).")
+@_guarded
+def report(case, out, method, progress) -> None:
+    """An engineering report of the hoist in CASE: frequencies, sway, energy, stability."""
+    from .report import case_report
+
+    summary = case_report(_case(case), out, method=method, progress=progress)
+    click.echo(f"largest sway of the conveyance: {1e3 * summary['max_mass_displacement_m']:.2f} "
+               f"mm at t = {summary['time_of_max_s']:.2f} s, "
+               f"l = {summary['length_at_max_m']:.1f} m")
+    for d, v, f in summary["stability"]:
+        click.echo(f"{d}: {v} (dE/dt < 0 for {100 * f:.0f} % of the run)")
+    click.echo(f"wrote {out}/report.html", err=True)
+
+
 if __name__ == "__main__":  # pragma: no cover
     main()
 

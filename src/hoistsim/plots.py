@@ -19,7 +19,7 @@ from .io import atomic_path  # noqa: E402
 
 __all__ = [
     "fig2_profile", "fig3_frequencies", "fig4_rail", "fig5_response", "fig6_coordinates",
-    "fig7_energy", "fig8_stability",
+    "fig7_energy", "fig8_stability", "compare_response", "envelope", "frequency_diagram",
 ]
 
 _METHOD_STYLE = {
@@ -30,11 +30,13 @@ _METHOD_STYLE = {
 }
 
 
-def _save(fig, path: str | Path) -> None:
+def _save(fig, path) -> None:
+    """Save to one path or to each of several (e.g. PNG and SVG), atomically."""
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fmt = Path(path).suffix.lstrip(".") or "png"
-        fig.savefig(tmp, dpi=150, bbox_inches="tight", format=fmt)
+    for p in (path if isinstance(path, list | tuple) else [path]):
+        with atomic_path(p) as tmp:
+            fmt = Path(p).suffix.lstrip(".") or "png"
+            fig.savefig(tmp, dpi=150, bbox_inches="tight", format=fmt)
     plt.close(fig)
 
 
@@ -176,4 +178,54 @@ def fig8_stability(stability_result, path):
         a.set_ylim(-1.3 * lim, 1.3 * lim)
     ax[0].legend(loc="upper left", fontsize=7, ncol=2)
     ax[-1].set_xlabel("time t [s]")
+    _save(fig, path)
+
+
+def compare_response(corrected, printed, path):
+    """Y(t) [m] of the consistent formulation beside the printed Eq. (23), same axes."""
+    fig, ax = plt.subplots(2, 1, sharex=True, sharey=True, figsize=(7, 5))
+    for a, r, name in zip(ax, (corrected, printed),
+                          ("consistent weak form (hoistsim)", "Eq. (23) as printed"), strict=True):
+        a.plot(r.time, r.mass_displacement, "k-", lw=0.8)
+        a.set_title(f"conveyance displacement — {name}", fontsize=10)
+        a.set_ylabel("Y(t) [m]")
+        a.grid(alpha=0.3)
+    ax[-1].set_xlabel("time t [s]")
+    _save(fig, path)
+
+
+def envelope(result, path, *, bins: int = 60):
+    """The envelope max|Y| [m] of the conveyance's sway against its depth l [m]."""
+    l, Y = result.kin.l, np.abs(result.mass_displacement)
+    edges = np.linspace(l.min(), l.max(), bins + 1)
+    k = np.clip(np.digitize(l, edges) - 1, 0, bins - 1)
+    env = np.zeros(bins)
+    np.maximum.at(env, k, Y)
+    fig, ax = plt.subplots(figsize=(7, 3.8))
+    ax.step(0.5 * (edges[1:] + edges[:-1]), env, where="mid", color="k")
+    for c in result.crossings:
+        ax.axvline(c.length, color="r", ls=":", lw=0.8)
+    ax.set_xlabel("conveyance depth l [m]")
+    ax.set_ylabel("max |Y| [m]")
+    ax.set_title("Envelope of the conveyance's sway against depth (red: resonance crossings)",
+                 fontsize=10)
+    ax.grid(alpha=0.3)
+    _save(fig, path)
+
+
+def frequency_diagram(history, excitation, path):
+    """ω_i(t) [rad/s] along the motion with the excitation lines and the crossings marked."""
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for i in range(history.omega.shape[1]):
+        ax.plot(history.time, history.omega[:, i], lw=1.0, label=f"ω{i + 1}")
+    _excitation_lines(ax, excitation)
+    for c in history.crossings:
+        ax.plot(c.time, c.frequency, "ro", ms=4)
+    top = max(1.5 * max(excitation, default=1.0), np.nanpercentile(history.omega[:, 0], 95))
+    ax.set_ylim(0, top)
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("natural frequency ω [rad/s]")
+    ax.set_title("Natural frequencies along the motion and resonance crossings", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=3, loc="upper right")
     _save(fig, path)

@@ -1,0 +1,56 @@
+"""The documentation example runs; the paper and case reports hold what they promise."""
+
+import runpy
+import sys
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from click.testing import CliRunner
+
+from hoistsim.cli import main
+
+from .conftest import PAPER_TOML, ROOT
+
+
+def test_api_tour_example_runs(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(sys, "argv", ["api_tour.py", str(tmp_path)])
+    runpy.run_path(str(ROOT / "examples" / "api_tour.py"), run_name="__main__")
+    text = capsys.readouterr().out
+    assert "mode 2 crosses 3.142 rad/s" in text and "lowering:" in text
+    diff = float(text.split("modal and direct differ by ")[1].split(" %")[0])
+    assert diff < 1.0
+    assert (tmp_path / "tour.nc").exists() and (tmp_path / "energy.png").exists()
+
+
+def test_paper_command_reproduces_the_figures_and_claims(tmp_path):
+    out = tmp_path / "paper"
+    r = CliRunner().invoke(main, ["paper", "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    for k in range(2, 9):
+        for ext in ("png", "svg", "csv", "nc"):
+            assert (out / f"fig{k}.{ext}").exists(), (k, ext)
+    html = (out / "report.html").read_text()
+    assert html.count("data:image/png;base64,") >= 8  # self-contained
+    assert "Where hoistsim departs from the printed equations" in html
+    assert html.count(">reproduced<") == 8 and html.count(">differs<") == 1
+    assert "8.17 s" in r.stdout
+    f3 = np.loadtxt(out / "fig3.csv", delimiter=",", skiprows=1)
+    assert f3.shape[1] == 1 + 3 * 6
+    ds = xr.open_dataset(out / "fig8.nc")
+    assert list(ds["direction"].values) == ["lowering", "hoisting"]
+    ds.close()
+
+
+def test_case_report(tmp_path):
+    case = tmp_path / "short.toml"
+    case.write_text(Path(PAPER_TOML).read_text().replace("dt = 0.01", "dt = 0.02\nt_end = 30.0")
+                    .replace("modes = 20", "modes = 8"))
+    r = CliRunner().invoke(main, ["report", str(case), "--out", str(tmp_path / "rep")])
+    assert r.exit_code == 0, r.output
+    html = (tmp_path / "rep" / "report.html").read_text()
+    for words in ("largest sway of the conveyance", "resonance crossings", "stability"):
+        assert words in html
+    for name in ("frequencies", "response", "envelope", "energy", "stability"):
+        assert (tmp_path / "rep" / f"{name}.png").exists()
+    assert "largest sway of the conveyance" in r.stdout
