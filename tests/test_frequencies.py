@@ -155,3 +155,23 @@ def test_frequency_errors_name_the_argument(paper_hoist):
         natural_frequencies(paper_hoist, [100.0], 3, method="fem")
     with pytest.raises(ParameterError, match=r"`modes` = 0 must be a whole number"):
         natural_frequencies(paper_hoist, [100.0], 0)
+
+
+@pytest.mark.parametrize("w_s", [0.0, 1e-6, 1e-4, 8.5e-4, 1e-2])
+def test_sine_roots_solve_their_equation_in_their_branch(paper_hoist, w_s):
+    """Across steep veerings (a soft guide in series: the 2-cycle that once defeated Newton)
+    every root satisfies α sin θ + β cos θ = 0 and lies in its own branch ((i−1)π, iπ]."""
+    from dataclasses import replace
+
+    h = replace(paper_hoist, series_compliance=w_s)
+    l = np.concatenate([np.linspace(1.0, 395.0, 400), [5.0]])
+    om = natural_frequencies(h, l, 5, method="modified")
+    c = h.wave_velocity(l)[:, None]
+    theta = om * l[:, None] / c
+    w = h.guide_compliance(l)[:, None]
+    alpha = 1 - h.end_mass * w * om**2
+    beta = w * h.tension(l, l)[:, None] * theta / l[:, None]
+    scale = np.abs(alpha) + np.abs(beta)
+    assert np.abs(alpha * np.sin(theta) + beta * np.cos(theta)).max() < 1e-12 * scale.max()
+    i = np.arange(1, 6)[None, :]
+    assert np.all(theta > (i - 1) * np.pi) and np.all(theta <= i * np.pi * (1 + 1e-14))

@@ -368,6 +368,74 @@ def report(case, out, method, progress) -> None:
     click.echo(f"wrote {out}/report.html", err=True)
 
 
+# ----------------------------------------------------------------------------
+@main.command(name="sweep")
+@click.argument("case", type=click.Path(dir_okay=False))
+@click.option("--vary", "varies", multiple=True, required=True, metavar="KEY=SPEC",
+              help="A case-file key and its values: START:STOP:NUM (evenly spaced, both ends "
+                   "included) or a comma list, e.g. system.T0=1e4:1e5:10 [units of the key]. "
+                   "Repeat for more keys; every combination runs.")
+@click.option("--out", required=True, type=click.Path(),
+              help="Summary Dataset: NetCDF (.nc) or Zarr (.zarr). Finished cases are kept in "
+                   "OUT.parts/ so that a re-run resumes.")
+@click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True,
+              help="Worker processes of the local dask cluster.")
+@click.option("--scheduler", default=None, metavar="tcp://HOST:8786",
+              help="Use an existing dask.distributed scheduler instead of a local cluster.")
+@click.option("--plot", "plot_dir", type=click.Path(file_okay=False), default=None,
+              help="Folder for max|Y| [m] against the varied keys.")
+@click.option("--progress/--no-progress", default=None,
+              help="Progress bar on stderr (default: only on a terminal).")
+@_guarded
+def sweep_cmd(case, varies, out, workers, scheduler, plot_dir, progress) -> None:
+    """Every combination of the varied keys of CASE, run on dask.distributed."""
+    from pathlib import Path
+
+    from .io import write_netcdf
+    from .sweep import parse_vary, sweep
+
+    c = _case(case)
+    grid = dict(parse_vary(v) for v in varies)
+    if len(grid) != len(varies):
+        raise ParameterError("`--vary` names the same key twice; give each key once")
+    out_p = Path(out)
+    if out_p.suffix not in (".nc", ".zarr"):
+        raise ParameterError(f"`--out` = {out!r} must end in .nc (NetCDF) or .zarr (Zarr)")
+    client = None
+    if scheduler:
+        from dask.distributed import Client
+
+        try:
+            client = Client(scheduler, timeout=10)
+        except OSError as err:
+            raise ParameterError(
+                f"`--scheduler` = {scheduler!r} cannot be reached: {err}"
+            ) from None
+    try:
+        ds = sweep(c.source, grid, client=client, workers=workers,
+                   store=out_p.with_name(out_p.name + ".parts"),
+                   base=c.path.parent if c.path else None, progress=progress)
+    finally:
+        if client is not None:
+            client.close()
+    if out_p.suffix == ".zarr":
+        import shutil
+
+        tmp = out_p.with_name(f".{out_p.name}.tmp")
+        shutil.rmtree(tmp, ignore_errors=True)
+        ds.to_zarr(tmp, zarr_format=2, consolidated=True)  # readable by every Zarr library
+        shutil.rmtree(out_p, ignore_errors=True)
+        tmp.rename(out_p)
+    else:
+        write_netcdf(ds, out_p)
+    if plot_dir:
+        from . import plots
+
+        plots.sweep_map(ds, Path(plot_dir) / "sweep_max_mass_displacement.png")
+    click.echo(f"{ds.attrs['n_cases']} cases, {ds.attrs['n_failed']} failed; wrote {out}",
+               err=True)
+
+
 if __name__ == "__main__":  # pragma: no cover
     main()
 

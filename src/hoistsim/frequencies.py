@@ -154,22 +154,27 @@ def _newton_bracketed(f, lo, hi, args, what: str, max_iter: int = 100) -> np.nda
     args = [np.broadcast_to(a, shape).ravel() for a in args]
     lo, hi = lo.ravel().copy(), hi.ravel().copy()
     x = 0.5 * (lo + hi)
+    prev = hi - lo  # the step before last (rtsafe's dxold)
     active = np.arange(x.size)
     eps4 = 4 * np.finfo(float).eps
     for _ in range(max_iter):
-        xa, la, ha = x[active], lo[active], hi[active]
+        xa, la, ha, pa = x[active], lo[active], hi[active], prev[active]
         g, dg = f(xa, *(a[active] for a in args))
         la = np.where(g < 0, xa, la)
         ha = np.where(g > 0, xa, ha)
         with np.errstate(divide="ignore", invalid="ignore"):
             step = g / dg
         xn = xa - step
-        bad = ~np.isfinite(xn) | (xn < la) | (xn > ha)
+        # bisect when Newton leaves the bracket or does not at least halve the step (a
+        # 2-cycle across a steep veering would otherwise never end: Numerical Recipes' rtsafe)
+        bad = ~np.isfinite(xn) | (xn < la) | (xn > ha) | (np.abs(step) > 0.5 * np.abs(pa))
         # G is a sum of terms of the size of the bracket, so its rounding is absolute
         done = (np.abs(g) <= eps4 * (np.abs(la) + np.abs(ha) + 1.0)) | (
             ~bad & (np.abs(step) <= eps4 * np.abs(xa))
-        )
-        x[active] = np.where(bad, 0.5 * (la + ha), xn)
+        ) | (ha - la <= eps4 * np.abs(xa))
+        xn = np.where(bad, 0.5 * (la + ha), xn)
+        prev[active] = np.where(bad, 0.5 * (ha - la), np.abs(step))
+        x[active] = xn
         lo[active], hi[active] = la, ha
         active = active[~done]
         if active.size == 0:

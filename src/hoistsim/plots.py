@@ -20,6 +20,7 @@ from .io import atomic_path  # noqa: E402
 __all__ = [
     "fig2_profile", "fig3_frequencies", "fig4_rail", "fig5_response", "fig6_coordinates",
     "fig7_energy", "fig8_stability", "compare_response", "envelope", "frequency_diagram",
+    "sweep_map",
 ]
 
 _METHOD_STYLE = {
@@ -228,4 +229,26 @@ def frequency_diagram(history, excitation, path):
     ax.set_title("Natural frequencies along the motion and resonance crossings", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=3, loc="upper right")
+    _save(fig, path)
+
+
+def sweep_map(ds, path, variable: str = "max_mass_displacement"):
+    """max|Y| [m] against the varied parameters: lines for one, a heat map for two or more
+    (further keys at their first value)."""
+    da = ds[variable]
+    dims = list(da.dims)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    if len(dims) == 1:
+        ax.plot(da[dims[0]].values, da.values, "ko-")
+        ax.set_xlabel(f"{ds[dims[0]].attrs.get('long_name', dims[0])}")
+        ax.set_ylabel(f"{variable} [{da.attrs.get('units', '')}]")
+        ax.grid(alpha=0.3)
+    else:
+        sub = da.isel({d: 0 for d in dims[2:]}) if len(dims) > 2 else da
+        x, y = sub[dims[1]].values, sub[dims[0]].values
+        mesh = ax.pcolormesh(x, y, sub.values, shading="nearest", cmap="viridis")
+        fig.colorbar(mesh, ax=ax, label=f"{variable} [{da.attrs.get('units', '')}]")
+        ax.set_xlabel(ds[dims[1]].attrs.get("long_name", dims[1]))
+        ax.set_ylabel(ds[dims[0]].attrs.get("long_name", dims[0]))
+    ax.set_title(f"{da.attrs.get('long_name', variable)}", fontsize=10)
     _save(fig, path)

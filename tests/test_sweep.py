@@ -1,0 +1,104 @@
+"""Parameter sweeps on dask.distributed: same numbers as single runs, resume, failure rows."""
+
+import numpy as np
+import pytest
+import xarray as xr
+from click.testing import CliRunner
+
+from hoistsim import ParameterError
+from hoistsim.cli import main
+from hoistsim.sweep import SUMMARY_VARIABLES, _apply, parse_vary, run_case, sweep
+
+TINY = {
+    "system": dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4),
+    "motion": dict(profile="trapezoidal", l_start=5.0, l_end=25.0, v_max=6.0, a_max=0.75),
+    "excitation": dict(kind="sine", amplitude=0.02, frequency=3.141592653589793),
+    "solver": dict(modes=3, dt=0.05),
+    "output": dict(above_mass=[10.0]),
+}
+
+
+@pytest.fixture(scope="module")
+def client():
+    from dask.distributed import Client, LocalCluster
+
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                           dashboard_address=":0")
+    c = Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+def test_parse_vary():
+    assert parse_vary("system.T0=1e4:1e5:10") == ("system.T0", list(np.linspace(1e4, 1e5, 10)))
+    assert parse_vary("motion.v_max=2,4,6,8") == ("motion.v_max", [2.0, 4.0, 6.0, 8.0])
+    assert parse_vary("solver.modes=4,8") == ("solver.modes", [4, 8])
+    assert parse_vary("motion.profile=trapezoidal,s-curve")[1] == ["trapezoidal", "s-curve"]
+    with pytest.raises(ParameterError, match=r"`--vary` key 'system.T9' is not a case-file"):
+        parse_vary("system.T9=1,2")
+    with pytest.raises(ParameterError, match=r"must be START:STOP:NUM"):
+        parse_vary("system.T0=1:2")
+    with pytest.raises(ParameterError, match=r"takes whole numbers"):
+        parse_vary("solver.modes=2.5")
+
+
+def test_hundred_cases_on_two_workers_equal_single_runs(client, tmp_path):
+    grid = {"system.T0": list(np.linspace(1e4, 1e5, 10)),
+            "motion.v_max": [2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0]}
+    ds = sweep(TINY, grid, client=client, store=tmp_path / "parts", progress=False)
+    assert dict(ds.sizes) == {"T0": 10, "v_max": 10} and ds.attrs["n_failed"] == 0
+    for i, T0 in enumerate(grid["system.T0"]):
+        for j, v in enumerate(grid["motion.v_max"]):
+            alone = run_case(_apply(TINY, {"system.T0": T0, "motion.v_max": v}))
+            for k in SUMMARY_VARIABLES:
+                np.testing.assert_allclose(ds[k].values[i, j], alone[k], rtol=1e-12,
+                                           equal_nan=True)
+    assert ds["max_mass_displacement"].attrs["units"] == "m"
+    assert len(list((tmp_path / "parts").glob("*.json"))) == 100
+
+
+def test_resume_recomputes_nothing_finished(client, tmp_path):
+    grid = {"system.T0": [1e4, 3e4, 9e4], "motion.v_max": [2.0, 6.0]}
+    store = tmp_path / "parts"
+    first = sweep(TINY, grid, client=client, store=store, progress=False)
+    parts = sorted(store.glob("*.json"))
+    mtimes = {p: p.stat().st_mtime_ns for p in parts}
+    parts[0].unlink()  # as if the sweep had been interrupted before this case
+    again = sweep(TINY, grid, client=client, store=store, progress=False)
+    xr.testing.assert_identical(first, again)
+    for p in parts[1:]:
+        assert p.stat().st_mtime_ns == mtimes[p]  # not recomputed
+    assert parts[0].exists()
+    # everything finished: no cluster is needed at all
+    assert sweep(TINY, grid, client=None, store=store, progress=False).equals(first)
+
+
+def test_failing_case_is_a_nan_row_with_its_error(client):
+    ds = sweep(TINY, {"motion.l_end": [25.0, 400.0]}, client=client, progress=False)
+    assert np.isfinite(ds["max_mass_displacement"].values[0]) and ds["error"].values[0] == ""
+    assert np.isnan(ds["max_mass_displacement"].values[1])
+    assert "`motion.l_end` = 400 m puts the conveyance outside" in ds["error"].values[1]
+    assert ds.attrs["n_failed"] == 1
+
+
+@pytest.mark.parametrize("suffix", [".nc", ".zarr"])
+def test_cli_sweep(tmp_path, suffix):
+    import tomllib
+
+    case = tmp_path / "tiny.toml"
+    lines = []
+    for table, body in TINY.items():
+        lines.append(f"[{table}]")
+        lines += [f"{k} = {v!r}".replace("'", '"') for k, v in body.items()]
+    case.write_text("\n".join(lines) + "\n")
+    assert tomllib.loads(case.read_text())["system"]["T0"] == 3e4
+    out = tmp_path / f"s{suffix}"
+    r = CliRunner().invoke(main, ["sweep", str(case), "--vary", "system.T0=1e4:1e5:3",
+                                  "--out", str(out), "--workers", "1", "--plot",
+                                  str(tmp_path / "figs")])
+    assert r.exit_code == 0, r.output
+    ds = xr.open_zarr(out) if suffix == ".zarr" else xr.open_dataset(out)
+    assert ds.sizes["T0"] == 3 and np.all(np.isfinite(ds["max_mass_displacement"].values))
+    ds.close()
+    assert (tmp_path / "figs" / "sweep_max_mass_displacement.png").exists()
