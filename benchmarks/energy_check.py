@@ -20,8 +20,10 @@ runs = {
     "hoisting, free": replace(case, motion=case.motion.reversed(), excitation=hs.NoExcitation(),
                               initial=hs.case.InitialState("sine", 0.01)),
 }
-print("| run | solver | rate vs numeric, t < 72 s | t < 71 s | printed Eq. (29) vs numeric |"
-      " E modal vs direct, t < 72 s |")
+# the ends where a finite model is out of its depth: the last metres before the guide anchors
+# (lowering, t > 69 s: L - l < 6 m) and the short rope at the end of the ascent (t > 60 s)
+print("| run | solver | rate vs numeric, t < 72 s | away from the ends | printed Eq. (29) vs"
+      " numeric | E modal vs direct, t < 72 s |")
 print("|---|---|---|---|---|---|")
 for name, c in runs.items():
     hist = {}
@@ -32,7 +34,7 @@ for name, c in runs.items():
         E = energy(r)
         hist[label] = (r.time, E)
         out = []
-        for t_max in (72.0, 71.0):
+        for t_max in (72.0, 69.0 if name.startswith("lowering") else 60.0):
             ok = E.smooth & (r.time < t_max)
             S = np.abs(E.energy_rate_numeric[ok]).max()
             out.append(np.abs(E.energy_rate - E.energy_rate_numeric)[ok].max() / S)

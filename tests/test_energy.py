@@ -30,10 +30,10 @@ def test_direct_energy_rate_matches_the_derivative_of_the_energy(short_cases, di
     """The corrected control-volume rate is dE/dt of the direct solution.
 
     Integrated, the balance E(t) = E(0) + ∫ dE/dt + corner jumps closes to 1e-3 of max E.
-    Pointwise against central differences: 0.66 % of max|dE/dt| lowering; 1.2 % hoisting,
-    where a ripple of ~1e-5 E from undamped high-frequency modes (excited where the
-    acceleration jumps) is amplified by the differencing — it does not shrink with Δt or
-    elements, while the integrated balance does close.
+    Pointwise against fourth-order differences: 0.014 % of max|dE/dt| lowering; 1.2 %
+    hoisting, where a ripple of ~1e-5 E from the solver's undamped high-frequency modes
+    (excited where the acceleration jumps) is amplified by the differencing — it does not
+    shrink with Δt or elements, while the integrated balance does close.
     """
     from scipy.integrate import cumulative_trapezoid
 
@@ -51,16 +51,16 @@ def test_direct_energy_rate_matches_the_derivative_of_the_energy(short_cases, di
 
 @pytest.mark.parametrize("direction", ["lowering", "hoisting"])
 def test_modal_energy_rate_and_energy(short_cases, direction):
-    """The modal field: E equals the direct solver's to 1 % of max E; its flux-form rate
-    carries the truncation error of the head-sheave slope y_x(0) (measured 1.8 % at
-    20 modes on the whole paper's case), here within 3 %."""
+    """The modal field: E equals the direct solver's to 1 % of max E, and its rate — with the
+    head-sheave pull from the weak form tested with 1 − x/l, not from the slope of a
+    truncated series — is dE/dt to 0.5 % (measured 3.4e-4 lowering, 7.0e-4 hoisting)."""
     m = energy(hs.simulate(short_cases[direction], progress=False))
     d = energy(hs.simulate(short_cases[direction], method="direct", elements=12,
                            progress=False))
     assert np.abs(m.energy - d.energy).max() < 0.01 * d.energy.max()
     ok = m.smooth
     S = np.abs(m.energy_rate_numeric[ok]).max()
-    assert np.abs(m.energy_rate - m.energy_rate_numeric)[ok].max() < 0.03 * S
+    assert np.abs(m.energy_rate - m.energy_rate_numeric)[ok].max() < 0.005 * S
 
 
 def test_energy_jumps_at_the_corners_of_a_trapezoid(short_cases):

@@ -48,6 +48,7 @@ class DirectModel:
         self.mesh = SpectralMesh(int(elements), int(order))
         m = self.mesh.matrices()
         m["skew"] = m["P0"] + m["P1"] - m["P1"].T
+        self._m = m
         self.n_dof = self.mesh.n_dof
         p = self.mesh.order
         f = slice(1, None)  # free nodes; node 0 is driven by e(t)
@@ -87,6 +88,26 @@ class DirectModel:
                  + c["K_D1"] * tp["D1"])
         F = -(m_top * kin.edd[k] + c_top * kin.ed[k] + k_top * kin.e[k])
         return M, C, K, F
+
+    def top_force(self, u: np.ndarray, ud: np.ndarray, udd: np.ndarray) -> np.ndarray:
+        """``T1(0) y_x(0)`` [N], the rope's pull on the head sheave, from the residual of the
+        driven node (the variationally consistent flux, more accurate than the slope of the
+        field).  Arguments are nodal ``(n_t, n_dof)``.
+
+        The residual ``r0 = (𝓜ü + C u̇ + K u)_0`` is the reaction at the sheave, which carries
+        the lateral momentum flux of the rope crossing it: ``−r0 = T1(0) y_x(0) − ρ1 v V0``
+        with ``V0 = ė + v y_x(0)``, hence ``T1(0) y_x(0) = T0 (−r0 + ρ1 v ė)/(T0 − ρ1 v²)``.
+        """
+        h, kin = self.hoist, self.kin
+        m = self._m
+        l, v, a = kin.l[:, None], kin.v[:, None], kin.a[:, None]
+        row = {k: m[k][0] for k in m}
+        ga = h.g - a
+        r = (h.rho1 * l * (udd @ row["P0"][:, None]) + h.rho1 * v * (ud @ row["skew"][:, None])
+             + h.rho1 * a * (u @ row["P1"][:, None]) - h.rho1 * v * v / l * (u @ row["P2"][:, None])
+             + ga * h.m1 / l * (u @ row["D0"][:, None]) + ga * h.rho1 * (u @ row["D1"][:, None]))
+        T0 = h.tension(0.0, kin.l, kin.a)
+        return T0 * (-r[:, 0] + h.rho1 * kin.v * kin.ed) / (T0 - h.rho1 * kin.v**2)
 
     def full_state(self, u_free: np.ndarray) -> np.ndarray:
         """Nodal values ``(n_t, n_dof)`` with the driven head-sheave node prepended."""

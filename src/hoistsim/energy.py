@@ -45,7 +45,10 @@ class EnergyHistory:
     top_flux, jerk_term, guide_term : [W]
         Its three terms.
     energy_rate_numeric : [W]
-        Central differences of ``energy`` (one-sided at the ends).
+        Fourth-order central differences of ``energy`` (second order next to the ends): on a
+        short rope E oscillates at twice its mode frequencies, and a second-order difference
+        errs by ``(2ωΔt)²/6`` of that part — 8 % for the 34 rad/s mode of a 5 m rope at
+        Δt = 0.01 s; the fourth-order one by ``(2ωΔt)⁴/30``, 0.7 %.
     energy_rate_paper : [W]
         The printed Eq. (29) evaluated on the same field.
     corner_jump : [J]
@@ -72,9 +75,9 @@ class EnergyHistory:
     def smooth(self) -> np.ndarray:
         """Samples where dE/dt is defined: not at a corner, not the first or last sample."""
         ok = np.ones(self.time.size, dtype=bool)
-        k = np.flatnonzero(self.corner_jump)
-        ok[k] = ok[np.maximum(k - 1, 0)] = False
-        ok[[0, -1]] = False
+        for k in np.flatnonzero(self.corner_jump):  # the stencil spans k − 2 … k + 2
+            ok[max(k - 2, 0) : k + 2] = False
+        ok[[0, 1, -2, -1]] = False
         return ok
 
     def variables(self) -> dict[str, tuple[np.ndarray, str, str]]:
@@ -106,7 +109,7 @@ class _Field:
 
     V: np.ndarray  # Dy/Dt [m/s]
     yx: np.ndarray  # y_x [-]
-    yx0: np.ndarray  # y_x at the head sheave (n_t,)
+    F0: np.ndarray  # T1(0) y_x(0), the variationally consistent pull at the sheave [N] (n_t,)
     yxl: np.ndarray  # y_x at the conveyance (n_t,)
     Y: np.ndarray  # conveyance displacement (n_t,)
     Ydot: np.ndarray  # its rate (n_t,)
@@ -134,7 +137,8 @@ def energy(result, n_quad: int | None = None) -> EnergyHistory:
         )
     xi, wq = np.polynomial.legendre.leggauss(n_quad or 64)
     xi, wq = 0.5 * (xi + 1.0), 0.5 * wq
-    f = _direct_field(result, xi) if settings["method"] == "direct" else _modal_field(result, xi)
+    f = (_direct_field(result, xi) if settings["method"] == "direct"
+         else _modal_field(result, xi, wq))
     l, v, a, jerk = kin.l, kin.v, kin.a, kin.jerk
     T = h.tension(l[:, None] * xi[None, :], l[:, None], a[:, None])
     W = l[:, None] * wq[None, :]
@@ -146,8 +150,9 @@ def energy(result, n_quad: int | None = None) -> EnergyHistory:
     E = kinetic_rope + strain_rope + kinetic_mass + guide_spring
 
     T0, Tl = h.tension(0.0, l, a), h.tension(l, l, a)
-    V0 = kin.ed + v * f.yx0
-    top = 0.5 * h.rho1 * v * V0**2 - 0.5 * v * T0 * f.yx0**2 - T0 * f.yx0 * kin.ed
+    yx0 = f.F0 / T0  # the head-sheave slope from the consistent flux (docs/theory.md §9)
+    V0 = kin.ed + v * yx0
+    top = 0.5 * h.rho1 * v * V0**2 - 0.5 * v * T0 * yx0**2 - T0 * yx0 * kin.ed
     jerk_term = -(jerk / (h.g - a)) * strain_rope  # −(ȧ/2)∫[m1 + ρ1(l − x)] y_x² dx
     ke_dot = _ke_rate(h, kin)
     guide_term = ke_dot * f.Y**2
@@ -155,7 +160,7 @@ def energy(result, n_quad: int | None = None) -> EnergyHistory:
     # as printed: the same top terms, + v T1(l) y_x(l)², and the jerk term with (g − a)
     # inside the integral, i.e. −(ȧ/2) ∫ T1 y_x² dx = −ȧ · strain_rope
     paper = top + v * Tl * f.yxl**2 - jerk * strain_rope
-    numeric = np.gradient(E, result.time)
+    numeric = _derivative(E, result.time)
     # corners: a jumps by more than the jerk explains; E jumps with the strain energy
     da = np.diff(a)
     corner = np.abs(da) > 1e-9 + 1.5 * np.abs(jerk[1:]) * np.diff(result.time)
@@ -166,6 +171,16 @@ def energy(result, n_quad: int | None = None) -> EnergyHistory:
                          rate, top, jerk_term, guide_term, numeric, paper, jump)
 
 
+def _derivative(y: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """dy/dt by fourth-order central differences on a uniform grid (second order at the ends
+    and on a non-uniform grid)."""
+    d = np.gradient(y, t)
+    h = np.diff(t)
+    if y.size >= 5 and np.allclose(h, h[0], rtol=1e-9, atol=0.0):
+        d[2:-2] = (y[:-4] - 8.0 * y[1:-3] + 8.0 * y[3:-1] - y[4:]) / (12.0 * h[0])
+    return d
+
+
 def _ke_rate(h, kin) -> np.ndarray:
     """d ke/dt [N/(m·s)] along the motion; finite where the compliance is capped."""
     w = h.guide_compliance(Jet(kin.l, kin.v, kin.a))
@@ -173,15 +188,17 @@ def _ke_rate(h, kin) -> np.ndarray:
     return -0.5 * w.f1 / w_f**2  # ke = 1/(2w)
 
 
-def _modal_field(result, xi: np.ndarray) -> _Field:
-    """Dy/Dt, y_x at the nodes ``xi`` and at both ends, from the Galerkin coordinates."""
-    model, kin = result.model, result.kin
-    q, qd = result.q, result.q_dot
+def _modal_field(result, xi: np.ndarray, wq: np.ndarray) -> _Field:
+    """Dy/Dt, y_x at the nodes ``xi`` and at the conveyance, and the consistent pull at the
+    head sheave, from the Galerkin coordinates (and their rates)."""
+    model, kin, h = result.model, result.kin, result.case.hoist
+    q, qd, qdd = result.state, result.state_dot, result.state_ddot
     nodes = np.concatenate([[0.0], xi, [1.0]])  # still symmetric about ½
     nt = kin.time.size
     V = np.empty((nt, nodes.size))
     yx = np.empty((nt, nodes.size))
-    Y, Ydot = np.empty(nt), np.empty(nt)
+    Y, Ydot, F0 = np.empty(nt), np.empty(nt), np.empty(nt)
+    w_all = np.concatenate([[0.0], wq, [0.0]])
     for s in range(0, nt, 256):
         sl = slice(s, min(s + 256, nt))
         k = kin[sl]
@@ -194,11 +211,21 @@ def _modal_field(result, xi: np.ndarray) -> _Field:
         yx[sl] = -(k.e / k.l)[:, None] + np.einsum("tqn,tn->tq", b.Ux, qs)
         Y[sl] = np.einsum("tn,tn->t", b.phi, qs)
         Ydot[sl] = np.einsum("tn,tn->t", b.phi, qds) + np.einsum("tn,tn->t", b.dphi, qs)
-    return _Field(V[:, 1:-1], yx[:, 1:-1], yx[:, 0], yx[:, -1], Y, Ydot)
+        # the weak form tested with φ = 1 − ξ (φ(0) = 1, φ(l) = 0):
+        #   T1(0) y_x(0) = −∫ ρ1 φ D²y/Dt² dx + (1/l) ∫ T1 y_x dx
+        chi = k.edd - 2.0 * k.v * k.ed / k.l - k.a * k.e / k.l + 2.0 * k.v**2 * k.e / k.l**2
+        acc = (one_m * chi[:, None] + np.einsum("tqn,tn->tq", b.U, qdd[sl])
+               + 2.0 * np.einsum("tqn,tn->tq", b.DU, qds) + np.einsum("tqn,tn->tq", b.DDU, qs))
+        T = h.tension(k.l[:, None] * nodes[None, :], k.l[:, None], k.a[:, None])
+        W = k.l[:, None] * w_all[None, :]
+        F0[sl] = (-h.rho1 * np.sum(W * one_m * acc, axis=1)
+                  + np.sum(W * T * yx[sl], axis=1) / k.l)
+    return _Field(V[:, 1:-1], yx[:, 1:-1], F0, yx[:, -1], Y, Ydot)
 
 
 def _direct_field(result, xi: np.ndarray) -> _Field:
-    """Dy/Dt = u_t + (v/l)(1 − ξ) u_ξ and y_x = u_ξ/l from the nodal values."""
+    """Dy/Dt = u_t + (v/l)(1 − ξ) u_ξ and y_x = u_ξ/l from the nodal values, and the pull at
+    the head sheave from the residual of its node."""
     model, kin = result.model, result.kin
     u, ud = result.state, result.state_dot
     nodes = np.concatenate([[0.0], xi, [1.0]])
@@ -207,4 +234,5 @@ def _direct_field(result, xi: np.ndarray) -> _Field:
     u_xi = u @ dB.T
     V = ud @ B.T + (kin.v / kin.l)[:, None] * (1.0 - nodes)[None, :] * u_xi
     yx = u_xi / kin.l[:, None]
-    return _Field(V[:, 1:-1], yx[:, 1:-1], yx[:, 0], yx[:, -1], u[:, -1], ud[:, -1])
+    F0 = model.top_force(u, ud, result.state_ddot)
+    return _Field(V[:, 1:-1], yx[:, 1:-1], F0, yx[:, -1], u[:, -1], ud[:, -1])

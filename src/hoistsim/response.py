@@ -58,9 +58,9 @@ class SimulationResult:
         Solver settings actually used.
     model : GalerkinModel or DirectModel
         The discretisation, which evaluates the field from ``state``.
-    state, state_dot : (n_t, n_state) ndarray
-        ``q`` and ``q̇`` for the modal solver, the nodal values and their rates at
-        fixed ξ (head-sheave node included) for the direct solver.
+    state, state_dot, state_ddot : (n_t, n_state) ndarray
+        ``q``, ``q̇``, ``q̈`` for the modal solver; the nodal values and their first two
+        rates at fixed ξ (head-sheave node included) for the direct solver.
     """
 
     case: Case
@@ -80,6 +80,7 @@ class SimulationResult:
     model: Any = field(repr=False, compare=False)
     state: np.ndarray = field(repr=False, compare=False)
     state_dot: np.ndarray = field(repr=False, compare=False)
+    state_ddot: np.ndarray = field(repr=False, compare=False)
     status: str = "success"
     message: str = "The run reached t_end."
 
@@ -250,7 +251,7 @@ def simulate(
                           progress=done)
         finally:
             close()
-        state, state_dot, q, q_dot = res.q, res.qd, res.q, res.qd
+        state, state_dot, state_ddot, q, q_dot = res.q, res.qd, res.qdd, res.q, res.qd
         phi = model.shape(np.ones(1))[:, 0, :]
         extra = {"formulation": formulation, "basis": model.basis.name,
                  "quadrature": int(model.xi.size)}
@@ -265,6 +266,7 @@ def simulate(
             close()
         state = model.full_state(res.q)
         state_dot = np.concatenate([kin.ed[:, None], res.qd], axis=1)
+        state_ddot = np.concatenate([kin.edd[:, None], res.qdd], axis=1)
         q, phi = project_on_modes(case.hoist, kin, model, state, n)
         q_dot = np.gradient(q, time, axis=0)
         extra = {"formulation": "pde", "basis": "spectral-elements",
@@ -284,7 +286,7 @@ def simulate(
     }
     return SimulationResult(
         case, time, kin, omega, q, q_dot, phi, Y, above, y_above, depths, y_depth,
-        crossings, settings, model, state, state_dot,
+        crossings, settings, model, state, state_dot, state_ddot,
     )
 
 
