@@ -164,3 +164,29 @@ def test_missing_case_file_and_real_process_exit_status(tmp_path):
     assert proc.returncode == 2
     assert "nope.toml" in proc.stderr and "does not exist" in proc.stderr
     assert "Traceback" not in proc.stderr and not (tmp_path / "p.csv").exists()
+
+
+def test_table_motion_and_excitation_from_csv(tmp_path):
+    """`profile = "table"` and `kind = "table"` read CSV files relative to the case file."""
+    t = np.linspace(0.0, 40.0, 201)
+    from hoistsim import trapezoidal
+
+    p = trapezoidal(5.0, 200.0, 6.0, 0.75)
+    np.savetxt(tmp_path / "l.csv", np.column_stack([t, p(t).length]), delimiter=",",
+               header="t,l", comments="")
+    np.savetxt(tmp_path / "e.csv", np.column_stack([t, 0.01 * np.sin(np.pi * t)]),
+               delimiter=",")
+    text = PAPER.replace('profile = "trapezoidal"', 'profile = "table"\nfile = "l.csv"')
+    for key in ("l_start", "l_end", "v_max", "a_max"):
+        text = re.sub(rf"(?m)^{key} = .*$", "", text)
+    text = text.replace('kind = "sine"', 'kind = "table"\nfile = "e.csv"')
+    text = re.sub(r"(?m)^(amplitude|frequency) = .*$", "", text)
+    (tmp_path / "case.toml").write_text(text)
+    case = load_case(tmp_path / "case.toml")
+    assert case.motion.duration == 40.0 and abs(case.motion.l_end - p(40.0).length[0]) < 0.05
+    e = case.excitation.evaluate(np.array([10.5]))[0]
+    assert e[0] == pytest.approx(0.01 * np.sin(np.pi * 10.5), abs=2e-4)
+    bad = np.column_stack([t[::-1], p(t).length])
+    np.savetxt(tmp_path / "l.csv", bad, delimiter=",")
+    r = run(["profile", tmp_path / "case.toml", "--out", tmp_path / "p.csv"], tmp_path)
+    assert r.exit_code == 2 and "`motion.file`: times must be strictly increasing" in r.stderr

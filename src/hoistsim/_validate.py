@@ -43,6 +43,21 @@ def non_negative(name: str, value, unit: str = "", why: str = "") -> float:
     return x
 
 
+def time_table(name: str, t, y, label: str) -> tuple:
+    """Check a tabulated series (``t [s]``, ``y``): 1-D, same length >= 5, finite, ``t``
+    strictly increasing; ``name`` is the case-file key, ``label`` e.g. ``"l [m]"``."""
+    import numpy as np
+
+    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
+    if t.ndim != 1 or t.shape != y.shape or t.size < 5:
+        raise ParameterError(f"`{name}` must hold at least 5 rows of two columns t [s], {label}")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(y))):
+        raise ParameterError(f"`{name}` holds a non-finite value; remove it")
+    if np.any(np.diff(t) <= 0):
+        raise ParameterError(f"`{name}`: times must be strictly increasing")
+    return t, y
+
+
 def _u(unit: str) -> str:
     return f" [{unit}]" if unit else ""
 

@@ -520,4 +520,4 @@ def _build_excitation(e: dict, base: Path) -> exc.Excitation:
         phases = e.get("phases", [0.0] * len(amps))
         return exc.Sines(tuple(amps), tuple(e["frequencies"]), tuple(phases))
     t, v = _read_table(base, "excitation.file", e["file"])
-    return exc.TableExcitation(t, v, e.get("smoothing"))
+    return exc.TableExcitation(t, v, e.get("smoothing", 0.0))

@@ -106,24 +106,18 @@ class TableExcitation(Excitation):
     e : (n,) array
         Displacements of the rope's top end [m].
     smoothing : float or None
-        ``lam`` of :func:`scipy.interpolate.make_smoothing_spline` (None: by GCV).
+        ``lam`` of :func:`scipy.interpolate.make_smoothing_spline`; 0 (default) interpolates,
+        None chooses it by generalised cross-validation (for noisy records: GCV takes a
+        clean signal sampled a few times per period for noise and flattens it).
     """
 
     t: np.ndarray
     e: np.ndarray
-    smoothing: float | None = None
+    smoothing: float | None = 0.0
     kind: str = "table"
 
     def __post_init__(self) -> None:
-        t, e = np.asarray(self.t, float), np.asarray(self.e, float)
-        if t.ndim != 1 or t.shape != e.shape or t.size < 5:
-            raise ParameterError(
-                "`excitation.file` must hold at least 5 rows of two columns t [s], e [m]"
-            )
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(e))):
-            raise ParameterError("`excitation.file` holds a non-finite value; remove it")
-        if np.any(np.diff(t) <= 0):
-            raise ParameterError("`excitation.file`: times must be strictly increasing")
+        t, e = val.time_table("excitation.file", self.t, self.e, "e [m]")
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "e", e)
         object.__setattr__(self, "_spline", make_smoothing_spline(t, e, lam=self.smoothing))

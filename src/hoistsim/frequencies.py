@@ -51,7 +51,6 @@ from .model import Hoist
 __all__ = [
     "METHODS",
     "natural_frequencies",
-    "FrequencySpectrum",
     "FrequencyHistory",
     "frequencies_along",
     "resonance_crossings",
@@ -388,36 +387,6 @@ class Crossing:
     time: float
     length: float
     rising: bool
-
-
-@dataclass(frozen=True)
-class FrequencySpectrum:
-    """Natural frequencies against rope length.
-
-    Attributes
-    ----------
-    lengths : (n_l,) [m]; omega : (n_l, n_modes) [rad/s]; method : str; accel : [m/s²];
-    rail : bool
-    """
-
-    lengths: np.ndarray
-    omega: np.ndarray
-    method: str
-    accel: float = 0.0
-    rail: bool = False
-
-    def to_xarray(self):
-        import xarray as xr
-
-        modes = np.arange(1, self.omega.shape[1] + 1)
-        return xr.Dataset(
-            {"omega": (("length", "mode"), self.omega, _attrs("rad/s", "natural frequency"))},
-            coords={
-                "length": ("length", self.lengths, _attrs("m", "hoisting rope length")),
-                "mode": ("mode", modes, {"long_name": "mode number"}),
-            },
-            attrs={"method": self.method, "acceleration_m_s2": self.accel, "rail": int(self.rail)},
-        )
 
 
 @dataclass(frozen=True)

@@ -240,16 +240,7 @@ class TableProfile:
     kind: str = "table"
 
     def __post_init__(self) -> None:
-        t = np.asarray(self.t, float)
-        l = np.asarray(self.l, float)
-        if t.ndim != 1 or t.shape != l.shape or t.size < 5:
-            raise ParameterError(
-                "`motion.file` must hold at least 5 rows of two columns t [s], l [m]"
-            )
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(l))):
-            raise ParameterError("`motion.file` holds a non-finite t or l value; remove it")
-        if np.any(np.diff(t) <= 0):
-            raise ParameterError("`motion.file`: times must be strictly increasing")
+        t, l = val.time_table("motion.file", self.t, self.l, "l [m]")
         if abs(t[0]) > 1e-12:
             raise ParameterError(f"`motion.file`: the first time is {t[0]:g} s; it must be 0")
         if np.any(l <= 0):
