@@ -155,3 +155,19 @@ def test_interrupted_simulate_leaves_no_file(tmp_path, monkeypatch):
                                   "--csv"])
     assert r.exit_code == 130 and "interrupted" in r.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("method", ["modal", "direct"])
+def test_stored_field_matches_its_ends(method):
+    """`output.field_points` stores y(ξ, t): y(1, t) = Y(t) and y(0, t) = e(t)."""
+    case = case_from_dict({
+        "system": dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4),
+        "motion": dict(profile="trapezoidal", l_start=5.0, l_end=60.0, v_max=6.0, a_max=0.75),
+        "excitation": dict(kind="sine", amplitude=0.02, frequency=np.pi),
+        "solver": dict(modes=8, dt=0.02, method=method, elements=6),
+        "output": dict(field_points=11),
+    })
+    ds = hs.simulate(case, progress=False).to_xarray()
+    assert ds["field"].dims == ("time", "xi") and ds.sizes["xi"] == 11
+    np.testing.assert_allclose(ds["field"].sel(xi=1.0), ds["mass_displacement"], atol=1e-12)
+    np.testing.assert_allclose(ds["field"].sel(xi=0.0), ds["excitation"], atol=1e-12)

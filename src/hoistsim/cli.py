@@ -225,7 +225,8 @@ def profile(case, out, plot) -> None:
               help="Number of modes (overrides solver.modes).")
 @click.option("--dt", type=float, default=None, help="Time step [s] (overrides solver.dt).")
 @click.option("--plot", "plot_dir", type=click.Path(file_okay=False), default=None,
-              help="Folder for Fig. 5 (conveyance and rope point) and Fig. 6 (q1..q6).")
+              help="Folder for Fig. 5 (conveyance and rope point), Fig. 6 (q1..q6) and "
+                   "Fig. 7 (energy [J] and its rate [W]).")
 @click.option("--csv", "csv", is_flag=True,
               help="Also write the scalar series [s, m, m/s, m/s^2] as CSV beside --out.")
 @click.option("--progress/--no-progress", default=None,

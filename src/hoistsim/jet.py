@@ -108,10 +108,6 @@ class Jet:
         d = 1.0 / (1.0 + self.f)
         return self._chain(np.log1p(self.f), d, -(d**2))
 
-    def derivative(self) -> Jet:
-        """The jet of df/dt, with its second derivative unknown (set to NaN)."""
-        return Jet(self.f1, self.f2, np.full_like(np.asarray(self.f2, float), np.nan))
-
 
 def as_jet(x) -> Jet:
     """Return ``x`` unchanged if it is a :class:`Jet`, else a constant jet."""
