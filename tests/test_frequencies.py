@@ -175,3 +175,29 @@ def test_sine_roots_solve_their_equation_in_their_branch(paper_hoist, w_s):
     assert np.abs(alpha * np.sin(theta) + beta * np.cos(theta)).max() < 1e-12 * scale.max()
     i = np.arange(1, 6)[None, :]
     assert np.all(theta > (i - 1) * np.pi) and np.all(theta <= i * np.pi * (1 + 1e-14))
+
+
+def test_frequencies_along_a_trapezoid_are_continuous_but_at_its_corners(paper_hoist):
+    """With a = 0 in the tension ω_i(t) is as smooth as l(t); with the frozen a(t) it jumps
+    only where a jumps, from the frozen frequencies at a⁻ to those at a⁺ (≈ the factor
+    sqrt((g − a⁺)/(g − a⁻)) = 1.04 of the wave speed; the guide stiffness does not scale)."""
+    prof = trapezoidal(5.0, 395.0, 6.0, 0.75)
+    t = np.linspace(0.0, 73.0, 7301)
+    dt = t[1] - t[0]
+    for frozen in (False, True):
+        h = frequencies_along(paper_hoist, prof, t, 6, method="modified",
+                              frozen_acceleration=frozen)
+        jump = np.abs(np.diff(h.omega, axis=0))
+        expected = 2.0 * dt * np.maximum(np.abs(h.omega_dot[1:]), np.abs(h.omega_dot[:-1]))
+        big = np.flatnonzero(np.any(jump > expected + 1e-9, axis=1))
+        if not frozen:
+            assert big.size == 0
+        else:
+            assert list(t[big + 1]) == [8.0, 65.0]
+            k = big[0] + 1  # t = 8 s: a drops from 0.75 to 0 m/s²
+            l8 = prof(np.array([8.0])).length
+            before = natural_frequencies(paper_hoist, l8, 6, method="modified", accel=0.75)
+            after = natural_frequencies(paper_hoist, l8, 6, method="modified", accel=0.0)
+            np.testing.assert_allclose(h.omega[k], after[0], rtol=1e-12)
+            np.testing.assert_allclose(h.omega[k - 1], before[0], rtol=2e-3)  # 0.06 m earlier
+            assert np.all(np.abs(after / before - np.sqrt(9.81 / 9.06)) < 0.02)

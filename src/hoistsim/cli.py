@@ -110,6 +110,10 @@ def main() -> None:
 @click.option("--derivatives", is_flag=True,
               help="When following the motion, add d omega/dt [rad/s^2] and d2 omega/dt2 "
                    "[rad/s^3] columns.")
+@click.option("--frozen-acceleration/--no-frozen-acceleration", default=True, show_default=True,
+              help="When following the motion: put a(t) into the tension (the paper's c(t); "
+                   "omega then jumps where a jumps), or a = 0 (omega depends on l alone and is "
+                   "as smooth as l(t)).")
 @click.option("--crossings", "crossings_out", type=click.Path(dir_okay=False), default=None,
               help="When following the motion, write the resonance crossings (CSV: "
                    "mode,frequency,time,length,rising).")
@@ -120,7 +124,7 @@ def main() -> None:
                    "with --rail, Fig. 4 (cable- against rail-guided). Format from the suffix.")
 @_guarded
 def frequencies(case, lengths, modes, method, accel, rail, rail_stiffness, constant_tension,
-                derivatives, crossings_out, out, plot) -> None:
+                derivatives, frozen_acceleration, crossings_out, out, plot) -> None:
     """Natural frequencies [rad/s] of the hoist in CASE against rope length or time."""
     c = _case(case)
     hoist = c.hoist
@@ -151,7 +155,7 @@ def frequencies(case, lengths, modes, method, accel, rail, rail_stiffness, const
         return
     t = c.time_grid()
     hist = frequencies_along(used, c.motion, t, modes, method=method, excitation_frequencies=Omega,
-                             **kw)
+                             frozen_acceleration=frozen_acceleration, **kw)
     header = ["time", "length"] + [f"omega_{i}" for i in range(1, modes + 1)]
     cols = [hist.time, hist.length, *hist.omega.T]
     if derivatives:
