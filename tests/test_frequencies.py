@@ -195,9 +195,10 @@ def test_frequencies_along_a_trapezoid_are_continuous_but_at_its_corners(paper_h
         else:
             assert list(t[big + 1]) == [8.0, 65.0]
             k = big[0] + 1  # t = 8 s: a drops from 0.75 to 0 m/s²
-            l8 = prof(np.array([8.0])).length
-            before = natural_frequencies(paper_hoist, l8, 6, method="modified", accel=0.75)
-            after = natural_frequencies(paper_hoist, l8, 6, method="modified", accel=0.0)
-            np.testing.assert_allclose(h.omega[k], after[0], rtol=1e-12)
-            np.testing.assert_allclose(h.omega[k - 1], before[0], rtol=2e-3)  # 0.06 m earlier
-            assert np.all(np.abs(after / before - np.sqrt(9.81 / 9.06)) < 0.02)
+            l_m, l_p = h.length[k - 1 : k + 1]  # 7.99 s and 8.00 s
+            before = natural_frequencies(paper_hoist, [l_m], 6, method="modified", accel=0.75)
+            after = natural_frequencies(paper_hoist, [l_p], 6, method="modified", accel=0.0)
+            np.testing.assert_allclose(h.omega[k - 1 : k + 1], [before[0], after[0]], rtol=1e-12)
+            frozen_at_8 = natural_frequencies(paper_hoist, [l_p], 6, method="modified",
+                                              accel=0.75)
+            assert np.all(np.abs(after / frozen_at_8 - np.sqrt(9.81 / 9.06)) < 0.02)
