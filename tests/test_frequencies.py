@@ -201,4 +201,8 @@ def test_frequencies_along_a_trapezoid_are_continuous_but_at_its_corners(paper_h
             np.testing.assert_allclose(h.omega[k - 1 : k + 1], [before[0], after[0]], rtol=1e-12)
             frozen_at_8 = natural_frequencies(paper_hoist, [l_p], 6, method="modified",
                                               accel=0.75)
-            assert np.all(np.abs(after / frozen_at_8 - np.sqrt(9.81 / 9.06)) < 0.02)
+            ratio = (after / frozen_at_8)[0]
+            # rope modes scale with the wave speed; mode 1, the conveyance on its guide
+            # springs (whose stiffness does not depend on g − a), hardly changes
+            assert np.all(np.abs(ratio[1:] - np.sqrt(9.81 / 9.06)) < 1e-3)
+            assert 1.0 < ratio[0] < 1.01
