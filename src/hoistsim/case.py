@@ -412,19 +412,20 @@ def _build(data: dict, base: Path, path: Path | None) -> Case:
     )
 
 
+def _choice(name: str, value: str, options: dict[str, str]) -> str:
+    """``value`` if it is one of ``options`` (value -> what it means), else a CaseFileError."""
+    if value not in options:
+        listed = " or ".join(f'"{k}" ({v})' for k, v in options.items())
+        raise CaseFileError(f"`{name}` = {value!r} is not known; use {listed}")
+    return value
+
+
 def _solver_options(sv: dict, modes: int) -> dict:
-    formulation = sv.get("formulation", "consistent")
-    if formulation not in ("consistent", "paper"):
-        raise CaseFileError(
-            f"`solver.formulation` = {formulation!r} is not known; use \"consistent\" (the "
-            "weak form, default) or \"paper\" (Eq. (23) as printed)"
-        )
-    basis = sv.get("basis", "true")
-    if basis not in ("true", "amm"):
-        raise CaseFileError(
-            f"`solver.basis` = {basis!r} is not known; use \"true\" (time-varying true modes) "
-            "or \"amm\" (assumed modes)"
-        )
+    formulation = _choice("solver.formulation", sv.get("formulation", "consistent"),
+                          {"consistent": "the weak form, default",
+                           "paper": "Eq. (23) as printed"})
+    basis = _choice("solver.basis", sv.get("basis", "true"),
+                    {"true": "time-varying true modes, default", "amm": "assumed modes"})
     beta, gamma = sv.get("beta", 0.25), sv.get("gamma", 0.5)
     if not 0.0 <= beta <= 0.5:
         raise CaseFileError(f"`solver.beta` = {beta:g} must lie in [0, 0.5]; 0.25 is standard")
@@ -436,12 +437,8 @@ def _solver_options(sv: dict, modes: int) -> dict:
             f"`solver.quadrature` = {quadrature} is too few points for {modes} modes; "
             f"use at least {modes + 2} (default {2 * modes + 12})"
         )
-    method = sv.get("method", "modal")
-    if method not in ("modal", "direct"):
-        raise CaseFileError(
-            f"`solver.method` = {method!r} is not known; use \"modal\" (Galerkin, default) "
-            "or \"direct\" (spectral elements)"
-        )
+    method = _choice("solver.method", sv.get("method", "modal"),
+                     {"modal": "Galerkin, default", "direct": "spectral elements"})
     elements, order = sv.get("elements", 16), sv.get("order", 6)
     for key, value in (("elements", elements), ("order", order)):
         if value < 1:
