@@ -133,3 +133,28 @@ def test_cli_simulate_direct_keeps_the_netcdf_contract(tmp_path):
         assert name in ds and ds[name].attrs["units"]
     assert ds.attrs["solver_method"] == "direct" and ds.sizes["mode"] == 6
     ds.close()
+
+
+def test_deep_skip_s_curve_with_exact_guides_modal_equals_direct():
+    """A heavier, deeper hoist (9 t, 1,050 m, exact heavy-rope guide stiffness, jerk-limited
+    motion, two harmonics): the two solvers agree to 1e-3 of max|Y| (measured 6.3e-5)."""
+    case = case_from_dict({
+        "system": dict(rho1=6.0, rho2=4.0, m1=9000.0, L=1050.0, T0=1.2e5,
+                       guide_stiffness="exact"),
+        "motion": dict(profile="s-curve", l_start=20.0, l_end=1000.0, v_max=12.0, a_max=1.0,
+                       j_max=0.5),
+        "excitation": dict(kind="sines", amplitudes=[0.01, 0.005], frequencies=[2.0, 5.0]),
+        "solver": dict(t_end=30.0, dt=0.01, modes=20),
+    })
+    m = hs.simulate(case, progress=False)
+    d = hs.simulate(case, method="direct", elements=10, progress=False)
+    S = np.abs(d.mass_displacement).max()
+    assert np.abs(m.mass_displacement - d.mass_displacement).max() < 1e-3 * S
+
+
+def test_paper_rail_stiffness_is_the_pinned_limit(paper_hoist):
+    """ke = 1e8 N/m (the paper's rail) differs from the pinned limit by ~T/(l·2ke) < 1e-6."""
+    l = [50.0, 200.0, 390.0]
+    rail = hs.natural_frequencies(paper_hoist.as_rail(1e8), l, 6)
+    pinned = hs.natural_frequencies(paper_hoist.as_rail(), l, 6)
+    assert np.all(rail <= pinned) and np.abs(rail / pinned - 1).max() < 1e-6
