@@ -102,3 +102,23 @@ def test_cli_sweep(tmp_path, suffix):
     assert ds.sizes["T0"] == 3 and np.all(np.isfinite(ds["max_mass_displacement"].values))
     ds.close()
     assert (tmp_path / "figs" / "sweep_max_mass_displacement.png").exists()
+
+
+def test_cli_sweep_on_an_existing_scheduler(client, tmp_path):
+    """`--scheduler tcp://…` runs on a cluster that is already up (here the fixture's)."""
+    case = tmp_path / "tiny.toml"
+    lines = []
+    for table, body in TINY.items():
+        lines.append(f"[{table}]")
+        lines += [f"{k} = {v!r}".replace("'", '"') for k, v in body.items()]
+    case.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "s.nc"
+    r = CliRunner().invoke(main, ["sweep", str(case), "--vary", "motion.v_max=2,6", "--out",
+                                  str(out), "--scheduler", client.scheduler.address])
+    assert r.exit_code == 0, r.output
+    ds = xr.open_dataset(out)
+    assert ds.sizes["v_max"] == 2 and ds.attrs["n_failed"] == 0
+    ds.close()
+    r = CliRunner().invoke(main, ["sweep", str(case), "--vary", "motion.v_max=2,7", "--out",
+                                  str(tmp_path / "t.nc"), "--scheduler", "tcp://127.0.0.1:1"])
+    assert r.exit_code == 2 and "`--scheduler` = 'tcp://127.0.0.1:1' cannot be reached" in r.stderr
