@@ -22,19 +22,21 @@ runs = {
 }
 # the ends where a finite model is out of its depth: the last metres before the guide anchors
 # (lowering, t > 69 s: L - l < 6 m) and the short rope at the end of the ascent (t > 60 s)
-print("| run | solver | rate vs numeric, t < 72 s | away from the ends | printed Eq. (29) vs"
+print("| run | solver | rate vs numeric, t < 72.9 s | away from the ends | printed Eq. (29) vs"
       " numeric | E modal vs direct, t < 72 s |")
 print("|---|---|---|---|---|---|")
 for name, c in runs.items():
     hist = {}
     for label, kw in (("modal 20, dt 0.01", {}), ("modal 40, dt 0.01", {"modes": 40}),
+                      ("modal 20, dt 0.001", {"dt": 0.001}),
                       ("direct, dt 0.01", {"method": "direct"}),
-                      ("direct, dt 0.0025", {"method": "direct", "dt": 0.0025})):
+                      ("direct, dt 0.0025", {"method": "direct", "dt": 0.0025}),
+                      ("direct, dt 0.001", {"method": "direct", "dt": 0.001})):
         r = hs.simulate(c, progress=False, **kw)
         E = energy(r)
         hist[label] = (r.time, E)
         out = []
-        for t_max in (72.0, 69.0 if name.startswith("lowering") else 60.0):
+        for t_max in (72.9, 69.0 if name.startswith("lowering") else 60.0):
             ok = E.smooth & (r.time < t_max)
             S = np.abs(E.energy_rate_numeric[ok]).max()
             out.append(np.abs(E.energy_rate - E.energy_rate_numeric)[ok].max() / S)

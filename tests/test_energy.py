@@ -24,16 +24,15 @@ def short_cases():
     return {"lowering": low, "hoisting": up}
 
 
-@pytest.mark.parametrize("direction,pointwise", [("lowering", 0.01), ("hoisting", 0.015)])
+@pytest.mark.parametrize("direction,pointwise", [("lowering", 0.01), ("hoisting", 0.01)])
 def test_direct_energy_rate_matches_the_derivative_of_the_energy(short_cases, direction,
                                                                  pointwise):
     """The corrected control-volume rate is dE/dt of the direct solution.
 
-    Integrated, the balance E(t) = E(0) + ∫ dE/dt + corner jumps closes to 1e-3 of max E.
-    Pointwise against fourth-order differences: 0.014 % of max|dE/dt| lowering; 1.2 %
-    hoisting, where a ripple of ~1e-5 E from the solver's undamped high-frequency modes
-    (excited where the acceleration jumps) is amplified by the differencing — it does not
-    shrink with Δt or elements, while the integrated balance does close.
+    Integrated, the balance E(t) = E(0) + ∫ dE/dt + corner jumps closes to 1e-3 of max E;
+    pointwise, against fourth-order differences, to 1 % of max|dE/dt|.  (The energy of the
+    spectral-element field is its exact quadratic form: a global Gauss rule, inexact for a
+    slope with kinks at the element boundaries, made the hoisting check 17 % off.)
     """
     from scipy.integrate import cumulative_trapezoid
 

@@ -142,8 +142,11 @@ def energy(result, n_quad: int | None = None) -> EnergyHistory:
     l, v, a, jerk = kin.l, kin.v, kin.a, kin.jerk
     T = h.tension(l[:, None] * xi[None, :], l[:, None], a[:, None])
     W = l[:, None] * wq[None, :]
-    kinetic_rope = 0.5 * h.rho1 * np.sum(W * f.V**2, axis=1)
-    strain_rope = 0.5 * np.sum(W * T * f.yx**2, axis=1)
+    if settings["method"] == "direct":  # exact integrals of the piecewise-polynomial field
+        kinetic_rope, strain_rope = _direct_energies(result)
+    else:
+        kinetic_rope = 0.5 * h.rho1 * np.sum(W * f.V**2, axis=1)
+        strain_rope = 0.5 * np.sum(W * T * f.yx**2, axis=1)
     kinetic_mass = 0.5 * h.end_mass * f.Ydot**2
     w = np.maximum(h.guide_compliance(l), 1e-15)  # 2 ke capped at 5e14 N/m at the anchor
     guide_spring = 0.5 * f.Y**2 / w
@@ -221,6 +224,26 @@ def _modal_field(result, xi: np.ndarray, wq: np.ndarray) -> _Field:
         F0[sl] = (-h.rho1 * np.sum(W * one_m * acc, axis=1)
                   + np.sum(W * T * yx[sl], axis=1) / k.l)
     return _Field(V[:, 1:-1], yx[:, 1:-1], F0, yx[:, -1], Y, Ydot)
+
+
+def _direct_energies(result) -> tuple[np.ndarray, np.ndarray]:
+    """Kinetic and strain energy of the rope [J] as quadratic forms of the nodal values.
+
+    ``½∫ρ1 l (u_t + (v/l)(1−ξ)u_ξ)² dξ = ½ρ1 l u̇ᵀP0u̇ + ρ1 v u̇ᵀP1u + ½(ρ1v²/l) uᵀP2u`` and
+    ``½∫(T1/l) u_ξ² dξ = ½((g−a)/l) uᵀ(m1 D0 + ρ1 l D1) u``: exact for the field, whose slope
+    is discontinuous at the element boundaries (a global Gauss rule is not).
+    """
+    m, h, kin = result.model._m, result.case.hoist, result.kin
+    u, ud = result.state, result.state_dot
+    l, v, a = kin.l, kin.v, kin.a
+
+    def form(x, A, y):
+        return np.einsum("ti,ij,tj->t", x, A, y)
+
+    kinetic = (0.5 * h.rho1 * l * form(ud, m["P0"], ud) + h.rho1 * v * form(ud, m["P1"], u)
+               + 0.5 * h.rho1 * v * v / l * form(u, m["P2"], u))
+    strain = 0.5 * (h.g - a) / l * (h.m1 * form(u, m["D0"], u) + h.rho1 * l * form(u, m["D1"], u))
+    return kinetic, strain
 
 
 def _direct_field(result, xi: np.ndarray) -> _Field:
