@@ -18,6 +18,20 @@ TINY = {
 }
 
 
+def _tiny_toml(folder):
+    """TINY written as a case file (and read back, to check the writing)."""
+    import tomllib
+
+    case = folder / "tiny.toml"
+    lines = []
+    for table, body in TINY.items():
+        lines.append(f"[{table}]")
+        lines += [f"{k} = {v!r}".replace("'", '"') for k, v in body.items()]
+    case.write_text("\n".join(lines) + "\n")
+    assert tomllib.loads(case.read_text())["system"]["T0"] == 3e4
+    return case
+
+
 @pytest.fixture(scope="module")
 def client():
     from dask.distributed import Client, LocalCluster
@@ -84,15 +98,7 @@ def test_failing_case_is_a_nan_row_with_its_error(client):
 
 @pytest.mark.parametrize("suffix", [".nc", ".zarr"])
 def test_cli_sweep(tmp_path, suffix):
-    import tomllib
-
-    case = tmp_path / "tiny.toml"
-    lines = []
-    for table, body in TINY.items():
-        lines.append(f"[{table}]")
-        lines += [f"{k} = {v!r}".replace("'", '"') for k, v in body.items()]
-    case.write_text("\n".join(lines) + "\n")
-    assert tomllib.loads(case.read_text())["system"]["T0"] == 3e4
+    case = _tiny_toml(tmp_path)
     out = tmp_path / f"s{suffix}"
     r = CliRunner().invoke(main, ["sweep", str(case), "--vary", "system.T0=1e4:1e5:3",
                                   "--out", str(out), "--workers", "1", "--plot",
@@ -106,12 +112,7 @@ def test_cli_sweep(tmp_path, suffix):
 
 def test_cli_sweep_on_an_existing_scheduler(client, tmp_path):
     """`--scheduler tcp://…` runs on a cluster that is already up (here the fixture's)."""
-    case = tmp_path / "tiny.toml"
-    lines = []
-    for table, body in TINY.items():
-        lines.append(f"[{table}]")
-        lines += [f"{k} = {v!r}".replace("'", '"') for k, v in body.items()]
-    case.write_text("\n".join(lines) + "\n")
+    case = _tiny_toml(tmp_path)
     out = tmp_path / "s.nc"
     r = CliRunner().invoke(main, ["sweep", str(case), "--vary", "motion.v_max=2,6", "--out",
                                   str(out), "--scheduler", client.scheduler.address])
