@@ -80,3 +80,22 @@ def test_profile_errors_name_the_key():
         s_curve(5.0, 395.0, 6.0, 0.75, 0.0)
     with pytest.raises(ParameterError, match=r"strictly increasing"):
         TableProfile(np.array([0.0, 1, 1, 2, 3]), np.ones(5))
+
+
+@pytest.mark.parametrize("make", [
+    lambda: trapezoidal(5.0, 395.0, 6.0, 0.75),
+    lambda: s_curve(20.0, 1000.0, 12.0, 1.0, 0.5),
+    lambda: TableProfile(np.linspace(0, 30, 61), 5.0 + 0.2 * np.linspace(0, 30, 61) ** 2),
+], ids=["trapezoidal", "s-curve", "table"])
+def test_reversed_motion_runs_the_same_path_backwards(make):
+    """The stability study's reverse: l_r(t) = l(T − t), v_r = −v, a_r = a, j_r = −j."""
+    p = make()
+    r = p.reversed()
+    T = p.duration
+    assert r.duration == pytest.approx(T)
+    t = np.linspace(0.3, T - 0.3, 41) + 1e-3  # clear of the corners
+    fwd, back = p(T - t), r(t)
+    np.testing.assert_allclose(back.length, fwd.length, atol=1e-9)
+    np.testing.assert_allclose(back.velocity, -fwd.velocity, atol=1e-9)
+    np.testing.assert_allclose(back.acceleration, fwd.acceleration, atol=1e-6)
+    np.testing.assert_allclose(back.jerk, -fwd.jerk, atol=1e-3)

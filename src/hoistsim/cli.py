@@ -14,7 +14,7 @@ import click
 import numpy as np
 
 from . import __version__
-from .case import Case, load_case
+from .case import load_case
 from .errors import HoistsimError, ParameterError, SolverError
 from .frequencies import METHODS, frequencies_along, natural_frequencies
 from .io import write_csv, write_table
@@ -42,10 +42,6 @@ def _guarded(fn):
             _fail("interrupted; no output file was written", 130)
 
     return wrapper
-
-
-def _case(path: str) -> Case:
-    return load_case(path)
 
 
 def _parse_lengths(text: str, L: float) -> np.ndarray:
@@ -126,7 +122,7 @@ def main() -> None:
 def frequencies(case, lengths, modes, method, accel, rail, rail_stiffness, constant_tension,
                 derivatives, frozen_acceleration, crossings_out, out, plot) -> None:
     """Natural frequencies [rad/s] of the hoist in CASE against rope length or time."""
-    c = _case(case)
+    c = load_case(case)
     hoist = c.hoist
     if rail_stiffness is not None and not rail:
         raise ParameterError("`--rail-stiffness` needs `--rail`")
@@ -194,7 +190,7 @@ def frequencies(case, lengths, modes, method, accel, rail, rail_stiffness, const
 @_guarded
 def profile(case, out, plot) -> None:
     """The winding motion of CASE on the solver's time grid (Fig. 2)."""
-    c = _case(case)
+    c = load_case(case)
     st = c.motion(c.time_grid())
     if plot:
         from . import plots
@@ -244,7 +240,7 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
     from .io import write_netcdf
     from .response import simulate
 
-    c = _case(case)
+    c = load_case(case)
     if dt is not None and not (np.isfinite(dt) and dt > 0):
         raise ParameterError(f"`--dt` = {dt:g} s must be positive")
     res = simulate(c, method=method, formulation=formulation, basis=basis, modes=modes, dt=dt,
@@ -303,7 +299,7 @@ def stability(case, out, amplitude, method, modes, dt, plot_dir, progress) -> No
     from .io import write_netcdf
     from .stability import stability as run
 
-    c = _case(case)
+    c = load_case(case)
     if not (np.isfinite(amplitude) and amplitude != 0):
         raise ParameterError(f"`--amplitude` = {amplitude:g} m must be a non-zero number")
     if dt is not None and not (np.isfinite(dt) and dt > 0):
@@ -364,7 +360,7 @@ def report(case, out, method, progress) -> None:
     """An engineering report of the hoist in CASE: frequencies, sway, energy, stability."""
     from .report import case_report
 
-    summary = case_report(_case(case), out, method=method, progress=progress)
+    summary = case_report(load_case(case), out, method=method, progress=progress)
     click.echo(f"largest sway of the conveyance: {1e3 * summary['max_mass_displacement_m']:.2f} "
                f"mm at t = {summary['time_of_max_s']:.2f} s, "
                f"l = {summary['length_at_max_m']:.1f} m")
@@ -399,7 +395,7 @@ def sweep_cmd(case, varies, out, workers, scheduler, plot_dir, progress) -> None
     from .io import write_netcdf
     from .sweep import parse_vary, sweep
 
-    c = _case(case)
+    c = load_case(case)
     grid = dict(parse_vary(v) for v in varies)
     if len(grid) != len(varies):
         raise ParameterError("`--vary` names the same key twice; give each key once")

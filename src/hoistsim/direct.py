@@ -54,8 +54,8 @@ class DirectModel:
         f = slice(1, None)  # free nodes; node 0 is driven by e(t)
         self._free = {k: Banded.from_dense(v[f, f], p) for k, v in m.items()}
         self._top = {k: v[f, 0] for k, v in m.items()}
-        # 2 ke, capped at 5e14 N/m where the guides pin the conveyance (l = L)
-        self._spring = 1.0 / np.maximum(hoist.guide_compliance(kin.l), 1e-15)
+        # 2 ke, capped where the guides pin the conveyance (l = L)
+        self._spring = 1.0 / hoist.pin_compliance(kin.l)
 
     # ------------------------------------------------------------------
     def coefficients(self, k: int) -> dict[str, float]:

@@ -25,6 +25,7 @@ import numpy as np
 
 from .errors import ParameterError
 from .jet import Jet
+from .model import PIN_COMPLIANCE
 
 __all__ = ["EnergyHistory", "energy"]
 
@@ -148,7 +149,7 @@ def energy(result, n_quad: int | None = None) -> EnergyHistory:
         kinetic_rope = 0.5 * h.rho1 * np.sum(W * f.V**2, axis=1)
         strain_rope = 0.5 * np.sum(W * T * f.yx**2, axis=1)
     kinetic_mass = 0.5 * h.end_mass * f.Ydot**2
-    w = np.maximum(h.guide_compliance(l), 1e-15)  # 2 ke capped at 5e14 N/m at the anchor
+    w = h.pin_compliance(l)  # 2 ke capped at the anchor
     guide_spring = 0.5 * f.Y**2 / w
     E = kinetic_rope + strain_rope + kinetic_mass + guide_spring
 
@@ -187,7 +188,7 @@ def _derivative(y: np.ndarray, t: np.ndarray) -> np.ndarray:
 def _ke_rate(h, kin) -> np.ndarray:
     """d ke/dt [N/(m·s)] along the motion; finite where the compliance is capped."""
     w = h.guide_compliance(Jet(kin.l, kin.v, kin.a))
-    w_f = np.maximum(w.f, 1e-15)
+    w_f = np.maximum(w.f, PIN_COMPLIANCE)
     return -0.5 * w.f1 / w_f**2  # ke = 1/(2w)
 
 

@@ -483,7 +483,7 @@ def frequencies_along(
         theta0 = omega * st.length[:, None] / c.f
         th = _implicit_jet(lambda th, l, a: _sine_residual(hoist, th, l, a, speed(l, a)),
                            theta0, lj, aj)
-        om = th * speed(lj, aj) / lj
+        om = th * c / lj
     else:
         om = _implicit_jet(lambda o, l, a: _exact_residual(hoist, o, l, a), omega, lj, aj)
     crossings = resonance_crossings(st.time, st.length, omega, excitation_frequencies)

@@ -226,11 +226,10 @@ class TrueModeBasis:
         with np.errstate(divide="ignore", invalid="ignore"):
             direct = phi.f / w
         s = np.where(good, via_root, direct)
-        # 2 ke U_i(l) U_j(l) = (w_b²/w) s_i s_j with the physical w; ke = inf is capped
-        # at 5e14 N/m where the softened modes do not vanish at the conveyance
-        w_true = self.hoist.guide_compliance(kin.l)[:, None]
+        # 2 ke U_i(l) U_j(l) = (w_b²/w) s_i s_j with the physical w, capped where the softened
+        # modes do not vanish at the pinned conveyance
         if h is not self.hoist:
-            w = w**2 / np.maximum(w_true, 1e-15)
+            w = w**2 / self.hoist.pin_compliance(kin.l)[:, None]
         spring = w[:, :, None] * s[:, :, None] * s[:, None, :]
         return BasisValues(U, Ux, DU, DDU, phi.f, phi.f1, phi.f2, spring)
 
@@ -277,8 +276,8 @@ class AssumedModeBasis:
         phi = np.zeros((nc, self.n))
         phi[:, 0] = 1.0
         zero = np.zeros((nc, self.n))
-        # 2 ke for the linear shape only; ke = inf at the anchor is capped at 5e14 N/m
-        w = np.maximum(h.guide_compliance(kin.l), 1e-15)
+        # 2 ke for the linear shape only, capped at the anchor
+        w = h.pin_compliance(kin.l)
         spring = np.zeros((nc, self.n, self.n))
         spring[:, 0, 0] = 1.0 / w
         return BasisValues(U, Ux, DU, DDU, phi, zero, zero, spring)

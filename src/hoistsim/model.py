@@ -24,7 +24,12 @@ from . import _validate as v
 from .errors import ParameterError
 from .jet import Jet, as_jet
 
-__all__ = ["Hoist", "GuideStiffness"]
+__all__ = ["Hoist", "GuideStiffness", "PIN_COMPLIANCE"]
+
+#: Where the guides pin the conveyance (w = 0 at l = L) the spring 2ke = 1/w is infinite; the
+#: solvers that need it as a number cap it at 1/PIN_COMPLIANCE = 1e15 N/m (both ropes), which
+#: holds the conveyance to ~1e-11 m.
+PIN_COMPLIANCE = 1e-15
 
 GuideStiffness = Literal["paper", "exact"]
 
@@ -174,6 +179,10 @@ class Hoist:
         i_low = lo.log1p() if isinstance(lo, Jet) else np.log1p(lo)
         # w = 1 / (2 (1/I_up + 1/I_low)) = I_up I_low / (2 (I_up + I_low)); the 1/q cancels once
         return i_up * i_low / (2.0 * q * (i_up + i_low))
+
+    def pin_compliance(self, l):
+        """``max(w, PIN_COMPLIANCE)`` [m/N]: the compliance where ``2 ke`` must be a number."""
+        return np.maximum(self.guide_compliance(l), PIN_COMPLIANCE)
 
     # ------------------------------------------------------------------
     def wave_velocity(self, l, a=0.0):
