@@ -20,7 +20,7 @@ def best_of(fn, repeat=7):
 
 
 if __name__ == "__main__":
-    h = Hoist(1.8, 1.0, 530.0, 395.0, 3.0e4)
+    h = Hoist(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3.0e4)
     l = np.linspace(5.0, 390.0, 1000)
     for method in ("exact", "modified", "constant"):
         t = best_of(lambda m=method: natural_frequencies(h, l, 6, method=m))

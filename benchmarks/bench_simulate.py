@@ -10,8 +10,9 @@ import time
 import numpy as np
 
 import hoistsim as hs
-from hoistsim.galerkin import GalerkinModel, kinematics
-from hoistsim.newmark import newmark
+from hoistsim.model.kinematics import kinematics
+from hoistsim.solvers.integrators.newmark import newmark
+from hoistsim.solvers.modal.solver import galerkin_model
 
 
 def best(fn, repeat=5):
@@ -28,8 +29,8 @@ if __name__ == "__main__":
     t = case.time_grid()
     total = best(lambda: hs.simulate(case, progress=False))
     kin = kinematics(case.motion, case.excitation, t)
-    t_basis = best(lambda: GalerkinModel(case.hoist, kin, 20))
-    model = GalerkinModel(case.hoist, kin, 20)
+    t_basis = best(lambda: galerkin_model(case.hoist, kin, 20))
+    model = galerkin_model(case.hoist, kin, 20)
     t_assemble = best(model.assemble)
     M, C, K, F = model.assemble()
     t_newmark = best(lambda: newmark(t, M, C, K, F, np.zeros(20), np.zeros(20)))

@@ -12,7 +12,7 @@ import numpy as np
 from dask.distributed import Client, LocalCluster
 
 import hoistsim as hs
-from hoistsim.sweep import sweep
+from hoistsim.app.sweep import sweep
 
 case = hs.load_case("examples/paper.toml")
 data = {**case.source, "solver": {"modes": 12, "dt": 0.02, "t_end": 30.0}}

@@ -11,8 +11,8 @@ import time
 import numpy as np
 
 import hoistsim as hs
-from hoistsim.case import case_from_dict
-from hoistsim.summary import peak
+from hoistsim.analysis.summary import peak
+from hoistsim.app.casefile import case_from_dict
 
 TIMES = (20.0, 40.0, 60.0)
 CASES = {

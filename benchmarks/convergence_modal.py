@@ -7,7 +7,7 @@
 import numpy as np
 
 import hoistsim as hs
-from hoistsim.case import case_from_dict
+from hoistsim.app.casefile import case_from_dict
 
 PAPER = hs.load_case("examples/paper.toml")
 HOISTING = case_from_dict({

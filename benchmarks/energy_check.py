@@ -9,7 +9,6 @@ from dataclasses import replace
 import numpy as np
 
 import hoistsim as hs
-from hoistsim.energy import energy
 
 case = hs.load_case("examples/paper.toml")
 runs = {
@@ -33,7 +32,7 @@ for name, c in runs.items():
                       ("direct, dt 0.0025", {"method": "direct", "dt": 0.0025}),
                       ("direct, dt 0.001", {"method": "direct", "dt": 0.001})):
         r = hs.simulate(c, progress=False, **kw)
-        E = energy(r)
+        E = r.energy
         hist[label] = (r.time, E)
         out = []
         for t_max in (72.9, 69.0 if name.startswith("lowering") else 60.0):

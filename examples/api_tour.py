@@ -12,10 +12,9 @@ from pathlib import Path
 import numpy as np
 
 import hoistsim as hs
-from hoistsim import plots
-from hoistsim.energy import energy
-from hoistsim.stability import stability
-from hoistsim.summary import peak
+from hoistsim.analysis.stability import stability
+from hoistsim.analysis.summary import peak
+from hoistsim.app import plots
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "out/tour")
 out.mkdir(parents=True, exist_ok=True)
@@ -50,7 +49,7 @@ print(f"max|Y| = {1e3 * Ymax:.2f} mm at t = {t_max:.2f} s; modal and direct diff
 res.to_xarray().to_netcdf(out / "tour.nc")
 
 # 5. energy and its rate [J], [W]
-E = energy(res)
+E = res.energy
 print(f"largest vibration energy {E.energy.max():.3f} J")
 plots.fig5_response(res, out / "response.png")
 plots.fig7_energy(E, out / "energy.png")

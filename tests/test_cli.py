@@ -9,7 +9,7 @@ import pytest
 from click.testing import CliRunner
 
 from hoistsim import CaseFileError, load_case
-from hoistsim.cli import main
+from hoistsim.app.cli import main
 
 from .conftest import PAPER_TOML
 
@@ -158,7 +158,7 @@ def test_bad_cli_options(tmp_path, args, words):
 
 def test_missing_case_file_and_real_process_exit_status(tmp_path):
     proc = subprocess.run(
-        [sys.executable, "-m", "hoistsim.cli", "profile", str(tmp_path / "nope.toml"), "--out",
+        [sys.executable, "-m", "hoistsim", "profile", str(tmp_path / "nope.toml"), "--out",
          str(tmp_path / "p.csv")], capture_output=True, text=True,
     )
     assert proc.returncode == 2

@@ -7,13 +7,13 @@ import xarray as xr
 from click.testing import CliRunner
 
 import hoistsim as hs
-from hoistsim.banded import Banded, solve
-from hoistsim.case import case_from_dict
-from hoistsim.cli import main
-from hoistsim.direct import DirectModel
-from hoistsim.fem import SpectralMesh
-from hoistsim.galerkin import Kinematics
-from hoistsim.newmark import newmark, newmark_stepwise
+from hoistsim.app.casefile import case_from_dict
+from hoistsim.app.cli import main
+from hoistsim.model.kinematics import Kinematics
+from hoistsim.solvers.direct.mesh import SpectralMesh
+from hoistsim.solvers.direct.model import DirectModel
+from hoistsim.solvers.integrators.banded import Banded, solve
+from hoistsim.solvers.integrators.newmark import newmark, newmark_stepwise
 
 from .conftest import PAPER_TOML
 
@@ -70,7 +70,7 @@ def test_free_energy_of_a_stationary_hoist_is_conserved(paper_hoist):
     r = newmark_stepwise(d.kin.time, d.system, 0.01 * np.sin(np.pi * xi), 0 * xi,
                          solve=solve)
     M, _, K, _ = d.system(0)
-    E = np.array([0.5 * v @ (M @ v) + 0.5 * u @ (K @ u) for u, v in zip(r.q, r.qd, strict=True)])
+    E = np.array([0.5 * v @ (M @ v) + 0.5 * u @ (K @ u) for u, v in zip(r.q, r.q_dot, strict=True)])
     assert np.abs(E / E[0] - 1).max() < 1e-11
 
 
@@ -115,7 +115,7 @@ def test_direct_hoisting_from_the_anchor_is_stable_and_agrees():
     })
     m = hs.simulate(case, modes=20, progress=False)
     d = hs.simulate(case, method="direct", elements=12, order=6, progress=False)
-    assert d.mass_displacement[0] == 0.0 and np.all(np.isfinite(d.state))
+    assert d.mass_displacement[0] == 0.0 and np.all(np.isfinite(d.trajectory.state))
     S = np.abs(d.mass_displacement).max()
     assert S < 0.05  # no spurious growth: 36 mm, as the modal solver says
     assert np.abs(m.mass_displacement - d.mass_displacement).max() < 5e-3 * S

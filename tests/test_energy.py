@@ -8,9 +8,8 @@ import xarray as xr
 from click.testing import CliRunner
 
 import hoistsim as hs
-from hoistsim.cli import main
-from hoistsim.energy import energy
-from hoistsim.stability import stability
+from hoistsim.analysis.stability import stability
+from hoistsim.app.cli import main
 
 from .conftest import PAPER_TOML
 
@@ -37,7 +36,7 @@ def test_direct_energy_rate_matches_the_derivative_of_the_energy(short_cases, di
     from scipy.integrate import cumulative_trapezoid
 
     r = hs.simulate(short_cases[direction], method="direct", elements=12, progress=False)
-    E = energy(r)
+    E = r.energy
     ok = E.smooth
     S = np.abs(E.energy_rate_numeric[ok]).max()
     assert np.abs(E.energy_rate - E.energy_rate_numeric)[ok].max() < pointwise * S
@@ -53,9 +52,9 @@ def test_modal_energy_rate_and_energy(short_cases, direction):
     """The modal field: E equals the direct solver's to 1 % of max E, and its rate — with the
     head-sheave pull from the weak form tested with 1 − x/l, not from the slope of a
     truncated series — is dE/dt to 0.5 % (measured 3.4e-4 lowering, 7.0e-4 hoisting)."""
-    m = energy(hs.simulate(short_cases[direction], progress=False))
-    d = energy(hs.simulate(short_cases[direction], method="direct", elements=12,
-                           progress=False))
+    m = hs.simulate(short_cases[direction], progress=False).energy
+    d = hs.simulate(short_cases[direction], method="direct", elements=12,
+                           progress=False).energy
     assert np.abs(m.energy - d.energy).max() < 0.01 * d.energy.max()
     ok = m.smooth
     S = np.abs(m.energy_rate_numeric[ok]).max()
@@ -65,7 +64,7 @@ def test_modal_energy_rate_and_energy(short_cases, direction):
 def test_energy_jumps_at_the_corners_of_a_trapezoid(short_cases):
     """Where a jumps, T1 ∝ (g − a) jumps and E jumps by −(Δa/2)∫[m1 + ρ1(l − x)] y_x² dx."""
     r = hs.simulate(short_cases["lowering"], method="direct", elements=12, progress=False)
-    E = energy(r)
+    E = r.energy
     k = np.flatnonzero(E.corner_jump)
     assert list(r.time[k]) == [8.0]  # the end of the acceleration phase
     dt = r.time[1] - r.time[0]
@@ -75,7 +74,7 @@ def test_energy_jumps_at_the_corners_of_a_trapezoid(short_cases):
 
 def test_stationary_free_energy_is_conserved():
     """No motion, no excitation: E is constant (the direct solver's discrete Lagrangian)."""
-    from hoistsim.case import case_from_dict
+    from hoistsim.app.casefile import case_from_dict
 
     case = case_from_dict({
         "system": dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4),
@@ -84,7 +83,7 @@ def test_stationary_free_energy_is_conserved():
         "solver": dict(dt=0.01),
     })
     for method in ("modal", "direct"):
-        E = energy(hs.simulate(case, method=method, progress=False))
+        E = hs.simulate(case, method=method, progress=False).energy
         assert np.abs(E.energy / E.energy[0] - 1).max() < 1e-3, method
         assert np.abs(E.energy_rate).max() < 1e-3 * E.energy[0]
 
@@ -93,9 +92,10 @@ def test_paper_formulation_has_no_energy():
     case = replace(hs.load_case(PAPER_TOML), solver=replace(hs.load_case(PAPER_TOML).solver,
                                                             t_end=5.0))
     r = hs.simulate(case, formulation="paper", progress=False)
-    with pytest.raises(hs.ParameterError, match=r"`formulation` = \"paper\": the printed"):
-        energy(r)
-    assert "energy" not in r.to_xarray()
+    assert r.energy is None
+    assert not any(name.startswith("energy") for name in r.to_xarray().data_vars)
+    with pytest.raises(hs.ParameterError, match=r"`solver.formulation` = \"paper\": the printed"):
+        hs.stability(case.replace(solver=case.solver.replace(formulation="paper")))
 
 
 def test_stability_of_the_paper_case():

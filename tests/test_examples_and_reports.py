@@ -8,7 +8,7 @@ import numpy as np
 import xarray as xr
 from click.testing import CliRunner
 
-from hoistsim.cli import main
+from hoistsim.app.cli import main
 
 from .conftest import PAPER_TOML, ROOT
 

@@ -5,10 +5,11 @@ import pytest
 import scipy.linalg
 
 from hoistsim import Hoist, natural_frequencies, trapezoidal
-from hoistsim.excitation import sine
-from hoistsim.frequencies import harmonic_response
-from hoistsim.galerkin import GalerkinModel, Kinematics, kinematics
-from hoistsim.newmark import newmark
+from hoistsim.analysis.frequencies import harmonic_response
+from hoistsim.model.excitation import sine
+from hoistsim.model.kinematics import Kinematics, kinematics
+from hoistsim.solvers.integrators.newmark import newmark
+from hoistsim.solvers.modal.solver import galerkin_model
 
 
 def _frozen(l, e=0.0, edd=0.0, n=1):
@@ -24,7 +25,7 @@ def test_frozen_spectrum_converges_to_exact_from_above(paper_hoist, basis, l):
     ex = natural_frequencies(paper_hoist, [l], 6, method="exact")[0]
     errs = []
     for n in (10, 20, 40):
-        M, _, K, _ = GalerkinModel(paper_hoist, _frozen(l), n, basis=basis).matrices(slice(0, 1))
+        M, _, K, _ = galerkin_model(paper_hoist, _frozen(l), n, basis=basis).matrices(slice(0, 1))
         om = np.sqrt(np.sort(scipy.linalg.eigvals(K[0], M[0]).real)[:6])
         assert np.all(om >= ex * (1 - 1e-12))
         errs.append(np.abs(om / ex - 1).max())
@@ -34,9 +35,9 @@ def test_frozen_spectrum_converges_to_exact_from_above(paper_hoist, basis, l):
 
 def _steady(hoist, l, Om, n, formulation):
     """Galerkin steady state of a stationary hoist under e = sin(Ωt): (K − Ω² M) q̂ = F̂."""
-    m = GalerkinModel(hoist, _frozen(l, e=1.0), n, formulation=formulation)
+    m = galerkin_model(hoist, _frozen(l, e=1.0), n, formulation=formulation)
     M, _, K, Fe = m.matrices(slice(0, 1))
-    Fdd = GalerkinModel(hoist, _frozen(l, edd=1.0), n, formulation=formulation).matrices(
+    Fdd = galerkin_model(hoist, _frozen(l, edd=1.0), n, formulation=formulation).matrices(
         slice(0, 1))[3]
     qh = np.linalg.solve(K[0] - Om**2 * M[0], Fe[0] - Om**2 * Fdd[0])
     xi = np.array([[1.0, 0.5]])
@@ -63,7 +64,7 @@ def test_mass_matrix_symmetric_positive_definite_along_the_paper_motion(paper_ho
     prof = trapezoidal(5.0, 395.0, 6.0, 0.75)
     kin = kinematics(prof, sine(0.02, np.pi), np.array([0.0, 4.0, 8.0, 40.0, 72.0, 73.0]))
     for basis in ("true", "amm"):
-        m = GalerkinModel(paper_hoist, kin, 20, basis=basis)
+        m = galerkin_model(paper_hoist, kin, 20, basis=basis)
         M, C, K, F = m.matrices(slice(None))
         np.testing.assert_allclose(M, np.swapaxes(M, 1, 2), atol=1e-12 * np.abs(M).max())
         assert np.all(np.linalg.eigvalsh(M) > 0)
@@ -86,11 +87,11 @@ def test_basis_material_derivatives_match_finite_differences(paper_hoist, basis)
 
     def U(x, s):
         kin = kinematics(prof, sine(0.0, 1.0), np.array([s]))
-        m = GalerkinModel(paper_hoist, kin, n, basis=basis)
+        m = galerkin_model(paper_hoist, kin, n, basis=basis)
         return m.shape(np.array([[x / kin.l[0]]]))[0, 0]
 
     kin = kinematics(prof, sine(0.0, 1.0), np.array([t0]))
-    m = GalerkinModel(paper_hoist, kin, n, basis=basis)
+    m = galerkin_model(paper_hoist, kin, n, basis=basis)
     xi = np.array([x0 / kin.l[0]])
     b = m.basis.evaluate(kin, xi, m.phases)
     d1, d2 = _material_fd(U, t0, x0, prof)
@@ -117,14 +118,14 @@ def test_lift_acceleration_chi(paper_hoist):
 
 def test_time_domain_steady_state_of_a_stationary_hoist():
     """Started on its steady state, Newmark follows q̂ sin(Ωt) to O(Δt²)."""
-    h = Hoist(1.8, 1.0, 530.0, 395.0, 3e4)
+    h = Hoist(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4)
     l, Om, n = 200.0, np.pi, 12
     errs = []
     for nt in (2001, 4001):
         t = np.linspace(0.0, 10.0, nt)
         kin = Kinematics(t, np.full(nt, l), *(np.zeros(nt) for _ in range(3)), np.sin(Om * t),
                          Om * np.cos(Om * t), -(Om**2) * np.sin(Om * t))
-        m = GalerkinModel(h, kin, n)
+        m = galerkin_model(h, kin, n)
         M, C, K, F = m.assemble()
         qh = _steady(h, l, Om, n, "consistent")[3]
         r = newmark(t, M, C, K, F, np.zeros(n), Om * qh)

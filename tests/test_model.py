@@ -5,7 +5,7 @@ import pytest
 from scipy.integrate import quad
 
 from hoistsim import Hoist, ParameterError, trapezoidal
-from hoistsim.jet import Jet
+from hoistsim.model.jet import Jet
 
 
 def test_tension_ends(paper_hoist):
@@ -29,7 +29,7 @@ def test_paper_stiffness_is_eq8_and_pinned_at_anchor(paper_hoist):
 
 
 def test_exact_stiffness_against_quadrature():
-    h = Hoist(1.8, 3.0, 530.0, 395.0, 3.0e4, guide_stiffness="exact")
+    h = Hoist(rho1=1.8, rho2=3.0, m1=530.0, L=395.0, T0=3.0e4, guide_stiffness="exact")
     T2 = lambda z: h.T0 + h.rho2 * h.g * (h.L - z)  # noqa: E731
     for l in (7.0, 150.0, 380.0):
         up = quad(lambda z: 1 / T2(z), 0, l)[0]
@@ -39,7 +39,7 @@ def test_exact_stiffness_against_quadrature():
 
 def test_exact_stiffness_tends_to_weightless_rope():
     """With a weightless guide rope both forms are T0/l + T0/(L - l)."""
-    h = Hoist(1.8, 1e-9, 530.0, 395.0, 3.0e4, guide_stiffness="exact")
+    h = Hoist(rho1=1.8, rho2=1e-9, m1=530.0, L=395.0, T0=3.0e4, guide_stiffness="exact")
     l = np.array([10.0, 200.0, 390.0])
     np.testing.assert_allclose(h.ke(l), h.T0 / l + h.T0 / (h.L - l), rtol=1e-9)
 
@@ -78,13 +78,13 @@ def test_wave_velocity_closed_form_is_eq16(paper_hoist, a):
 
 
 def test_model_rejects_impossible_parameters():
-    with pytest.raises(ParameterError, match=r"`rho1` = -1\.8 kg/m must be positive"):
-        Hoist(-1.8, 1.0, 530.0, 395.0, 3e4)
-    with pytest.raises(ParameterError, match=r"`T0` = 0 N must be positive.*slack"):
-        Hoist(1.8, 1.0, 530.0, 395.0, 0.0)
-    with pytest.raises(ParameterError, match=r"`guide_stiffness` = 'stiff' is not known"):
-        Hoist(1.8, 1.0, 530.0, 395.0, 3e4, guide_stiffness="stiff")
-    h = Hoist(1.8, 1.0, 530.0, 395.0, 3e4)
+    with pytest.raises(ParameterError, match=r"`system.rho1` = -1\.8 kg/m must be positive"):
+        Hoist(rho1=-1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4)
+    with pytest.raises(ParameterError, match=r"`system.T0` = 0 N must be positive.*slack"):
+        Hoist(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=0.0)
+    with pytest.raises(ParameterError, match=r"`system.guide_stiffness` = .stiff. is not known"):
+        Hoist(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4, guide_stiffness="stiff")
+    h = Hoist(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4)
     with pytest.raises(ParameterError, match=r"`l` = 400 m puts the conveyance outside"):
         h.check_length("l", [100.0, 400.0])
     with pytest.raises(ParameterError, match=r"`a` = 9\.81 m/s\^2 would make the hoisting rope"):

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from hoistsim import ParameterError, SolverError
-from hoistsim.newmark import newmark
+from hoistsim.solvers.integrators.newmark import newmark
 
 
 def _manufactured(nt, T=4.0, beta=0.25, gamma=0.5):
@@ -44,7 +44,7 @@ def test_undamped_oscillator_phase_and_energy():
         one = np.ones((nt, 1, 1))
         r = newmark(t, one, 0 * one, w**2 * one, np.zeros((nt, 1)), np.array([1.0]),
                     np.array([0.0]))
-        E = 0.5 * r.qd[:, 0] ** 2 + 0.5 * w**2 * r.q[:, 0] ** 2
+        E = 0.5 * r.q_dot[:, 0] ** 2 + 0.5 * w**2 * r.q[:, 0] ** 2
         assert np.abs(E / E[0] - 1).max() < 1e-12
         dt = t[1] - t[0]
         # the period error of the trapezoidal rule: ω_h = (2/Δt) atan(ωΔt/2)
@@ -69,14 +69,14 @@ def test_nonfinite_state_is_an_error():
     one = np.ones((11, 1, 1))
     F = np.zeros((11, 1))
     F[5] = np.inf
-    with pytest.raises(SolverError, match=r"non-finite at t = 0\.5 s; try a smaller `solver\.dt`"):
+    with pytest.raises(SolverError, match=r"non-finite at t = 0\.5 s: the step is too long"):
         newmark(t, one, 0 * one, one, F, np.zeros(1), np.zeros(1))
 
 
 def test_bad_parameters():
     t = np.linspace(0, 1, 3)
     one = np.ones((3, 1, 1))
-    with pytest.raises(ParameterError, match=r"`solver\.beta` = 0\.7 must lie in \[0, 0\.5\]"):
+    with pytest.raises(ParameterError, match=r"`beta` = 0\.7 must lie in \[0, 0\.5\]"):
         newmark(t, one, one, one, np.zeros((3, 1)), np.zeros(1), np.zeros(1), beta=0.7)
     with pytest.raises(ParameterError, match=r"`M`, `C`, `K` must have shape"):
         newmark(t, one[:2], one, one, np.zeros((3, 1)), np.zeros(1), np.zeros(1))

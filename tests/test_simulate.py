@@ -9,8 +9,8 @@ import xarray as xr
 from click.testing import CliRunner
 
 import hoistsim as hs
-from hoistsim.case import case_from_dict
-from hoistsim.cli import main
+from hoistsim.app.casefile import case_from_dict
+from hoistsim.app.cli import main
 
 from .conftest import PAPER_TOML
 
@@ -89,7 +89,7 @@ def test_time_step_convergence_is_second_order():
 
 
 def test_initial_sine_shape_at_rest():
-    case = replace(_hoisting_case(), initial=hs.case.InitialState("sine", 0.01),
+    case = replace(_hoisting_case(), initial=hs.InitialState(kind="sine", amplitude=0.01),
                    excitation=hs.NoExcitation())
     case = replace(case, motion=hs.trapezoidal(5.0, 395.0, 6.0, 0.75))
     r = hs.simulate(case, progress=False, dt=0.05)
@@ -145,7 +145,7 @@ def test_cli_simulate_bad_solver_keys(tmp_path, text, words):
 
 
 def test_interrupted_simulate_leaves_no_file(tmp_path, monkeypatch):
-    import hoistsim.response as sim
+    import hoistsim.solvers.modal.solver as sim
 
     def interrupted(*a, **k):
         raise KeyboardInterrupt
@@ -164,7 +164,8 @@ def test_stored_field_matches_its_ends(method):
         "system": dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4),
         "motion": dict(profile="trapezoidal", l_start=5.0, l_end=60.0, v_max=6.0, a_max=0.75),
         "excitation": dict(kind="sine", amplitude=0.02, frequency=np.pi),
-        "solver": dict(modes=8, dt=0.02, method=method, elements=6),
+        "solver": dict(modes=8, dt=0.02, method=method,
+                       **({"elements": 6} if method == "direct" else {})),
         "output": dict(field_points=11),
     })
     ds = hs.simulate(case, progress=False).to_xarray()

@@ -6,8 +6,8 @@ import xarray as xr
 from click.testing import CliRunner
 
 from hoistsim import ParameterError
-from hoistsim.cli import main
-from hoistsim.sweep import SUMMARY_VARIABLES, _apply, parse_vary, run_case, sweep
+from hoistsim.app.cli import main
+from hoistsim.app.sweep import SUMMARY_VARIABLES, _apply, parse_vary, run_case, sweep
 
 TINY = {
     "system": dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4),

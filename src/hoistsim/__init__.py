@@ -1,42 +1,60 @@
 """hoistsim: lateral dynamics of cable-guided hoisting systems with time-varying length.
 
-SI units throughout: [m], [s], [kg], [N], [rad/s].  The public API:
+SI units throughout: [m], [s], [kg], [N], [rad/s].  The package is layered, each layer
+importing only those below it:
+
+``hoistsim.app``       case files, the CLI, plots, reports, sweeps, atomic output files
+``hoistsim.analysis``  simulate (the driver), frequencies, energy, stability, summaries
+``hoistsim.solvers``   the solver plug-ins (modal, direct) and the time integrators
+``hoistsim.model``     the physics a user describes: hoist, motion, excitation, modes
+
+The public API is this package's face:
 
 >>> import hoistsim as hs
 >>> case = hs.load_case("examples/paper.toml")          # doctest: +SKIP
 >>> hs.natural_frequencies(case.hoist, [100.0], 6)      # doctest: +SKIP
+>>> res = hs.simulate(case); res.energy.energy          # doctest: +SKIP
+
+Names are imported on first use, so that ``hoistsim --help`` starts quickly.
 """
 
-from importlib.metadata import PackageNotFoundError, version
+from __future__ import annotations
 
-try:
-    __version__ = version("hoistsim")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree
-    __version__ = "0.0.0"
+import importlib
 
-from .case import Case, load_case
+from ._version import __version__
 from .errors import CaseFileError, HoistsimError, ParameterError, SolverError
-from .excitation import NoExcitation, Sines, TableExcitation, sine
-from .frequencies import (
-    METHODS,
-    Crossing,
-    FrequencyHistory,
-    frequencies_along,
-    natural_frequencies,
-    resonance_crossings,
-)
-from .model import Hoist
-from .motion import MotionState, TableProfile, s_curve, stationary, time_grid, trapezoidal
-from .response import SimulationResult, simulate
 
-__all__ = [
-    "__version__",
-    "Case", "load_case",
-    "CaseFileError", "HoistsimError", "ParameterError", "SolverError",
-    "NoExcitation", "Sines", "TableExcitation", "sine",
-    "METHODS", "Crossing", "FrequencyHistory",
-    "frequencies_along", "natural_frequencies", "resonance_crossings",
-    "Hoist",
-    "MotionState", "TableProfile", "s_curve", "stationary", "time_grid", "trapezoidal",
-    "SimulationResult", "simulate",
-]
+#: public name -> module that defines it
+_PUBLIC = {
+    "Case": "analysis.case", "OutputSettings": "analysis.case",
+    "load_case": "app.casefile", "case_from_dict": "app.casefile",
+    "NoExcitation": "model.excitation", "Sines": "model.excitation",
+    "TableExcitation": "model.excitation", "sine": "model.excitation",
+    "METHODS": "analysis.frequencies", "Crossing": "analysis.frequencies",
+    "FrequencyHistory": "analysis.frequencies", "frequencies_along": "analysis.frequencies",
+    "natural_frequencies": "analysis.frequencies", "resonance_crossings": "analysis.frequencies",
+    "harmonic_response": "analysis.frequencies",
+    "Hoist": "model.hoist", "InitialState": "model.initial", "Kinematics": "model.kinematics",
+    "MotionState": "model.motion", "TableProfile": "model.motion", "s_curve": "model.motion",
+    "stationary": "model.motion", "time_grid": "model.motion", "trapezoidal": "model.motion",
+    "SolverSettings": "solvers.settings", "SOLVERS": "solvers",
+    "SimulationResult": "analysis.response", "simulate": "analysis.response",
+    "EnergyHistory": "analysis.energy", "stability": "analysis.stability",
+    "StabilityResult": "analysis.stability", "VARIABLES": "analysis.variables",
+}
+
+__all__ = ["__version__", "CaseFileError", "HoistsimError", "ParameterError", "SolverError",
+           *_PUBLIC]
+
+
+def __getattr__(name: str):
+    if name in _PUBLIC:
+        value = getattr(importlib.import_module(f".{_PUBLIC[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'hoistsim' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

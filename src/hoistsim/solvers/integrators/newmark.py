@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ParameterError, SolverError
+from ...errors import ParameterError, SolverError
 
 __all__ = ["NewmarkResult", "newmark", "newmark_stepwise"]
 
@@ -27,15 +27,15 @@ class NewmarkResult:
 
     Attributes
     ----------
-    q, qd, qdd : (n_t, n) ndarray
+    q, q_dot, q_ddot : (n_t, n) ndarray
         Displacements, velocities and accelerations at the grid times.
     beta, gamma : float
         The Newmark parameters used.
     """
 
     q: np.ndarray
-    qd: np.ndarray
-    qdd: np.ndarray
+    q_dot: np.ndarray
+    q_ddot: np.ndarray
     beta: float
     gamma: float
 
@@ -192,7 +192,7 @@ class _singular_is_error:
         if kind is not None and issubclass(kind, np.linalg.LinAlgError):
             raise SolverError(
                 f"a Newmark step matrix is singular ({err}); the mass matrix must be positive "
-                "definite — check the number of modes against the quadrature"
+                "definite (check the number of unknowns against the quadrature)"
             ) from None
         return False
 
@@ -201,15 +201,15 @@ def _nonfinite(time, q, upto) -> None:
     bad = np.flatnonzero(~np.all(np.isfinite(q[: upto + 1]), axis=1))  # first bad row
     t_bad = time[bad[0]] if bad.size else time[upto]
     raise SolverError(
-        f"the state became non-finite at t = {t_bad:g} s; try a smaller `solver.dt` or "
-        "fewer modes, and check the case for an impossible input"
+        f"the Newmark state became non-finite at t = {t_bad:g} s: the step is too long for "
+        "the system (or its input is not finite)"
     )
 
 
 def _check(beta, gamma) -> tuple[float, float]:
     beta, gamma = float(beta), float(gamma)
     if not (0.0 <= beta <= 0.5) or not np.isfinite(beta):
-        raise ParameterError(f"`solver.beta` = {beta:g} must lie in [0, 0.5]; 0.25 is standard")
+        raise ParameterError(f"`beta` = {beta:g} must lie in [0, 0.5]; 0.25 is standard")
     if not (0.0 < gamma <= 1.0) or not np.isfinite(gamma):
-        raise ParameterError(f"`solver.gamma` = {gamma:g} must lie in (0, 1]; 0.5 is standard")
+        raise ParameterError(f"`gamma` = {gamma:g} must lie in (0, 1]; 0.5 is standard")
     return beta, gamma

@@ -16,14 +16,15 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__, plots
-from .case import Case, load_case
-from .energy import energy
-from .frequencies import frequencies_along, natural_frequencies
-from .io import atomic_path, write_csv, write_netcdf
-from .response import simulate
-from .stability import stability
-from .summary import peak
+from .._version import __version__
+from ..analysis.case import Case
+from ..analysis.frequencies import frequencies_along, natural_frequencies
+from ..analysis.response import simulate
+from ..analysis.stability import stability
+from ..analysis.summary import peak
+from . import plots
+from .casefile import load_case
+from .io import atomic_path, write_csv, write_netcdf, write_table
 
 __all__ = ["Claim", "paper_report", "case_report", "PAPER_CASE"]
 
@@ -96,7 +97,7 @@ def paper_report(out: str | Path, progress: bool | None = None) -> list[Claim]:
 
     res = simulate(case, progress=progress)
     printed = simulate(case, formulation="paper", progress=progress)
-    E = energy(res)
+    E = res.energy
     write_netcdf(res.to_xarray(), out / "simulate.nc")
     write_netcdf(printed.to_xarray(), out / "simulate_printed.nc")
     _figure("fig5", out, lambda p: plots.fig5_response(res, p))
@@ -125,8 +126,6 @@ def paper_report(out: str | Path, progress: bool | None = None) -> list[Claim]:
 
 
 def _stability_csv(stab, path: Path) -> None:
-    from .io import write_table
-
     cols = ["direction", "fraction_energy_rate_negative", "energy_start", "energy_end",
             "verdict", "energy_max", "work_top_flux", "work_jerk", "work_guide",
             "fraction_energy_rate_paper_negative"]
@@ -237,7 +236,7 @@ def case_report(case: Case, out: str | Path, *, method: str | None = None,
     Omega = list(case.excitation.frequencies)
     hist = frequencies_along(case.hoist, case.motion, res.time, min(6, res.q.shape[1]),
                              method="modified", excitation_frequencies=Omega)
-    E = energy(res)
+    E = res.energy
     stab = stability(case, method=method, progress=progress)
     write_netcdf(res.to_xarray(), out / "simulate.nc")
     write_netcdf(stab.to_xarray(), out / "stability.nc")
@@ -249,22 +248,22 @@ def case_report(case: Case, out: str | Path, *, method: str | None = None,
     _figure("stability", out, lambda p: plots.fig8_stability(stab, p))
     Ymax, tY = peak(res.time, res.mass_displacement)
     y_above = res.displacement_above_mass
-    summary = {
-        "max_mass_displacement_m": Ymax, "time_of_max_s": tY,
-        "length_at_max_m": float(np.interp(tY, res.time, res.kin.l)),
-        "max_rope_displacement_m": float(np.nanmax(np.abs(y_above))) if y_above.size else 0.0,
-        "max_energy_J": float(E.energy.max()),
-        "time_of_max_energy_s": float(res.time[np.argmax(E.energy)]),
+    summary = {  # the names (and SI units) of hoistsim.analysis.variables
+        "max_mass_displacement": Ymax, "time_of_max": tY,
+        "length_at_max": float(np.interp(tY, res.time, res.kin.l)),
+        "max_rope_displacement": float(np.nanmax(np.abs(y_above))) if y_above.size else 0.0,
+        "max_energy": float(E.energy.max()),
+        "time_of_max_energy": float(res.time[np.argmax(E.energy)]),
         "crossings": [(c.mode, c.time, c.length) for c in res.crossings],
         "stability": [(d.direction, d.verdict, d.fraction_energy_rate_negative)
                       for d in stab.directions],
     }
     rows = [("largest sway of the conveyance", f"{Ymax * 1e3:.2f} mm at t = {tY:.2f} s, "
-             f"l = {summary['length_at_max_m']:.1f} m"),
+             f"l = {summary['length_at_max']:.1f} m"),
             ("largest sway of the rope points above it",
-             f"{summary['max_rope_displacement_m'] * 1e3:.2f} mm"),
-            ("largest vibration energy", f"{summary['max_energy_J']:.4g} J at t = "
-             f"{summary['time_of_max_energy_s']:.2f} s"),
+             f"{summary['max_rope_displacement'] * 1e3:.2f} mm"),
+            ("largest vibration energy", f"{summary['max_energy']:.4g} J at t = "
+             f"{summary['time_of_max_energy']:.2f} s"),
             ("resonance crossings (ω_i = Ω)", "; ".join(
                 f"mode {m} at t = {t:.2f} s, l = {x:.1f} m" for m, t, x in
                 summary["crossings"]) or "none"),

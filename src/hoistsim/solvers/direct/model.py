@@ -21,10 +21,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .banded import Banded
-from .fem import SpectralMesh
-from .galerkin import Kinematics
-from .model import Hoist
+from ...model.hoist import Hoist
+from ...model.kinematics import Kinematics
+from ..integrators.banded import Banded
+from .mesh import SpectralMesh
 
 __all__ = ["DirectModel"]
 
@@ -48,7 +48,7 @@ class DirectModel:
         self.mesh = SpectralMesh(int(elements), int(order))
         m = self.mesh.matrices()
         m["skew"] = m["P0"] + m["P1"] - m["P1"].T
-        self._m = m
+        self.constant = m  # the constant matrices P0, P1, P2, D0, D1 and skew
         self.n_dof = self.mesh.n_dof
         p = self.mesh.order
         f = slice(1, None)  # free nodes; node 0 is driven by e(t)
@@ -99,7 +99,7 @@ class DirectModel:
         with ``V0 = ė + v y_x(0)``, hence ``T1(0) y_x(0) = T0 (−r0 + ρ1 v ė)/(T0 − ρ1 v²)``.
         """
         h, kin = self.hoist, self.kin
-        m = self._m
+        m = self.constant
         l, v, a = kin.l[:, None], kin.v[:, None], kin.a[:, None]
         row = {k: m[k][0] for k in m}
         ga = h.g - a
@@ -121,7 +121,7 @@ class DirectModel:
             out[:, j] = np.einsum("tk,tk->t", B, u)
         return out
 
-    def initial_state(self, case) -> tuple[np.ndarray, np.ndarray]:
+    def initial_state(self, initial) -> tuple[np.ndarray, np.ndarray]:
         """Free-node ``u(0)``, ``u̇(0)`` for the case's ``[initial]`` table (nodal interpolation).
 
         ``rest`` is the paper's ``ȳ = ȳ_t = 0``: ``y = e(0)(1 − ξ)``, ``y_t = ė(0)(1 − ξ)``.
@@ -130,8 +130,8 @@ class DirectModel:
         xi = self.mesh.nodes[1:]
         e0, ed0 = float(self.kin.e[0]), float(self.kin.ed[0])
         v, l = float(self.kin.v[0]), float(self.kin.l[0])
-        if case.initial.kind == "sine":
-            A = case.initial.amplitude
+        if not initial.at_rest:
+            A = initial.amplitude
             y, y_t, y_x = A * np.sin(np.pi * xi), 0.0 * xi, A * np.pi / l * np.cos(np.pi * xi)
         else:
             y, y_t, y_x = e0 * (1.0 - xi), ed0 * (1.0 - xi), -e0 / l + 0.0 * xi

@@ -1,7 +1,9 @@
 """All figures of hoistsim (the only module that imports matplotlib).
 
-Each function draws one of the paper's figures from computed data, labels every
-axis with its unit and saves it atomically (format from the file suffix).
+Each function draws one of the paper's figures from computed data and labels every
+axis with its unit.  It draws into the axes given as ``ax=`` (one Axes, or an array of
+them for a figure of several panels) or into a new figure, saves that figure atomically
+to ``path`` when one is given (format from the file suffix) and returns it.
 """
 
 from __future__ import annotations
@@ -17,6 +19,8 @@ import numpy as np  # noqa: E402
 
 from .io import atomic_path  # noqa: E402
 
+_OURS = "_hoistsim_owned"
+
 __all__ = [
     "fig2_profile", "fig3_frequencies", "fig4_rail", "fig5_response", "fig6_coordinates",
     "fig7_energy", "fig8_stability", "compare_response", "envelope", "frequency_diagram",
@@ -31,19 +35,35 @@ _METHOD_STYLE = {
 }
 
 
-def _save(fig, path) -> None:
-    """Save to one path or to each of several (e.g. PNG and SVG), atomically."""
+def _axes(ax, *args, **kwargs):
+    """``(figure, axes)``: the given axes and their figure, or a new figure of our own."""
+    if ax is None:
+        fig, ax = plt.subplots(*args, **kwargs)
+        setattr(fig, _OURS, True)
+        return fig, ax
+    first = np.ravel(ax)[0] if isinstance(ax, np.ndarray | list | tuple) else ax
+    return first.figure, (np.asarray(ax) if isinstance(ax, list | tuple) else ax)
+
+
+def _save(fig, path):
+    """Save to one path or to each of several (e.g. PNG and SVG), atomically; close a figure
+    of our own once saved.  Returns the figure."""
+    if path is None:
+        return fig
     fig.tight_layout()
     for p in (path if isinstance(path, list | tuple) else [path]):
         with atomic_path(p) as tmp:
             fmt = Path(p).suffix.lstrip(".") or "png"
             fig.savefig(tmp, dpi=150, bbox_inches="tight", format=fmt)
-    plt.close(fig)
+    if getattr(fig, _OURS, False):
+        plt.close(fig)
+    return fig
 
 
-def fig2_profile(time, length, velocity, acceleration, path, *, title="Movement profile"):
+def fig2_profile(time, length, velocity, acceleration, path=None, *, title="Movement profile",
+                 ax=None):
     """Fig. 2: l(t) [m], v(t) [m/s] and a(t) [m/s²] in three panels."""
-    fig, ax = plt.subplots(3, 1, sharex=True, figsize=(6, 6.5))
+    fig, ax = _axes(ax, 3, 1, sharex=True, figsize=(6, 6.5))
     for axis, y, lab in zip(
         ax, (length, velocity, acceleration),
         ("length l [m]", "velocity v [m/s]", "acceleration a [m/s²]"), strict=True,
@@ -53,27 +73,28 @@ def fig2_profile(time, length, velocity, acceleration, path, *, title="Movement 
         axis.grid(alpha=0.3)
     ax[-1].set_xlabel("time t [s]")
     ax[0].set_title(title)
-    _save(fig, path)
+    return _save(fig, path)
 
 
 def fig3_frequencies(
-    lengths, omegas: Mapping[str, np.ndarray], path, *, excitation: Sequence[float] = (),
-    title="First natural frequencies against rope length",
+    lengths, omegas: Mapping[str, np.ndarray], path=None, *, excitation: Sequence[float] = (),
+    title="First natural frequencies against rope length", ax=None,
 ):
     """Fig. 3: ω_i(l) [rad/s] by each method, with the excitation frequency lines."""
-    fig, ax = plt.subplots(figsize=(7, 5))
+    fig, ax = _axes(ax, figsize=(7, 5))
     for method, om in omegas.items():
         style = dict(_METHOD_STYLE.get(method, {"label": method}))
         for i in range(om.shape[1]):
             ax.plot(lengths, om[:, i], **(style if i == 0 else {**style, "label": None}))
     _excitation_lines(ax, excitation)
     _frequency_axes(ax, lengths, omegas, excitation, title)
-    _save(fig, path)
+    return _save(fig, path)
 
 
-def fig4_rail(lengths, cable, rail, path, *, excitation: Sequence[float] = (), method="exact"):
+def fig4_rail(lengths, cable, rail, path=None, *, excitation: Sequence[float] = (),
+              method="exact", ax=None):
     """Fig. 4: cable-guided against rail-guided natural frequencies [rad/s]."""
-    fig, ax = plt.subplots(figsize=(7, 5))
+    fig, ax = _axes(ax, figsize=(7, 5))
     for i in range(cable.shape[1]):
         ax.plot(lengths, cable[:, i], "C0-", label="cable-guided" if i == 0 else None)
         ax.plot(lengths, rail[:, i], "C3--", label="rail-guided" if i == 0 else None)
@@ -82,7 +103,7 @@ def fig4_rail(lengths, cable, rail, path, *, excitation: Sequence[float] = (), m
         ax, lengths, {"c": cable, "r": rail}, excitation,
         f"Cable-guided against rail-guided frequencies ({method})",
     )
-    _save(fig, path)
+    return _save(fig, path)
 
 
 def _excitation_lines(ax, excitation) -> None:
@@ -103,9 +124,9 @@ def _frequency_axes(ax, lengths, omegas, excitation, title) -> None:
     ax.legend(loc="upper right")
 
 
-def fig5_response(result, path, *, above_index: int = 0):
+def fig5_response(result, path=None, *, above_index: int = 0, ax=None):
     """Fig. 5: (a) the conveyance's displacement Y(t) [m]; (b) the rope point d above it."""
-    fig, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 5.5))
+    fig, ax = _axes(ax, 2, 1, sharex=True, figsize=(7, 5.5))
     t = result.time
     ax[0].plot(t, result.mass_displacement, "k-", lw=0.8)
     ax[0].set_ylabel("Y(t) [m]")
@@ -118,13 +139,13 @@ def fig5_response(result, path, *, above_index: int = 0):
     for a in ax:
         a.grid(alpha=0.3)
     ax[1].set_xlabel("time t [s]")
-    _save(fig, path)
+    return _save(fig, path)
 
 
-def fig6_coordinates(result, path, *, n_show: int = 6):
+def fig6_coordinates(result, path=None, *, n_show: int = 6, ax=None):
     """Fig. 6: q_1..q_n(t) [m] with the resonance crossings ω_i(t) = Ω marked."""
     n = min(n_show, result.q.shape[1])
-    fig, ax = plt.subplots(n, 1, sharex=True, figsize=(7, 1.6 * n + 1))
+    fig, ax = _axes(ax, n, 1, sharex=True, figsize=(7, 1.6 * n + 1))
     ax = np.atleast_1d(ax)
     for i in range(n):
         ax[i].plot(result.time, result.q[:, i], "k-", lw=0.7)
@@ -135,12 +156,13 @@ def fig6_coordinates(result, path, *, n_show: int = 6):
         ax[i].grid(alpha=0.3)
     ax[0].set_title("Generalised coordinates (red: ω_i(t) = excitation frequency)")
     ax[-1].set_xlabel("time t [s]")
-    _save(fig, path)
+    return _save(fig, path)
 
 
-def fig7_energy(history, path, *, title="Vibration energy under the head-sheave excitation"):
+def fig7_energy(history, path=None, *,
+                title="Vibration energy under the head-sheave excitation", ax=None):
     """Fig. 7: (a) E(t) [J]; (b) dE/dt [W] — corrected, numerical and as printed."""
-    fig, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 5.5))
+    fig, ax = _axes(ax, 2, 1, sharex=True, figsize=(7, 5.5))
     t = history.time
     ax[0].plot(t, history.energy, "k-", lw=0.8)
     ax[0].set_ylabel("E [J]")
@@ -154,13 +176,13 @@ def fig7_energy(history, path, *, title="Vibration energy under the head-sheave 
     for a in ax:
         a.grid(alpha=0.3)
     ax[1].set_xlabel("time t [s]")
-    _save(fig, path)
+    return _save(fig, path)
 
 
-def fig8_stability(stability_result, path):
+def fig8_stability(stability_result, path=None, *, ax=None):
     """Fig. 8: dE/dt [W] of the free vibration, (a) lowering and (b) hoisting, by term."""
     dirs = stability_result.directions
-    fig, ax = plt.subplots(len(dirs), 1, figsize=(7, 2.8 * len(dirs)))
+    fig, ax = _axes(ax, len(dirs), 1, figsize=(7, 2.8 * len(dirs)))
     ax = np.atleast_1d(ax)
     for a, d in zip(ax, dirs, strict=True):
         h, t = d.history, d.history.time
@@ -179,12 +201,12 @@ def fig8_stability(stability_result, path):
         a.set_ylim(-1.3 * lim, 1.3 * lim)
     ax[0].legend(loc="upper left", fontsize=7, ncol=2)
     ax[-1].set_xlabel("time t [s]")
-    _save(fig, path)
+    return _save(fig, path)
 
 
-def compare_response(corrected, printed, path):
+def compare_response(corrected, printed, path=None, *, ax=None):
     """Y(t) [m] of the consistent formulation beside the printed Eq. (23), same axes."""
-    fig, ax = plt.subplots(2, 1, sharex=True, sharey=True, figsize=(7, 5))
+    fig, ax = _axes(ax, 2, 1, sharex=True, sharey=True, figsize=(7, 5))
     for a, r, name in zip(ax, (corrected, printed),
                           ("consistent weak form (hoistsim)", "Eq. (23) as printed"), strict=True):
         a.plot(r.time, r.mass_displacement, "k-", lw=0.8)
@@ -192,17 +214,17 @@ def compare_response(corrected, printed, path):
         a.set_ylabel("Y(t) [m]")
         a.grid(alpha=0.3)
     ax[-1].set_xlabel("time t [s]")
-    _save(fig, path)
+    return _save(fig, path)
 
 
-def envelope(result, path, *, bins: int = 60):
+def envelope(result, path=None, *, bins: int = 60, ax=None):
     """The envelope max|Y| [m] of the conveyance's sway against its depth l [m]."""
     l, Y = result.kin.l, np.abs(result.mass_displacement)
     edges = np.linspace(l.min(), l.max(), bins + 1)
     k = np.clip(np.digitize(l, edges) - 1, 0, bins - 1)
     env = np.zeros(bins)
     np.maximum.at(env, k, Y)
-    fig, ax = plt.subplots(figsize=(7, 3.8))
+    fig, ax = _axes(ax, figsize=(7, 3.8))
     ax.step(0.5 * (edges[1:] + edges[:-1]), env, where="mid", color="k")
     for c in result.crossings:
         ax.axvline(c.length, color="r", ls=":", lw=0.8)
@@ -211,12 +233,12 @@ def envelope(result, path, *, bins: int = 60):
     ax.set_title("Envelope of the conveyance's sway against depth (red: resonance crossings)",
                  fontsize=10)
     ax.grid(alpha=0.3)
-    _save(fig, path)
+    return _save(fig, path)
 
 
-def frequency_diagram(history, excitation, path):
+def frequency_diagram(history, excitation, path=None, *, ax=None):
     """ω_i(t) [rad/s] along the motion with the excitation lines and the crossings marked."""
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = _axes(ax, figsize=(7, 4.5))
     for i in range(history.omega.shape[1]):
         ax.plot(history.time, history.omega[:, i], lw=1.0, label=f"ω{i + 1}")
     _excitation_lines(ax, excitation)
@@ -229,15 +251,15 @@ def frequency_diagram(history, excitation, path):
     ax.set_title("Natural frequencies along the motion and resonance crossings", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=3, loc="upper right")
-    _save(fig, path)
+    return _save(fig, path)
 
 
-def sweep_map(ds, path, variable: str = "max_mass_displacement"):
+def sweep_map(ds, path=None, variable: str = "max_mass_displacement", *, ax=None):
     """max|Y| [m] against the varied parameters: lines for one, a heat map for two or more
     (further keys at their first value)."""
     da = ds[variable]
     dims = list(da.dims)
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = _axes(ax, figsize=(7, 4.5))
     if len(dims) == 1:
         ax.plot(da[dims[0]].values, da.values, "ko-")
         ax.set_xlabel(f"{ds[dims[0]].attrs.get('long_name', dims[0])}")
@@ -251,4 +273,4 @@ def sweep_map(ds, path, variable: str = "max_mass_displacement"):
         ax.set_xlabel(ds[dims[1]].attrs.get("long_name", dims[1]))
         ax.set_ylabel(ds[dims[0]].attrs.get("long_name", dims[0]))
     ax.set_title(f"{da.attrs.get('long_name', variable)}", fontsize=10)
-    _save(fig, path)
+    return _save(fig, path)

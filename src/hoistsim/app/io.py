@@ -9,13 +9,26 @@ from __future__ import annotations
 
 import contextlib
 import os
-import tempfile
+import secrets
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["atomic_path", "write_csv", "write_netcdf", "write_table"]
+__all__ = ["atomic_path", "write_csv", "write_netcdf", "write_table", "write_zarr"]
+
+
+def _temporary_beside(path: Path) -> Path:
+    """Create an empty, new file beside ``path`` with the mode a plain ``open`` would give
+    it (0666 less the umask; ``tempfile.mkstemp`` would make it 0600)."""
+    for _ in range(100):
+        tmp = path.with_name(f".{path.name[:200]}.{secrets.token_hex(4)}{path.suffix[:16]}")
+        try:
+            os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+        except FileExistsError:
+            continue
+        return tmp
+    raise FileExistsError(f"no free temporary name beside {path}")  # pragma: no cover
 
 
 @contextlib.contextmanager
@@ -23,9 +36,7 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; rename it to ``path`` if the block succeeds."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    tmp = Path(tmp)
+    tmp = _temporary_beside(path)
     try:
         yield tmp
         os.replace(tmp, path)
@@ -57,3 +68,18 @@ def write_table(path: str | Path, header: Sequence[str], rows) -> None:
         w = csv.writer(fh)
         w.writerow(header)
         w.writerows([[cell(x) for x in r] for r in rows])
+
+
+def write_zarr(dataset, path: str | Path) -> None:
+    """Write an ``xarray.Dataset`` as a Zarr v2 store (readable by every Zarr library): into a
+    temporary sibling directory, then renamed into place."""
+    import shutil
+
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
+    try:
+        dataset.to_zarr(tmp, zarr_format=2, consolidated=True)
+        shutil.rmtree(path, ignore_errors=True)
+        tmp.rename(path)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)

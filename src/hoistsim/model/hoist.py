@@ -15,16 +15,17 @@ uses ``w`` so that the pinned limit is reached without overflow.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
 
-from . import _validate as v
-from .errors import ParameterError
+from .. import _validate as v
+from .._schema import NUMBER, STRING, key, keys_of
+from ..errors import ParameterError
 from .jet import Jet, as_jet
 
-__all__ = ["Hoist", "GuideStiffness", "PIN_COMPLIANCE"]
+__all__ = ["Hoist", "GuideStiffness", "GUIDE_STIFFNESS", "PIN_COMPLIANCE"]
 
 #: Where the guides pin the conveyance (w = 0 at l = L) the spring 2ke = 1/w is infinite; the
 #: solvers that need it as a number cap it at 1/PIN_COMPLIANCE = 1e15 N/m (both ropes), which
@@ -32,9 +33,11 @@ __all__ = ["Hoist", "GuideStiffness", "PIN_COMPLIANCE"]
 PIN_COMPLIANCE = 1e-15
 
 GuideStiffness = Literal["paper", "exact"]
+#: the guide-stiffness laws a case file may name, with what each means
+GUIDE_STIFFNESS = {"paper": "Eq. (8), default", "exact": "heavy guide rope"}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Hoist:
     """A cable-guided hoist (SI units).
 
@@ -66,27 +69,28 @@ class Hoist:
         mode never leaves the basis as ke → ∞ (docs/theory.md §6.4).
     """
 
-    rho1: float
-    rho2: float
-    m1: float
-    L: float
-    T0: float
-    g: float = 9.81
-    guide_stiffness: GuideStiffness = "paper"
-    rail_stiffness: float | None = None
-    series_compliance: float = 0.0
+    rho1: float = key(kind=NUMBER, unit="kg/m", help="hoisting rope linear density")
+    rho2: float = key(kind=NUMBER, unit="kg/m", help="guide rope linear density (each)")
+    m1: float = key(kind=NUMBER, unit="kg", help="conveyance mass")
+    L: float = key(kind=NUMBER, unit="m", help="guide rope length = depth of the bottom anchor")
+    T0: float = key(kind=NUMBER, unit="N", help="preload of each guide rope")
+    g: float = key(9.81, kind=NUMBER, unit="m/s^2", help="gravity")
+    guide_stiffness: GuideStiffness = key(
+        "paper", kind=STRING, help="lateral stiffness law of the guide ropes",
+        choices=("paper", "exact"))
+    rail_stiffness: float | None = key(None, kind=NUMBER, unit="N/m", case=False)
+    series_compliance: float = key(0.0, kind=NUMBER, unit="m/N", case=False)
 
     def __post_init__(self) -> None:
-        for name, unit in (("rho1", "kg/m"), ("m1", "kg"), ("L", "m"), ("g", "m/s^2")):
-            object.__setattr__(self, name, v.positive(name, getattr(self, name), unit))
-        object.__setattr__(self, "rho2", v.positive("rho2", self.rho2, "kg/m"))
-        object.__setattr__(
-            self, "T0", v.positive("T0", self.T0, "N", why="a guide rope without preload is slack")
-        )
-        if self.guide_stiffness not in ("paper", "exact"):
+        for name, spec in keys_of(Hoist).items():
+            if spec.kind == NUMBER:
+                why = "a guide rope without preload is slack" if name == "T0" else ""
+                value = v.positive(f"system.{name}", getattr(self, name), spec.unit, why=why)
+                object.__setattr__(self, name, value)
+        if self.guide_stiffness not in GUIDE_STIFFNESS:
             raise ParameterError(
-                f"`guide_stiffness` = {self.guide_stiffness!r} is not known; "
-                "use \"paper\" (Eq. (8)) or \"exact\""
+                f"`system.guide_stiffness` = {self.guide_stiffness!r} is not known; use "
+                + " or ".join(f'"{k}" ({d})' for k, d in GUIDE_STIFFNESS.items())
             )
         if self.rail_stiffness is not None:
             k = float(self.rail_stiffness)
@@ -115,8 +119,6 @@ class Hoist:
 
     def as_rail(self, stiffness: float = np.inf) -> Hoist:
         """The rail-guided hoist with the same rope and conveyance (Section 4.1)."""
-        from dataclasses import replace
-
         return replace(self, rail_stiffness=stiffness)
 
     # ------------------------------------------------------------------

@@ -44,9 +44,16 @@ import scipy.linalg
 from scipy import special
 from scipy.optimize.elementwise import find_root
 
-from .errors import ParameterError, SolverError
-from .jet import Jet
-from .model import Hoist
+from ..errors import ParameterError, SolverError
+from ..model.hoist import Hoist
+from ..model.jet import Jet
+from ..model.spectrum import (
+    check_modes,
+    constant_wave_velocity,
+    implicit_jet,
+    sine_frequencies,
+    sine_residual,
+)
 
 __all__ = [
     "METHODS",
@@ -63,43 +70,8 @@ _TOL = {"xrtol": 4 * np.finfo(float).eps, "xatol": 1e-300, "fatol": 0.0, "frtol"
 
 
 # ----------------------------------------------------------------------------
-# wave velocities
-# ----------------------------------------------------------------------------
-def constant_wave_velocity(hoist: Hoist, l, a=0.0, tension: str = "bottom"):
-    """Constant-tension wave velocity ``sqrt(Tc/rho1)`` [m/s] of the `constant` method.
-
-    Parameters
-    ----------
-    tension : {"bottom", "top", "mean"}
-        Which tension ``Tc`` stands for the whole rope: at the conveyance
-        ``m1 (g − a)``, at the head sheave ``(m1 + rho1 l)(g − a)``, or their mean.
-    """
-    bottom = hoist.tension(l, l, a)
-    if tension == "bottom":
-        Tc = bottom
-    elif tension == "top":
-        Tc = hoist.tension(0.0, l, a)
-    elif tension == "mean":
-        Tc = 0.5 * (bottom + hoist.tension(0.0, l, a))
-    else:
-        raise ParameterError(
-            f"`constant_tension` = {tension!r} is not known; use \"bottom\", \"top\" or \"mean\""
-        )
-    return (Tc / hoist.rho1).sqrt() if isinstance(Tc, Jet) else np.sqrt(Tc / hoist.rho1)
-
-
-# ----------------------------------------------------------------------------
 # frequency equations, written once for arrays and for jets
 # ----------------------------------------------------------------------------
-def _sine_coefficients(hoist: Hoist, theta, l, a, c):
-    """α, β of the sine-mode frequency equation at phase θ = ω l / c (docs/theory.md Eq. 3.2)."""
-    w = hoist.guide_compliance(l)
-    omega = theta * c / l
-    alpha = 1.0 - hoist.end_mass * w * omega * omega
-    beta = w * hoist.tension(l, l, a) * theta / l
-    return alpha, beta
-
-
 def _bessel_phase(z: np.ndarray) -> np.ndarray:
     """Continuous (unwrapped) phase θ0(z) of J0 + i Y0, DLMF 10.18 [rad]; θ0(0+) = −π/2."""
     base = np.arctan2(special.y0(z), special.j0(z))
@@ -129,59 +101,6 @@ def _exact_phase_function(omega, i, l, a, w, hoist: Hoist):
     alpha = (1.0 - hoist.end_mass * omega**2 * w) * M0 - w * k * dM0
     beta = w * k * 2.0 / (np.pi * z1 * M0)
     return delta - (i - 1) * np.pi - 0.5 * np.pi - np.arctan2(alpha, beta)
-
-
-def _sine_phase_function(theta, i, l, a, c, hoist: Hoist):
-    """G(θ) of Eq. (3.3) and its derivative dG/dθ."""
-    w = hoist.guide_compliance(l)
-    r = hoist.end_mass * w * (c / l) ** 2  # α = 1 − r θ²
-    p = w * hoist.tension(l, l, a) / l  # β = p θ
-    alpha, beta = 1.0 - r * theta**2, p * theta
-    d_atan = (beta * (-2.0 * r * theta) - alpha * p) / (alpha**2 + beta**2)
-    return theta - (i - 1) * np.pi - 0.5 * np.pi - np.arctan2(alpha, beta), 1.0 - d_atan
-
-
-def _newton_bracketed(f, lo, hi, args, what: str, max_iter: int = 100) -> np.ndarray:
-    """Vectorised Newton iteration kept inside a shrinking bracket (bisection fallback).
-
-    ``f(x, *args) -> (value, derivative)`` elementwise, with ``f(lo) < 0 < f(hi)``.
-    Only the elements that have not converged are evaluated again (an active set), so
-    the few roots near a steep veering cost iterations without slowing the rest.
-    """
-    lo, hi = np.broadcast_arrays(np.asarray(lo, float), np.asarray(hi, float), *args)[:2]
-    shape = lo.shape
-    args = [np.broadcast_to(a, shape).ravel() for a in args]
-    lo, hi = lo.ravel().copy(), hi.ravel().copy()
-    x = 0.5 * (lo + hi)
-    prev = hi - lo  # the step before last (rtsafe's dxold)
-    active = np.arange(x.size)
-    eps4 = 4 * np.finfo(float).eps
-    for _ in range(max_iter):
-        xa, la, ha, pa = x[active], lo[active], hi[active], prev[active]
-        g, dg = f(xa, *(a[active] for a in args))
-        la = np.where(g < 0, xa, la)
-        ha = np.where(g > 0, xa, ha)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            step = g / dg
-        xn = xa - step
-        # bisect when Newton leaves the bracket or does not at least halve the step (a
-        # 2-cycle across a steep veering would otherwise never end: Numerical Recipes' rtsafe)
-        bad = ~np.isfinite(xn) | (xn < la) | (xn > ha) | (np.abs(step) > 0.5 * np.abs(pa))
-        # G is a sum of terms of the size of the bracket, so its rounding is absolute
-        done = (np.abs(g) <= eps4 * (np.abs(la) + np.abs(ha) + 1.0)) | (
-            ~bad & (np.abs(step) <= eps4 * np.abs(xa))
-        ) | (ha - la <= eps4 * np.abs(xa))
-        xn = np.where(bad, 0.5 * (la + ha), xn)
-        prev[active] = np.where(bad, 0.5 * (ha - la), np.abs(step))
-        x[active] = xn
-        lo[active], hi[active] = la, ha
-        active = active[~done]
-        if active.size == 0:
-            return x.reshape(shape)
-    raise SolverError(
-        f"the {what} frequency equation did not converge in {max_iter} Newton steps; "
-        "this is a bug: please report the case file"
-    )
 
 
 def _solve(f, lo, hi, args, what: str) -> np.ndarray:
@@ -238,10 +157,9 @@ def natural_frequencies(
     hoist.check_length("lengths", l)
     a = np.broadcast_to(np.asarray(accel, dtype=float), l.shape)
     hoist.check_acceleration("accel", a)
-    n_modes = _check_modes(n_modes)
+    n_modes = check_modes(n_modes)
     if method == "numerical":
         return _numerical(hoist, l, a, n_modes, n_cheb)
-    i = np.arange(1, n_modes + 1)[None, :]
     L2, A2 = l[:, None], a[:, None]
     if method in ("modified", "constant"):
         c = (
@@ -249,17 +167,9 @@ def natural_frequencies(
             if method == "modified"
             else constant_wave_velocity(hoist, L2, A2, constant_tension)
         )
-        # G < 0 for θ <= (i-1)π and G > 0 for θ > iπ; G has no root outside that
-        # branch, so the bracket may overhang it: the pinned root θ = iπ is then
-        # inside, not on the edge where round-off could flip the sign
-        lo = np.maximum(i - 1.25, 0.0) * np.pi + np.zeros_like(L2)
-        hi = (i + 0.25) * np.pi + np.zeros_like(L2)
-        theta = _newton_bracketed(
-            lambda th, i, l, a, c: _sine_phase_function(th, i, l, a, c, hoist),
-            lo, hi, (i, L2, A2, c), method,
-        )
-        return theta * c / L2
+        return sine_frequencies(hoist, L2, A2, n_modes, c, method)
     if method == "exact":
+        i = np.arange(1, n_modes + 1)[None, :]
         # Δ(ω) lies in [ω τ, ω τ + π/4] with τ = l / c_modified (docs/theory.md §3.3)
         tau = L2 / hoist.wave_velocity(L2, A2)
         w = hoist.guide_compliance(L2)
@@ -270,12 +180,6 @@ def natural_frequencies(
             lo, hi, (i, L2, A2, w), method,
         )
     raise ParameterError(f"`method` = {method!r} is not known; use one of {', '.join(METHODS)}")
-
-
-def _check_modes(n_modes) -> int:
-    if isinstance(n_modes, bool) or int(n_modes) != n_modes or int(n_modes) < 1:
-        raise ParameterError(f"`modes` = {n_modes!r} must be a whole number >= 1")
-    return int(n_modes)
 
 
 # ----------------------------------------------------------------------------
@@ -330,12 +234,6 @@ def _numerical(hoist: Hoist, l, a, n_modes: int, n: int) -> np.ndarray:
 # ----------------------------------------------------------------------------
 # frequencies along a motion, with time derivatives
 # ----------------------------------------------------------------------------
-def _sine_residual(hoist, theta, l, a, c):
-    """α sin θ + β cos θ: smooth in θ, l, a; its roots are the sine-method frequencies."""
-    alpha, beta = _sine_coefficients(hoist, theta, l, a, c)
-    return alpha * theta.sin() + beta * theta.cos()
-
-
 def _bessel_jets(z: Jet):
     """J0, Y0, J1, Y1 of a jet argument, from J0' = −J1, J1' = J0 − J1/z (and the same for Y)."""
     out = []
@@ -360,16 +258,6 @@ def _exact_residual(hoist: Hoist, omega: Jet, l: Jet, a: Jet):
     RJ = m * J0b + w * k * J1b
     RY = m * Y0b + w * k * Y1b
     return J0t * RY - Y0t * RJ
-
-
-def _implicit_jet(residual, x0: np.ndarray, *jets: Jet) -> Jet:
-    """Time derivatives of the root x(t) of residual(x, *jets) = 0 (implicit differentiation)."""
-    frozen = [Jet.constant(j.f) for j in jets]
-    dx = residual(Jet(x0, np.ones_like(x0), np.zeros_like(x0)), *frozen).f1
-    r1 = residual(Jet.constant(x0), *jets).f1
-    x1 = -r1 / dx
-    r2 = residual(Jet(x0, x1, np.zeros_like(x0)), *jets).f2
-    return Jet(x0, x1, -r2 / dx)
 
 
 @dataclass(frozen=True)
@@ -481,11 +369,11 @@ def frequencies_along(
 
         c = speed(lj, aj)
         theta0 = omega * st.length[:, None] / c.f
-        th = _implicit_jet(lambda th, l, a: _sine_residual(hoist, th, l, a, speed(l, a)),
+        th = implicit_jet(lambda th, l, a: sine_residual(hoist, th, l, a, speed(l, a)),
                            theta0, lj, aj)
         om = th * c / lj
     else:
-        om = _implicit_jet(lambda o, l, a: _exact_residual(hoist, o, l, a), omega, lj, aj)
+        om = implicit_jet(lambda o, l, a: _exact_residual(hoist, o, l, a), omega, lj, aj)
     crossings = resonance_crossings(st.time, st.length, omega, excitation_frequencies)
     return FrequencyHistory(st.time, st.length, omega, om.f1, om.f2, method, crossings)
 

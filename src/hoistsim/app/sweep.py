@@ -24,23 +24,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .case import _SCHEMA, case_from_dict
-from .errors import ParameterError
+from ..analysis.variables import SUMMARY_VARIABLES, attrs
+from ..errors import ParameterError
+from .casefile import SCHEMA, case_from_dict
 
 __all__ = ["parse_vary", "sweep", "run_case", "SUMMARY_VARIABLES"]
 
-SUMMARY_VARIABLES: dict[str, tuple[str, str]] = {
-    "max_mass_displacement": ("m", "largest lateral displacement of the conveyance"),
-    "time_of_max": ("s", "time of the largest conveyance displacement"),
-    "length_at_max": ("m", "rope length at the largest conveyance displacement"),
-    "max_rope_displacement": ("m", "largest displacement of the followed rope points"),
-    "max_energy": ("J", "largest vibration energy"),
-    "n_crossings": ("1", "number of resonance crossings"),
-    "first_crossing_time": ("s", "time of the first resonance crossing"),
-    "first_crossing_length": ("m", "rope length at the first resonance crossing"),
-    "stability_fraction_lowering": ("1", "fraction of the descent with dE/dt < 0 (free)"),
-    "stability_fraction_hoisting": ("1", "fraction of the ascent with dE/dt < 0 (free)"),
-}
 
 
 # ----------------------------------------------------------------------------
@@ -53,10 +42,10 @@ def parse_vary(spec: str) -> tuple[str, list]:
         )
     key, text = (s.strip() for s in spec.split("=", 1))
     table, _, name = key.partition(".")
-    if table not in _SCHEMA or name not in _SCHEMA[table]:
-        known = ", ".join(f"{t}.{k}" for t, keys in _SCHEMA.items() for k in keys)
+    if table not in SCHEMA or name not in SCHEMA[table]:
+        known = ", ".join(f"{t}.{k}" for t, keys in SCHEMA.items() for k in keys)
         raise ParameterError(f"`--vary` key {key!r} is not a case-file key; known keys: {known}")
-    kind = _SCHEMA[table][name][0]
+    kind = SCHEMA[table][name].kind
     if ":" in text:
         parts = text.split(":")
         try:
@@ -116,10 +105,9 @@ def run_case(data: dict, base: str | None = None, settings: dict | None = None) 
     Returns a dict with the keys of :data:`SUMMARY_VARIABLES` (NaN where a case failed)
     and ``error`` (empty when the case ran).
     """
-    from .energy import energy
-    from .response import simulate
-    from .stability import stability
-    from .summary import peak
+    from ..analysis.response import simulate
+    from ..analysis.stability import stability
+    from ..analysis.summary import peak
 
     out = {k: math.nan for k in SUMMARY_VARIABLES}
     settings = settings or {}
@@ -128,7 +116,7 @@ def run_case(data: dict, base: str | None = None, settings: dict | None = None) 
         res = simulate(case, progress=False, **settings)
         Y, tY = peak(res.time, res.mass_displacement)
         above = res.displacement_above_mass
-        E = energy(res)
+        E = res.energy
         out.update(
             max_mass_displacement=Y, time_of_max=tY,
             length_at_max=float(np.interp(tY, res.time, res.kin.l)),
@@ -264,8 +252,7 @@ def _dataset(grid, names, done):
         errors[idx] = summary.get("error", "")
     dims = tuple(names)
     ds = xr.Dataset(
-        {k: (dims, v, {"units": SUMMARY_VARIABLES[k][0], "long_name": SUMMARY_VARIABLES[k][1]})
-         for k, v in data.items()},
+        {k: (dims, v, attrs(k)) for k, v in data.items()},
         coords={n: (n, np.asarray(vals), {"long_name": key})
                 for n, (key, vals) in zip(names, grid.items(), strict=True)},
     )

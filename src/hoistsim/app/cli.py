@@ -11,13 +11,21 @@ import functools
 import sys
 
 import click
-import numpy as np
 
-from . import __version__
-from .case import load_case
-from .errors import HoistsimError, ParameterError, SolverError
-from .frequencies import METHODS, frequencies_along, natural_frequencies
-from .io import write_csv, write_table
+from .._version import __version__
+from ..errors import HoistsimError, ParameterError, SolverError
+from ..solvers import SOLVERS
+from ..solvers.settings import BASES, FORMULATIONS, SolverSettings
+
+#: the frequency methods (analysis.frequencies.METHODS), listed here so that --help imports
+#: no numerics; a test checks that the two agree
+FREQUENCY_METHODS = ("modified", "constant", "exact", "numerical")
+_SOLVER_KEYS = SolverSettings.keys()
+
+
+def _key_help(name: str) -> str:
+    """The help of a ``[solver]`` key, from its declaration."""
+    return _SOLVER_KEYS[name].describe().replace("; default None", "")
 
 
 def _fail(message: str, status: int) -> None:
@@ -44,8 +52,10 @@ def _guarded(fn):
     return wrapper
 
 
-def _parse_lengths(text: str, L: float) -> np.ndarray:
+def _parse_lengths(text: str, L: float):
     """``START:STOP:STEP`` [m], STOP included; each value in 0 < l <= L."""
+    import numpy as np
+
     parts = text.split(":")
     try:
         start, stop, step = (float(p) for p in parts)
@@ -89,7 +99,8 @@ def main() -> None:
                    "on the solver's time grid.")
 @click.option("--modes", type=click.IntRange(min=1), default=6, show_default=True,
               help="Number of natural frequencies.")
-@click.option("--method", type=click.Choice(METHODS), default="exact", show_default=True,
+@click.option("--method", type=click.Choice(FREQUENCY_METHODS), default="exact",
+              show_default=True,
               help="modified: sin(ωx/c) with the paper's c(t), Eq. (16); constant: "
                    "c = sqrt(Tc/rho1); exact: Bessel J0/Y0; numerical: Chebyshev eigen-solve.")
 @click.option("--accel", type=float, default=0.0, show_default=True,
@@ -122,6 +133,12 @@ def main() -> None:
 def frequencies(case, lengths, modes, method, accel, rail, rail_stiffness, constant_tension,
                 derivatives, frozen_acceleration, crossings_out, out, plot) -> None:
     """Natural frequencies [rad/s] of the hoist in CASE against rope length or time."""
+    import numpy as np
+
+    from ..analysis.frequencies import frequencies_along, natural_frequencies
+    from .casefile import load_case
+    from .io import write_csv
+
     c = load_case(case)
     hoist = c.hoist
     if rail_stiffness is not None and not rail:
@@ -190,6 +207,9 @@ def frequencies(case, lengths, modes, method, accel, rail, rail_stiffness, const
 @_guarded
 def profile(case, out, plot) -> None:
     """The winding motion of CASE on the solver's time grid (Fig. 2)."""
+    from .casefile import load_case
+    from .io import write_csv
+
     c = load_case(case)
     st = c.motion(c.time_grid())
     if plot:
@@ -208,22 +228,23 @@ def profile(case, out, plot) -> None:
 @click.option("--out", required=True, type=click.Path(dir_okay=False),
               help="Output NetCDF file (time [s], mode, above_mass [m]; every variable with "
                    "units).")
-@click.option("--method", type=click.Choice(["modal", "direct"]), default=None,
-              help="modal: Galerkin on time-varying modes + Newmark (default); direct: "
-                   "spectral elements on x/l, the independent high-fidelity solver.")
+@click.option("--method", type=click.Choice(list(SOLVERS)), default=None,
+              help="; ".join(f"{k}: {d}" for k, (_, d, _) in SOLVERS.items())
+                   + " (overrides solver.method).")
 @click.option("--elements", type=click.IntRange(min=1), default=None,
-              help="Direct solver: number of spectral elements (default 16).")
+              help=f"Direct solver: {_key_help('elements')}.")
 @click.option("--order", type=click.IntRange(min=1), default=None,
-              help="Direct solver: polynomial order of the elements (default 6).")
-@click.option("--formulation", type=click.Choice(["consistent", "paper"]), default=None,
-              help="consistent: weak form with the conveyance equation as natural boundary "
-                   "condition (default); paper: Eq. (23) as printed.")
-@click.option("--basis", type=click.Choice(["true", "amm"]), default=None,
-              help="true: time-varying true modes sin(kappa_i(t) x) (default); amm: assumed "
-                   "modes x/l and sin(i pi x/l).")
+              help=f"Direct solver: {_key_help('order')}.")
+@click.option("--formulation", type=click.Choice(list(FORMULATIONS)), default=None,
+              help="; ".join(f"{k}: {d}" for k, d in FORMULATIONS.items())
+                   + " (modal; overrides solver.formulation).")
+@click.option("--basis", type=click.Choice(list(BASES)), default=None,
+              help="; ".join(f"{k}: {d}" for k, d in BASES.items())
+                   + " (modal, consistent formulation; overrides solver.basis).")
 @click.option("--modes", type=click.IntRange(min=1), default=None,
-              help="Number of modes (overrides solver.modes).")
-@click.option("--dt", type=float, default=None, help="Time step [s] (overrides solver.dt).")
+              help=f"{_key_help('modes')} (overrides solver.modes).")
+@click.option("--dt", type=float, default=None,
+              help=f"{_key_help('dt')} (overrides solver.dt).")
 @click.option("--plot", "plot_dir", type=click.Path(file_okay=False), default=None,
               help="Folder for Fig. 5 (conveyance and rope point), Fig. 6 (q1..q6) and "
                    "Fig. 7 (energy [J] and its rate [W]).")
@@ -237,12 +258,14 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
     """Lateral response of the hoist in CASE along its motion (NetCDF, optional CSV, plots)."""
     from pathlib import Path
 
-    from .io import write_netcdf
-    from .response import simulate
+    import numpy as np
+
+    from ..analysis.response import simulate
+    from ..analysis.summary import peak
+    from .casefile import load_case
+    from .io import write_csv, write_netcdf
 
     c = load_case(case)
-    if dt is not None and not (np.isfinite(dt) and dt > 0):
-        raise ParameterError(f"`--dt` = {dt:g} s must be positive")
     res = simulate(c, method=method, formulation=formulation, basis=basis, modes=modes, dt=dt,
                    elements=elements, order=order, progress=progress)
     if plot_dir:
@@ -251,10 +274,8 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
         folder = Path(plot_dir)
         plots.fig5_response(res, folder / "fig5.png")
         plots.fig6_coordinates(res, folder / "fig6.png")
-        if res.settings.get("formulation") != "paper":
-            from .energy import energy
-
-            plots.fig7_energy(energy(res), folder / "fig7.png")
+        if res.energy is not None:
+            plots.fig7_energy(res.energy, folder / "fig7.png")
     if csv:
         k = res.kin
         cols = [res.time, k.l, k.v, k.a, k.e, res.mass_displacement]
@@ -265,8 +286,6 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
             cols.append(res.displacement_above_mass[:, j])
         write_csv(Path(out).with_suffix(".csv"), header, cols)
     write_netcdf(res.to_xarray(), out)
-    from .summary import peak
-
     Ymax, t_max = peak(res.time, res.mass_displacement)
     click.echo(f"wrote {out}: {res.time.size} steps, {res.settings['method']} "
                f"({res.settings['formulation']}, {res.settings['basis']})", err=True)
@@ -283,10 +302,11 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
                    "NetCDF file of the same name.")
 @click.option("--amplitude", type=float, default=0.01, show_default=True,
               help="Initial amplitude A [m] of y(x,0) = A sin(pi x/l(0)), at rest, e = 0.")
-@click.option("--method", type=click.Choice(["modal", "direct"]), default=None,
+@click.option("--method", type=click.Choice(list(SOLVERS)), default=None,
               help="Solver (default: the case's, modal).")
-@click.option("--modes", type=click.IntRange(min=1), default=None, help="Number of modes.")
-@click.option("--dt", type=float, default=None, help="Time step [s].")
+@click.option("--modes", type=click.IntRange(min=1), default=None,
+              help=f"{_key_help('modes')}.")
+@click.option("--dt", type=float, default=None, help=f"{_key_help('dt')}.")
 @click.option("--plot", "plot_dir", type=click.Path(file_okay=False), default=None,
               help="Folder for Fig. 8 (dE/dt when lowering and hoisting, by term).")
 @click.option("--progress/--no-progress", default=None,
@@ -294,16 +314,16 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
 @_guarded
 def stability(case, out, amplitude, method, modes, dt, plot_dir, progress) -> None:
     """Free vibration along CASE's motion and its reverse: the sign of dE/dt [W]."""
+    import math
     from pathlib import Path
 
-    from .io import write_netcdf
-    from .stability import stability as run
+    from ..analysis.stability import stability as run
+    from .casefile import load_case
+    from .io import write_netcdf, write_table
 
     c = load_case(case)
-    if not (np.isfinite(amplitude) and amplitude != 0):
+    if not (math.isfinite(amplitude) and amplitude != 0):
         raise ParameterError(f"`--amplitude` = {amplitude:g} m must be a non-zero number")
-    if dt is not None and not (np.isfinite(dt) and dt > 0):
-        raise ParameterError(f"`--dt` = {dt:g} s must be positive")
     kw = {k: v for k, v in (("modes", modes), ("dt", dt)) if v is not None}
     res = run(c, amplitude=amplitude, method=method, progress=progress, **kw)
     cols = ["direction", "fraction_energy_rate_negative", "energy_start", "energy_end",
@@ -351,19 +371,20 @@ def paper(out, progress) -> None:
 @click.argument("case", type=click.Path(dir_okay=False))
 @click.option("--out", required=True, type=click.Path(file_okay=False),
               help="Folder for the figures (PNG, SVG), data (NetCDF, CSV) and report.html.")
-@click.option("--method", type=click.Choice(["modal", "direct"]), default=None,
+@click.option("--method", type=click.Choice(list(SOLVERS)), default=None,
               help="Solver (default: the case's, modal).")
 @click.option("--progress/--no-progress", default=None,
               help="Progress bars on stderr (default: only on a terminal).")
 @_guarded
 def report(case, out, method, progress) -> None:
     """An engineering report of the hoist in CASE: frequencies, sway, energy, stability."""
+    from .casefile import load_case
     from .report import case_report
 
     summary = case_report(load_case(case), out, method=method, progress=progress)
-    click.echo(f"largest sway of the conveyance: {1e3 * summary['max_mass_displacement_m']:.2f} "
-               f"mm at t = {summary['time_of_max_s']:.2f} s, "
-               f"l = {summary['length_at_max_m']:.1f} m")
+    click.echo(f"largest sway of the conveyance: {1e3 * summary['max_mass_displacement']:.2f} "
+               f"mm at t = {summary['time_of_max']:.2f} s, "
+               f"l = {summary['length_at_max']:.1f} m")
     for d, v, f in summary["stability"]:
         click.echo(f"{d}: {v} (dE/dt < 0 for {100 * f:.0f} % of the run)")
     click.echo(f"wrote {out}/report.html", err=True)
@@ -392,7 +413,8 @@ def sweep_cmd(case, varies, out, workers, scheduler, plot_dir, progress) -> None
     """Every combination of the varied keys of CASE, run on dask.distributed."""
     from pathlib import Path
 
-    from .io import write_netcdf
+    from .casefile import load_case
+    from .io import write_netcdf, write_zarr
     from .sweep import parse_vary, sweep
 
     c = load_case(case)
@@ -420,13 +442,7 @@ def sweep_cmd(case, varies, out, workers, scheduler, plot_dir, progress) -> None
         if client is not None:
             client.close()
     if out_p.suffix == ".zarr":
-        import shutil
-
-        tmp = out_p.with_name(f".{out_p.name}.tmp")
-        shutil.rmtree(tmp, ignore_errors=True)
-        ds.to_zarr(tmp, zarr_format=2, consolidated=True)  # readable by every Zarr library
-        shutil.rmtree(out_p, ignore_errors=True)
-        tmp.rename(out_p)
+        write_zarr(ds, out_p)
     else:
         write_netcdf(ds, out_p)
     if plot_dir:

@@ -4,19 +4,22 @@ Following the paper, the hoist is set swinging freely — ``e = 0`` and
 ``y(x,0) = A sin(πx/l(0))`` at rest — along the case's motion and along its reverse,
 and the sign of dE/dt is read as a Lyapunov criterion: dE/dt < 0 throughout means
 stable, dE/dt > 0 throughout unstable.  hoistsim uses the corrected energy rate
-(:mod:`hoistsim.energy`) and reports how much work each of its terms does.
+(:mod:`hoistsim.analysis.energy`) and reports how much work each of its terms does.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
-from .case import Case, InitialState
-from .energy import EnergyHistory, energy
-from .excitation import NoExcitation
+from ..errors import ParameterError
+from ..model.excitation import NoExcitation
+from ..model.initial import InitialState
+from .case import Case
+from .energy import EnergyHistory
 from .response import SimulationResult, simulate
+from .variables import ENERGY_VARIABLES, dataset
 
 __all__ = ["DirectionResult", "StabilityResult", "stability"]
 
@@ -75,24 +78,18 @@ class StabilityResult:
 
     def to_xarray(self):
         """Energy series of both directions on a common ``time`` coordinate."""
-        import xarray as xr
-
         first = self.directions[0].history
-        data = {}
-        for name, (_, units, long_name) in first.variables().items():
-            stacked = np.stack([d.history.variables()[name][0] for d in self.directions])
-            data[name] = (("direction", "time"), stacked,
-                          {"units": units, "long_name": long_name})
-        data["length"] = (("direction", "time"),
-                          np.stack([d.result.kin.l for d in self.directions]),
-                          {"units": "m", "long_name": "hoisting rope length"})
-        return xr.Dataset(
-            data,
-            coords={"direction": [d.direction for d in self.directions],
-                    "time": ("time", first.time, {"units": "s", "long_name": "time"})},
-            attrs={"initial_amplitude_m": self.amplitude,
-                   "criterion": "Lyapunov: sign of dE/dt (corrected control-volume form)"},
-        )
+        data = {name: np.stack([d.history.variables()[name] for d in self.directions])
+                for name in ENERGY_VARIABLES}
+        data["length"] = np.stack([d.result.kin.l for d in self.directions])
+        two = {name: ("direction", "time") for name in data}
+        ds = dataset(data, {"time": first.time},
+                     {"initial_amplitude_m": self.amplitude,
+                      "criterion": "Lyapunov: sign of dE/dt (corrected control-volume form)"},
+                     dims=two)
+        ds.coords["direction"] = [d.direction for d in self.directions]
+        ds["length"].attrs["long_name"] = "hoisting rope length"
+        return ds
 
 
 def _direction(case: Case) -> str:
@@ -115,10 +112,16 @@ def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
     """
     out = []
     for motion in (case.motion, case.motion.reversed()):
-        c = replace(case, motion=motion, excitation=NoExcitation(),
-                    initial=InitialState("sine", amplitude))
+        c = case.replace(motion=motion, excitation=NoExcitation(),
+                         initial=InitialState(kind="sine", amplitude=amplitude))
         r = simulate(c, method=method, progress=progress, **solver)
-        E = energy(r)
+        E = r.energy
+        if E is None:
+            raise ParameterError(
+                "`solver.formulation` = \"paper\": the printed Eq. (23) has no conveyance "
+                "equation, so its field carries no consistent energy and no stability verdict; "
+                "use the consistent formulation or the direct solver"
+            )
         t = r.time
         neg = float(np.mean(E.energy_rate < 0))
         neg_paper = float(np.mean(E.energy_rate_paper < 0))

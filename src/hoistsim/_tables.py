@@ -1,0 +1,51 @@
+"""Reading the small CSV tables a case file may name (t [s], value)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ParameterError
+
+__all__ = ["read_two_columns"]
+
+
+def read_two_columns(base: Path | None, name: str, file: str) -> tuple[np.ndarray, np.ndarray]:
+    """The two numeric columns of the CSV ``file`` (relative to ``base``); an optional
+    text header line and ``#`` comments are skipped.  ``name`` is the case-file key."""
+    p = ((base or Path(".")) / file).resolve()
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ParameterError(f"`{name}` = {file!r}: no such file ({p})") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise ParameterError(f"`{name}` = {file!r} cannot be read: {err}") from None
+    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    if lines and not _numeric(lines[0]):
+        lines = lines[1:]  # a header
+    if not lines:
+        raise ParameterError(f"`{name}` = {file!r} holds no rows; it needs two columns t [s], "
+                             "value")
+    rows = []
+    for k, ln in enumerate(lines):
+        cells = [c.strip() for c in ln.split(",")]
+        if len(cells) != 2:
+            raise ParameterError(
+                f"`{name}` = {file!r} must have exactly two columns; row {k + 1} has "
+                f"{len(cells)}: {ln[:60]!r}"
+            )
+        if not _numeric(ln):
+            raise ParameterError(f"`{name}` = {file!r}: row {k + 1} is not two numbers: "
+                                 f"{ln[:60]!r}")
+        rows.append([float(c) for c in cells])
+    arr = np.asarray(rows, dtype=float)
+    return arr[:, 0], arr[:, 1]
+
+
+def _numeric(line: str) -> bool:
+    try:
+        [float(x) for x in line.split(",")]
+    except ValueError:
+        return False
+    return True

@@ -1,0 +1,126 @@
+"""A case: everything one hoist case file describes, validated as a whole."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import _validate as val
+from .._schema import INTEGER, NUMBERS, key
+from ..errors import ParameterError
+from ..model.excitation import Excitation, NoExcitation
+from ..model.hoist import Hoist
+from ..model.initial import InitialState
+from ..model.motion import time_grid
+from ..solvers.settings import SolverSettings
+
+__all__ = ["Case", "OutputSettings"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class OutputSettings:
+    """What to report (the ``[output]`` table).
+
+    Attributes
+    ----------
+    above_mass : tuple of float
+        Distances above the conveyance of the rope points to follow [m].
+    depths : tuple of float
+        Fixed depths below the head sheave at which to follow the rope [m].
+    field_points : int
+        If > 0, store the field y(x, t) on this many points ξ = x/l.
+    """
+
+    above_mass: tuple[float, ...] = key((30.0,), kind=NUMBERS, unit="m",
+                                        help="rope points this far above the conveyance")
+    depths: tuple[float, ...] = key((), kind=NUMBERS, unit="m", help="fixed depths to follow")
+    field_points: int = key(0, kind=INTEGER,
+                            help="number of points xi = x/l of the stored field y(x, t)")
+
+    def __post_init__(self) -> None:
+        above = tuple(val.finite(f"output.above_mass[{k}]", d, "m")
+                      for k, d in enumerate(self.above_mass))
+        for k, d in enumerate(above):
+            if d < 0:
+                raise ParameterError(
+                    f"`output.above_mass[{k}]` = {d:g} m is negative: it is a distance *above* "
+                    "the conveyance; use a value >= 0"
+                )
+        depths = tuple(val.finite(f"output.depths[{k}]", d, "m")
+                       for k, d in enumerate(self.depths))
+        object.__setattr__(self, "above_mass", above)
+        object.__setattr__(self, "depths", depths)
+        n = self.field_points
+        if isinstance(n, bool) or not isinstance(n, int) or n < 0 or n == 1:
+            raise ParameterError(
+                f"`output.field_points` = {n!r} must be 0 (no field) or a whole number >= 2"
+            )
+
+    def check(self, hoist: Hoist) -> None:
+        """Raise unless every fixed depth lies within the guide ropes of ``hoist``."""
+        for k, d in enumerate(self.depths):
+            if not 0.0 <= d <= hoist.L:
+                raise ParameterError(
+                    f"`output.depths[{k}]` = {d:g} m must lie between the head sheave (0) and "
+                    f"the guide anchors (L = {hoist.L:g} m)"
+                )
+
+
+@dataclass(frozen=True, kw_only=True)
+class Case:
+    """Everything one hoist case file describes.
+
+    Attributes
+    ----------
+    hoist : Hoist
+    motion : callable ``t -> MotionState``
+    excitation : Excitation
+    solver : SolverSettings
+    output : OutputSettings
+    initial : InitialState
+    source : dict
+        The parsed case file, as read (for provenance in output files).
+    path : Path or None
+    """
+
+    hoist: Hoist
+    motion: Any
+    excitation: Excitation = dataclasses.field(default_factory=NoExcitation)
+    solver: SolverSettings = dataclasses.field(default_factory=SolverSettings)
+    output: OutputSettings = dataclasses.field(default_factory=OutputSettings)
+    initial: InitialState = dataclasses.field(default_factory=InitialState)
+    source: dict = dataclasses.field(default_factory=dict, compare=False)
+    path: Path | None = None
+
+    def __post_init__(self) -> None:
+        self.output.check(self.hoist)
+        if self.solver.t_end is None and self.solver.dt > self.motion.duration:
+            raise ParameterError(
+                f"`solver.dt` = {self.solver.dt:g} s is longer than the motion "
+                f"({self.motion.duration:g} s); use a shorter dt"
+            )
+
+    @property
+    def t_end(self) -> float:
+        """End time of the run [s]: ``solver.t_end`` or the end of the motion."""
+        return self.solver.t_end if self.solver.t_end is not None else self.motion.duration
+
+    def time_grid(self, dt: float | None = None) -> np.ndarray:
+        """The solver's time grid, ``(n_steps + 1,)`` [s] (step ``dt``, default the case's)."""
+        return time_grid(self.t_end, self.solver.dt if dt is None else dt)
+
+    def replace(self, **changes) -> Case:
+        """A copy with ``changes``, validated again."""
+        return dataclasses.replace(self, **changes)
+
+    def source_text(self) -> str:
+        """The case file as TOML-like text (for NetCDF attributes)."""
+        lines = []
+        for table, body in self.source.items():
+            lines.append(f"[{table}]")
+            lines += [f"{k} = {v!r}" for k, v in body.items()]
+        return "\n".join(lines)

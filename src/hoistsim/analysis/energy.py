@@ -1,0 +1,160 @@
+"""Vibration energy and its rate of change (the paper's Section 3, Eqs. (24)–(31)).
+
+The energy of Eq. (24),
+
+    E = ½ ∫₀^l [ρ1 (Dy/Dt)² + T1 y_x²] dx + ½ (m1 + me) Ẏ² + ½ (2 ke) Y²,
+
+is evaluated from the field of either solver.  Its rate follows from the control-
+volume balance (docs/theory.md §9); with ``V0 = ė + v y_x(0)``:
+
+    dE/dt = (ρ1 v/2) V0² − (v/2) T1(0) y_x(0)² − T1(0) y_x(0) ė        (top boundary)
+            − (ȧ/2) ∫₀^l [m1 + ρ1 (l − x)] y_x² dx                      (jerk)
+            + (dke/dt) Y²                                               (guide stiffness)
+
+The printed Eq. (29) adds ``v T1(l) y_x(l)²`` (the boundary x = l is a material point,
+where the conveyance equation cancels every flux), multiplies the jerk term by
+``(g − a)`` (then not a power) and has no guide-stiffness term;
+``energy_rate_paper`` evaluates it as printed, for comparison.
+
+Each solver computes what this needs of its own field (:class:`EnergyTerms`: the rope's
+kinetic and strain energy, the conveyance's displacement and rate, the pull at the
+head sheave); :func:`energy_history` combines them, once, inside the solve.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..model.hoist import PIN_COMPLIANCE, Hoist
+from ..model.jet import Jet
+from ..model.kinematics import Kinematics
+from ..solvers.base import EnergyTerms
+
+__all__ = ["EnergyHistory", "energy_history"]
+
+
+@dataclass(frozen=True)
+class EnergyHistory:
+    """Energy of the lateral vibration along a run; every array is ``(n_t,)``.
+
+    Attributes
+    ----------
+    time : [s]
+    energy : [J]
+        E(t) of Eq. (24).
+    kinetic_rope, strain_rope, kinetic_mass, guide_spring : [J]
+        Its four parts.
+    energy_rate : [W]
+        The corrected control-volume rate, ``top_flux + jerk_term + guide_term``.
+    top_flux, jerk_term, guide_term : [W]
+        Its three terms.
+    energy_rate_numeric : [W]
+        Fourth-order central differences of ``energy`` (second order next to the ends): on a
+        short rope E oscillates at twice its mode frequencies, and a second-order difference
+        errs by ``(2ωΔt)²/6`` of that part — 8 % for the 34 rad/s mode of a 5 m rope at
+        Δt = 0.01 s; the fourth-order one by ``(2ωΔt)⁴/30``, 0.7 %.
+    energy_rate_paper : [W]
+        The printed Eq. (29) evaluated on the same field.
+    corner_jump : [J]
+        Where the acceleration jumps (the corners of a trapezoidal profile) the jerk is a
+        Dirac impulse and E jumps by ``−(Δa/2) ∫ [m1 + ρ1(l − x)] y_x² dx``; the jump is
+        stored at the first sample after the corner (zero elsewhere).
+    """
+
+    time: np.ndarray
+    energy: np.ndarray
+    kinetic_rope: np.ndarray
+    strain_rope: np.ndarray
+    kinetic_mass: np.ndarray
+    guide_spring: np.ndarray
+    energy_rate: np.ndarray
+    top_flux: np.ndarray
+    jerk_term: np.ndarray
+    guide_term: np.ndarray
+    energy_rate_numeric: np.ndarray
+    energy_rate_paper: np.ndarray
+    corner_jump: np.ndarray
+
+    @property
+    def smooth(self) -> np.ndarray:
+        """Samples where dE/dt is defined: not at a corner, not the first or last sample."""
+        ok = np.ones(self.time.size, dtype=bool)
+        for k in np.flatnonzero(self.corner_jump):  # the stencil spans k − 2 … k + 2
+            ok[max(k - 2, 0) : k + 2] = False
+        ok[[0, 1, -2, -1]] = False
+        return ok
+
+    def variables(self) -> dict[str, np.ndarray]:
+        """The energy variables of :data:`hoistsim.analysis.variables.ENERGY_VARIABLES`."""
+        return {
+            "energy": self.energy,
+            "energy_kinetic_rope": self.kinetic_rope,
+            "energy_strain_rope": self.strain_rope,
+            "energy_kinetic_mass": self.kinetic_mass,
+            "energy_guide_spring": self.guide_spring,
+            "energy_rate": self.energy_rate,
+            "energy_rate_top_flux": self.top_flux,
+            "energy_rate_jerk": self.jerk_term,
+            "energy_rate_guide": self.guide_term,
+            "energy_rate_numeric": self.energy_rate_numeric,
+            "energy_rate_paper": self.energy_rate_paper,
+            "energy_corner_jump": self.corner_jump,
+        }
+
+
+def energy_history(hoist: Hoist, kin: Kinematics, terms: EnergyTerms) -> EnergyHistory:
+    """Energy, its parts, and its rate (corrected, numerical, printed) of a solution.
+
+    Parameters
+    ----------
+    hoist : Hoist
+    kin : Kinematics
+        The run's prescribed motion and excitation, ``(n_t,)`` arrays.
+    terms : EnergyTerms
+        What the solver computed of its own field (:meth:`Model.energy_terms`).
+    """
+    h, f = hoist, terms
+    l, v, a, jerk = kin.l, kin.v, kin.a, kin.jerk
+    kinetic_mass = 0.5 * h.end_mass * f.Y_dot**2
+    w = h.pin_compliance(l)  # 2 ke capped at the anchor
+    guide_spring = 0.5 * f.Y**2 / w
+    E = f.kinetic_rope + f.strain_rope + kinetic_mass + guide_spring
+
+    T0, Tl = h.tension(0.0, l, a), h.tension(l, l, a)
+    yx0 = f.top_pull / T0  # the head-sheave slope from the consistent flux (docs/theory.md §9)
+    V0 = kin.ed + v * yx0
+    top = 0.5 * h.rho1 * v * V0**2 - 0.5 * v * T0 * yx0**2 - T0 * yx0 * kin.ed
+    jerk_term = -(jerk / (h.g - a)) * f.strain_rope  # −(ȧ/2)∫[m1 + ρ1(l − x)] y_x² dx
+    guide_term = _ke_rate(h, kin) * f.Y**2
+    rate = top + jerk_term + guide_term
+    # as printed: the same top terms, + v T1(l) y_x(l)², and the jerk term with (g − a)
+    # inside the integral, i.e. −(ȧ/2) ∫ T1 y_x² dx = −ȧ · strain_rope
+    paper = top + v * Tl * f.slope_at_mass**2 - jerk * f.strain_rope
+    numeric = _derivative(E, kin.time)
+    # corners: a jumps by more than the jerk explains; E jumps with the strain energy
+    da = np.diff(a)
+    corner = np.abs(da) > 1e-9 + 1.5 * np.abs(jerk[1:]) * np.diff(kin.time)
+    jump = np.zeros_like(E)
+    # T1 ∝ (g − a): ΔE = ½ ∫ ΔT1 y_x² = −Δa · strain / (g − a) with the state after the jump
+    jump[1:][corner] = -(da[corner] / (h.g - a[1:][corner])) * f.strain_rope[1:][corner]
+    return EnergyHistory(kin.time, E, f.kinetic_rope, f.strain_rope, kinetic_mass, guide_spring,
+                         rate, top, jerk_term, guide_term, numeric, paper, jump)
+
+
+def _derivative(y: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """dy/dt by fourth-order central differences on a uniform grid (second order at the ends
+    and on a non-uniform grid)."""
+    d = np.gradient(y, t)
+    h = np.diff(t)
+    if y.size >= 5 and np.allclose(h, h[0], rtol=1e-9, atol=0.0):
+        d[2:-2] = (y[:-4] - 8.0 * y[1:-3] + 8.0 * y[3:-1] - y[4:]) / (12.0 * h[0])
+    return d
+
+
+def _ke_rate(h, kin) -> np.ndarray:
+    """d ke/dt [N/(m·s)] along the motion; finite where the compliance is capped."""
+    w = h.guide_compliance(Jet(kin.l, kin.v, kin.a))
+    w_f = np.maximum(w.f, PIN_COMPLIANCE)
+    return -0.5 * w.f1 / w_f**2  # ke = 1/(2w)

@@ -1,0 +1,259 @@
+"""The lateral response: a plain driver over the solver plug-ins.
+
+``simulate(case)`` evaluates the prescribed motion on the time grid, lets the case's
+solver (:data:`hoistsim.solvers.SOLVERS`) build its model and march, and returns one
+frozen :class:`SimulationResult` — with the energy balance computed once, from the
+solver's own energy terms — that converts itself to an ``xarray.Dataset``.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .._version import __version__
+from ..model.kinematics import Kinematics, kinematics
+from ..model.spectrum import modified_frequencies
+from ..solvers import get_solver
+from ..solvers.base import Trajectory
+from .case import Case
+from .energy import EnergyHistory, energy_history
+from .frequencies import Crossing, resonance_crossings
+from .variables import ENERGY_VARIABLES, dataset
+
+__all__ = ["SimulationResult", "simulate"]
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """The lateral response of a hoist along its motion (arrays are read-only).
+
+    Shapes: time first. ``n_t`` times, ``n`` modes, ``n_a`` rope points above the
+    conveyance, ``n_d`` fixed depths.
+
+    Attributes
+    ----------
+    case : Case
+        The case that was run (with the settings actually used in ``case.solver``).
+    time : (n_t,) [s]
+    kin : Kinematics
+        Rope length [m], velocity [m/s], acceleration [m/s²], jerk, excitation e [m].
+    omega : (n_t, n) [rad/s]
+        Frozen natural frequencies (modified method with a(t)) — the paper's ω_i(t).
+    q, q_dot : (n_t, n) [m], [m/s]
+        Generalised coordinates and their rates (for the direct solver: the projection of
+        its field on the true modes).
+    mode_at_mass : (n_t, n)
+        ``U_i(l(t), t)``: the weight of each order in the conveyance's displacement.
+    mass_displacement : (n_t,) [m]
+        ``Y(t) = y(l(t), t)``.
+    above_mass : (n_a,) [m]
+    displacement_above_mass : (n_t, n_a) [m]
+        ``y(l(t) − d, t)``; NaN while the point is not yet paid out (l < d).
+    depths : (n_d,) [m]
+    displacement_at_depth : (n_t, n_d) [m]
+        ``y(x_d, t)`` at fixed depths; NaN where the rope does not reach (x_d > l).
+    crossings : tuple of Crossing
+        Where ω_i(t) crosses an excitation frequency.
+    energy : EnergyHistory or None
+        The energy balance (None for the printed formulation, which has none).
+    settings : dict
+        Solver settings actually used (NetCDF attributes ``solver_*``).
+    model : Model
+        The solver's model, which evaluates the field from ``trajectory``.
+    trajectory : Trajectory
+        The solver's own state and its rates.
+    """
+
+    case: Case
+    time: np.ndarray
+    kin: Kinematics
+    omega: np.ndarray
+    q: np.ndarray
+    q_dot: np.ndarray
+    mode_at_mass: np.ndarray
+    mass_displacement: np.ndarray
+    above_mass: np.ndarray
+    displacement_above_mass: np.ndarray
+    depths: np.ndarray
+    displacement_at_depth: np.ndarray
+    crossings: tuple[Crossing, ...]
+    energy: EnergyHistory | None
+    settings: dict
+    model: Any = field(repr=False, compare=False)
+    trajectory: Trajectory = field(repr=False, compare=False)
+    status: str = "success"
+    message: str = "The run reached t_end."
+
+    def __post_init__(self) -> None:
+        for name in ("time", "omega", "q", "q_dot", "mode_at_mass", "mass_displacement",
+                     "above_mass", "displacement_above_mass", "depths", "displacement_at_depth"):
+            getattr(self, name).flags.writeable = False
+
+    @property
+    def mode_contribution(self) -> np.ndarray:
+        """Each order's part of the conveyance's displacement, ``U_i(l) q_i`` ``(n_t, n)`` [m]."""
+        return self.mode_at_mass * self.q
+
+    def displacement(self, xi) -> np.ndarray:
+        """The rope's displacement ``y`` [m] at relative positions ``xi = x/l``.
+
+        Parameters
+        ----------
+        xi : (n_x,) or (n_t, n_x) array
+            Positions as a fraction of the current length; NaN is returned outside
+            ``0 <= xi <= 1`` (a point not paid out).
+
+        Returns
+        -------
+        (n_t, n_x) ndarray [m]
+        """
+        xi = np.asarray(xi, dtype=float)
+        if xi.ndim == 1:
+            xi = np.broadcast_to(xi, (self.time.size, xi.size))
+        return _at(self.model, self.trajectory, xi)
+
+    def field(self, n_points: int = 51) -> tuple[np.ndarray, np.ndarray]:
+        """``y(x, t)`` on ``n_points`` equally spaced ``ξ = x/l``: ``(xi, (n_t, n_points))``."""
+        xi = np.linspace(0.0, 1.0, n_points)
+        return xi, self.displacement(xi)
+
+    def to_xarray(self):
+        """The result as an ``xarray.Dataset`` with units and long names (the NetCDF contract)."""
+        k = self.kin
+        data = {
+            "length": k.l, "velocity": k.v, "acceleration": k.a, "jerk": k.jerk,
+            "excitation": k.e, "omega": self.omega, "q": self.q, "q_dot": self.q_dot,
+            "mode_contribution": self.mode_contribution,
+            "mass_displacement": self.mass_displacement,
+            "displacement_above_mass": self.displacement_above_mass,
+        }
+        coords = {"time": self.time, "mode": np.arange(1, self.q.shape[1] + 1),
+                  "above_mass": self.above_mass}
+        if self.depths.size:
+            coords["depth"] = self.depths
+            data["displacement_at_depth"] = self.displacement_at_depth
+        if self.energy is not None:
+            energy = self.energy.variables()
+            data.update({name: energy[name] for name in ENERGY_VARIABLES})
+        n_field = self.case.output.field_points
+        if n_field:
+            coords["xi"], data["field"] = self.field(n_field)
+        attrs = {
+            "title": "hoistsim lateral response",
+            "hoistsim_version": __version__,
+            "case_file": self.case.source_text(),
+            "case_path": str(self.case.path or ""),
+            "status": self.status,
+            "message": self.message,
+            "crossings": "; ".join(
+                f"mode {c.mode} at t = {c.time:.3f} s, l = {c.length:.2f} m" for c in self.crossings
+            ),
+        }
+        attrs.update({f"solver_{key}": val for key, val in self.settings.items()})
+        return dataset(data, coords, attrs)
+
+    def plot(self, kind: str = "response", ax=None, path=None):
+        """Draw the result (``kind``: "response" Fig. 5, "coordinates" Fig. 6, "energy"
+        Fig. 7, "envelope"); ``ax`` an Axes (or the panels) to draw into, ``path`` to save.
+        Returns the figure."""
+        from ..app import plots
+
+        draw = {"response": plots.fig5_response, "coordinates": plots.fig6_coordinates,
+                "energy": lambda r, **kw: plots.fig7_energy(r.energy, **kw),
+                "envelope": plots.envelope}[kind]
+        return draw(self, path=path, ax=ax)
+
+
+def _progress_bar(total: int, enabled: bool | None, desc: str):
+    """A tqdm bar on a terminal (stderr), nothing when piped; returns ``(update, close)``."""
+    if enabled is None:
+        enabled = sys.stderr.isatty()
+    if not enabled:
+        return None, lambda: None
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, desc=desc, unit="step", file=sys.stderr, leave=False)
+
+    def update(n_done: int) -> None:
+        bar.update(n_done - bar.n)
+
+    return update, bar.close
+
+
+def simulate(
+    case: Case,
+    *,
+    method: str | None = None,
+    formulation: str | None = None,
+    basis: str | None = None,
+    modes: int | None = None,
+    dt: float | None = None,
+    elements: int | None = None,
+    order: int | None = None,
+    progress: bool | None = None,
+) -> SimulationResult:
+    """Lateral response of the hoist in ``case`` along its motion.
+
+    Parameters
+    ----------
+    case : Case
+    method : str, optional
+        A solver of :data:`hoistsim.solvers.SOLVERS`: ``"modal"`` (Galerkin on time-varying
+        modes with Newmark-β, default) or ``"direct"`` (spectral elements on ξ = x/l,
+        docs/theory.md §8).  Overrides ``solver.method``.
+    formulation, basis : str, optional
+        Modal only; override ``solver.formulation`` / ``solver.basis``.
+    modes : int, optional
+        Overrides ``solver.modes``: the number of orders q_i (the modal basis size; the
+        true modes a direct field is projected on).
+    dt : float, optional
+        Overrides ``solver.dt`` [s].
+    elements, order : int, optional
+        Direct only: spectral elements and their polynomial order.
+    progress : bool or None
+        Show a progress bar on stderr; None: only on a terminal.
+    """
+    settings = case.solver.replace(method=method, formulation=formulation, basis=basis,
+                                   modes=modes, dt=dt, elements=elements, order=order)
+    case = case.replace(solver=settings) if settings is not case.solver else case
+    solver = get_solver(settings.method)
+    time = case.time_grid()
+    kin = kinematics(case.motion, case.excitation, time)
+    case.hoist.check_length("motion length", kin.l)
+    case.hoist.check_acceleration("motion acceleration", kin.a)
+    model = solver.build(case.hoist, kin, settings, case.initial)
+    update, close = _progress_bar(model.n_work, progress, f"hoistsim {solver.name}")
+    try:
+        traj = model.integrate(progress=update)
+    finally:
+        close()
+    q, q_dot, phi = model.orders(traj)
+    above = np.asarray(case.output.above_mass, dtype=float)
+    depths = np.asarray(case.output.depths, dtype=float)
+    terms = model.energy_terms(traj)
+    omega = modified_frequencies(case.hoist, kin.l, settings.modes, accel=kin.a)
+    return SimulationResult(
+        case, time, kin, omega, q, q_dot, phi, model.mass_displacement(traj), above,
+        _at(model, traj, 1.0 - above[None, :] / kin.l[:, None]), depths,
+        _at(model, traj, depths[None, :] / kin.l[:, None]),
+        resonance_crossings(time, kin.l, omega, case.excitation.frequencies),
+        energy_history(case.hoist, kin, terms) if terms is not None else None,
+        {"method": solver.name, "modes": settings.modes, "dt": settings.dt,
+         "t_end": float(time[-1]), "beta": traj.beta, "gamma": traj.gamma,
+         "initial": case.initial.kind, "field_points": case.output.field_points,
+         **model.description},
+        model, traj,
+    )
+
+
+def _at(model, traj: Trajectory, xi: np.ndarray) -> np.ndarray:
+    """y at relative positions ``xi (n_t, n_x)``; NaN outside the rope (ξ < 0 or ξ > 1)."""
+    nt = traj.state.shape[0]
+    xi = np.broadcast_to(np.asarray(xi, dtype=float), (nt, np.shape(xi)[-1]))
+    inside = (xi >= -1e-12) & (xi <= 1.0 + 1e-12)
+    y = model.displacement(traj, np.clip(xi, 0.0, 1.0))
+    return np.where(inside, y, np.nan)

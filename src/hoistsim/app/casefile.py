@@ -1,0 +1,174 @@
+"""TOML case files: the contract between a hoist engineer and hoistsim.
+
+A case file has the tables ``[system]``, ``[motion]``, ``[excitation]``,
+``[solver]``, ``[output]`` and optionally ``[initial]`` (see ``examples/paper.toml``
+and docs/case-file.md, generated from :data:`SCHEMA`).  Every key is declared once,
+beside the class it configures (:class:`~hoistsim.model.hoist.Hoist`, the motion
+profiles, the excitations, :class:`~hoistsim.solvers.settings.SolverSettings`,
+:class:`~hoistsim.analysis.case.OutputSettings`,
+:class:`~hoistsim.model.initial.InitialState`); this module only reads TOML,
+checks types against those declarations and hands each table to its class, which
+validates itself.  Every error is a :class:`~hoistsim.errors.CaseFileError` whose
+message names the key, the value and the fix — the same message as the same value
+given from Python.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+
+from .._schema import INTEGER, NUMBER, NUMBERS, STRING, KeySpec, keys_of
+from ..analysis.case import Case, OutputSettings
+from ..errors import CaseFileError, ParameterError
+from ..model.excitation import EXCITATION_KEYS, build_excitation
+from ..model.hoist import Hoist
+from ..model.initial import InitialState
+from ..model.motion import MOTION_KEYS, build_motion
+from ..solvers.settings import SolverSettings
+
+__all__ = ["SCHEMA", "load_case", "case_from_dict", "schema_markdown"]
+
+#: table -> key -> its declaration; the case file's whole vocabulary
+SCHEMA: dict[str, dict[str, KeySpec]] = {
+    "system": keys_of(Hoist),
+    "motion": MOTION_KEYS,
+    "excitation": EXCITATION_KEYS,
+    "solver": keys_of(SolverSettings),
+    "output": keys_of(OutputSettings),
+    "initial": keys_of(InitialState),
+}
+_REQUIRED_TABLES = ("system", "motion")
+_MAX_CASE_FILE = 1 << 20  # 1 MiB: a case file is a few hundred bytes
+
+
+def load_case(path: str | Path) -> Case:
+    """Read and validate a TOML case file.
+
+    Raises
+    ------
+    CaseFileError
+        If the file is missing, malformed or describes an impossible hoist; the
+        message names the key, the value and the fix.
+    """
+    path = Path(path)
+    text = _read_text(path)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise CaseFileError(
+            f"case file {str(path)!r} is not valid TOML ({err}); check the quoting and the "
+            "[table] headers near that line"
+        ) from None
+    return case_from_dict(data, base=path.parent, path=path)
+
+
+def _read_text(path: Path) -> str:
+    import stat
+
+    try:
+        st = path.stat()
+    except FileNotFoundError:
+        raise CaseFileError(f"case file {str(path)!r} does not exist") from None
+    except OSError as err:
+        raise CaseFileError(f"case file {str(path)!r} cannot be read: {err.strerror}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise CaseFileError(f"case file {str(path)!r} is not a regular file; give the path of "
+                            "a .toml file")
+    if st.st_size > _MAX_CASE_FILE:
+        raise CaseFileError(f"case file {str(path)!r} is {st.st_size} bytes; a case file is "
+                            f"a small TOML text (at most {_MAX_CASE_FILE} bytes)")
+    try:
+        return path.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError:
+        raise CaseFileError(f"case file {str(path)!r} is not UTF-8 text; save it as UTF-8 "
+                            "TOML") from None
+    except OSError as err:
+        raise CaseFileError(f"case file {str(path)!r} cannot be read: {err.strerror}") from None
+
+
+def case_from_dict(data: dict, *, base: Path | None = None, path: Path | None = None) -> Case:
+    """Validate a parsed case (``dict`` of tables) and build a :class:`Case`."""
+    check_schema(data)
+    try:
+        hoist = Hoist(**data["system"])
+        motion = build_motion(data["motion"], hoist, base)
+        excitation = build_excitation(data.get("excitation", {"kind": "none"}), base)
+        solver = SolverSettings(**data.get("solver", {}))
+        output = OutputSettings(**_tuples(data.get("output", {})))
+        initial = InitialState(**data.get("initial", {}))
+        return Case(hoist=hoist, motion=motion, excitation=excitation, solver=solver,
+                    output=output, initial=initial, source=data, path=path)
+    except CaseFileError:
+        raise
+    except ParameterError as err:
+        raise CaseFileError(str(err)) from None
+
+
+def _tuples(body: dict) -> dict:
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in body.items()}
+
+
+def check_schema(data: dict) -> None:
+    """Raise a CaseFileError for an unknown table or key, a missing one, or a wrong type."""
+    for table in data:
+        if table not in SCHEMA:
+            raise CaseFileError(
+                f"unknown table [{table}] in the case file; known tables are "
+                + ", ".join(f"[{t}]" for t in SCHEMA)
+            )
+    for table in _REQUIRED_TABLES:
+        if table not in data:
+            raise CaseFileError(
+                f"the case file has no [{table}] table; add it (see examples/paper.toml)"
+            )
+    for table, body in data.items():
+        if not isinstance(body, dict):
+            raise CaseFileError(f"`{table}` must be a [table], not {type(body).__name__}")
+        schema = SCHEMA[table]
+        for name, value in body.items():
+            if name not in schema:
+                raise CaseFileError(
+                    f"unknown key `{table}.{name}` = {value!r}; known keys of [{table}] are "
+                    + ", ".join(schema)
+                )
+            check_type(f"{table}.{name}", value, schema[name])
+        for name, spec in schema.items():
+            if spec.required and name not in body:
+                raise CaseFileError(f"`{table}.{name}` is missing; add it to [{table}]")
+
+
+def check_type(name: str, value, spec: KeySpec) -> None:
+    """Raise unless ``value`` has the type the case file promises for ``spec``."""
+    u = f" [{spec.unit}]" if spec.unit else ""
+    if spec.kind == STRING:
+        if not isinstance(value, str):
+            raise CaseFileError(f"`{name}` = {value!r} must be a string (in quotes)")
+    elif spec.kind == INTEGER:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise CaseFileError(f"`{name}` = {value!r} must be a whole number")
+    elif spec.kind == NUMBER:
+        _check_number(name, value, u)
+    elif spec.kind == NUMBERS:
+        if not isinstance(value, list):
+            raise CaseFileError(f"`{name}` = {value!r} must be a list of numbers{u}, e.g. [30.0]")
+        for k, item in enumerate(value):
+            _check_number(f"{name}[{k}]", item, u)
+
+
+def _check_number(name: str, value, u: str) -> None:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise CaseFileError(f"`{name}` = {value!r} must be a number{u}")
+    if not math.isfinite(value):
+        raise CaseFileError(f"`{name}` = {value!r} must be a finite number{u}")
+
+
+def schema_markdown() -> str:
+    """The case-file reference (docs/case-file.md and the README's table) from :data:`SCHEMA`."""
+    rows = ["| table | key | type | meaning [unit] |", "|---|---|---|---|"]
+    for table, keys in SCHEMA.items():
+        for k, (name, spec) in enumerate(keys.items()):
+            head = f"`[{table}]`" if k == 0 else ""
+            rows.append(f"| {head} | `{name}` | {spec.kind} | {spec.describe()} |")
+    return "\n".join(rows) + "\n"

@@ -1,0 +1,44 @@
+"""The prescribed motion and excitation evaluated on a time grid (what every solver reads)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .jet import Jet
+
+__all__ = ["Kinematics", "kinematics"]
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """The prescribed motion and excitation on a time grid; every array is ``(n_t,)``.
+
+    Attributes
+    ----------
+    time [s]; l [m]; v [m/s]; a [m/s²]; jerk [m/s³]; e [m]; ed [m/s]; edd [m/s²]
+    """
+
+    time: np.ndarray
+    l: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    jerk: np.ndarray
+    e: np.ndarray
+    ed: np.ndarray
+    edd: np.ndarray
+
+    def __getitem__(self, s: slice) -> Kinematics:
+        return Kinematics(*(getattr(self, f)[s] for f in self.__dataclass_fields__))
+
+    def length_jet(self) -> Jet:
+        """``l(t)`` with ``v`` and ``a`` as a jet of shape ``(n_t, 1)``."""
+        return Jet(self.l[:, None], self.v[:, None], self.a[:, None])
+
+
+def kinematics(motion, excitation, time) -> Kinematics:
+    """Evaluate a motion profile and an excitation on ``time`` [s]."""
+    st = motion(np.asarray(time, dtype=float))
+    e, ed, edd = excitation.evaluate(st.time)
+    return Kinematics(st.time, st.length, st.velocity, st.acceleration, st.jerk, e, ed, edd)

@@ -1,0 +1,96 @@
+"""What a solver is: the protocol every discretisation implements.
+
+The driver (:func:`hoistsim.simulate`) knows solvers only through this protocol:
+
+``Solver.build(hoist, kin, settings, initial) -> Model``
+    discretise the hoist on the prescribed kinematics, with the solver's own initial state;
+``Model.integrate(progress) -> Trajectory``
+    march in time;
+``Model.displacement(traj, xi) -> y``
+    the rope's field ``y`` [m] at relative positions ``xi = x/l``;
+``Model.orders(traj) -> (q, q_dot, phi)``
+    the generalised coordinates on the true modes and ``U_i(l)``;
+``Model.energy_terms(traj) -> EnergyTerms | None``
+    what the energy balance needs of the solution (None: the formulation has no
+    consistent energy);
+``Model.description -> dict``
+    the settings the model actually used (NetCDF attributes).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+__all__ = ["Trajectory", "EnergyTerms", "Model", "Solver"]
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """The solver's state along the run; every array is ``(n_t, n_state)``.
+
+    Attributes
+    ----------
+    state, state_dot, state_ddot : ndarray
+        The solver's unknowns and their first two time derivatives.
+    beta, gamma : float
+        Parameters of the integrator that produced it.
+    """
+
+    state: np.ndarray
+    state_dot: np.ndarray
+    state_ddot: np.ndarray
+    beta: float
+    gamma: float
+
+
+@dataclass(frozen=True)
+class EnergyTerms:
+    """What the energy balance needs of a solution; every array is ``(n_t,)``.
+
+    Attributes
+    ----------
+    kinetic_rope : [J]
+        ``½ ∫ ρ1 (Dy/Dt)² dx``.
+    strain_rope : [J]
+        ``½ ∫ T1 y_x² dx``.
+    Y, Y_dot : [m], [m/s]
+        The conveyance's displacement and its rate.
+    top_pull : [N]
+        ``T1(0) y_x(0)``, the rope's pull on the head sheave (variationally consistent).
+    slope_at_mass : [-]
+        ``y_x(l)``, for the printed Eq. (29).
+    """
+
+    kinetic_rope: np.ndarray
+    strain_rope: np.ndarray
+    Y: np.ndarray
+    Y_dot: np.ndarray
+    top_pull: np.ndarray
+    slope_at_mass: np.ndarray
+
+
+class Model(Protocol):
+    """A discretised hoist on a time grid."""
+
+    description: dict[str, Any]
+
+    def integrate(self, progress=None) -> Trajectory: ...
+
+    def displacement(self, traj: Trajectory, xi: np.ndarray) -> np.ndarray: ...
+
+    def mass_displacement(self, traj: Trajectory) -> np.ndarray: ...
+
+    def orders(self, traj: Trajectory) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+    def energy_terms(self, traj: Trajectory) -> EnergyTerms | None: ...
+
+
+class Solver(Protocol):
+    """A discretisation, registered in :data:`hoistsim.solvers.SOLVERS`."""
+
+    name: str
+
+    def build(self, hoist, kin, settings, initial) -> Model: ...

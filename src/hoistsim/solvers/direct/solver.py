@@ -1,0 +1,106 @@
+"""The direct solver as a plug-in: spectral elements on ξ = x/l, Newmark-β on banded
+matrices, its initial state, its field, and the exact energy of that field."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...model.hoist import Hoist
+from ...model.initial import InitialState
+from ...model.kinematics import Kinematics
+from ...model.modes import TrueModes
+from ..base import EnergyTerms, Trajectory
+from ..integrators import banded
+from ..integrators.newmark import newmark_stepwise
+from .model import DirectModel
+
+__all__ = ["DirectSolver", "DirectRun", "SOLVER"]
+
+#: defaults of the direct solver's own settings
+ELEMENTS, ORDER = 16, 6
+
+
+class DirectRun:
+    """One run of the direct solver: the spectral-element model and its trajectory.
+
+    The state is the nodal values at fixed ξ, the driven head-sheave node included.
+    """
+
+    def __init__(self, hoist: Hoist, kin: Kinematics, settings, initial: InitialState) -> None:
+        self.hoist, self.kin, self.settings, self.initial = hoist, kin, settings, initial
+        self.model = DirectModel(hoist, kin, settings.elements or ELEMENTS,
+                                 settings.order or ORDER)
+        self.n_work = kin.time.size
+        self.description = {
+            "formulation": "pde", "basis": "spectral-elements",
+            "elements": self.model.mesh.elements, "order": self.model.mesh.order,
+            "degrees_of_freedom": self.model.n_dof,
+        }
+
+    def integrate(self, progress=None) -> Trajectory:
+        """Newmark-β on the banded system of the free nodes."""
+        kin, s = self.kin, self.settings
+        u0, ud0 = self.model.initial_state(self.initial)
+        res = newmark_stepwise(kin.time, self.model.system, u0, ud0, beta=s.beta, gamma=s.gamma,
+                               progress=progress, solve=banded.solve)
+        return Trajectory(self.model.full_state(res.q),
+                          np.concatenate([kin.ed[:, None], res.q_dot], axis=1),
+                          np.concatenate([kin.edd[:, None], res.q_ddot], axis=1),
+                          res.beta, res.gamma)
+
+    def displacement(self, traj: Trajectory, xi: np.ndarray) -> np.ndarray:
+        """y [m] at relative positions ``xi (n_t, n_x)``."""
+        return self.model.displacement(xi, traj.state)
+
+    def mass_displacement(self, traj: Trajectory) -> np.ndarray:
+        """The last node is the conveyance: ``Y(t)`` [m]."""
+        return traj.state[:, -1]
+
+    def orders(self, traj: Trajectory):
+        """The projection of the field on the first ``modes`` true modes."""
+        modes = TrueModes(self.hoist, self.settings.modes)
+        q, phi = modes.project(self.kin, lambda xi: self.displacement(traj, xi))
+        return q, np.gradient(q, self.kin.time, axis=0), phi
+
+    def energy_terms(self, traj: Trajectory) -> EnergyTerms:
+        """The rope's energies as exact quadratic forms of the nodal values, and the pull at
+        the head sheave from the residual of its node."""
+        kinetic, strain = self._energies(traj)
+        model, kin, u, ud = self.model, self.kin, traj.state, traj.state_dot
+        nodes = np.array([1.0])
+        dB = model.mesh.interpolation(nodes, derivative=True)
+        slope_at_mass = (u @ dB.T)[:, 0] / kin.l
+        pull = model.top_force(u, ud, traj.state_ddot)
+        return EnergyTerms(kinetic, strain, u[:, -1], ud[:, -1], pull, slope_at_mass)
+
+    def _energies(self, traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
+        """Kinetic and strain energy of the rope [J] as quadratic forms of the nodal values.
+
+        ``½∫ρ1 l (u_t + (v/l)(1−ξ)u_ξ)² dξ = ½ρ1 l u̇ᵀP0u̇ + ρ1 v u̇ᵀP1u + ½(ρ1v²/l) uᵀP2u`` and
+        ``½∫(T1/l) u_ξ² dξ = ½((g−a)/l) uᵀ(m1 D0 + ρ1 l D1) u``: exact for the field, whose
+        slope is discontinuous at the element boundaries (a global Gauss rule is not).
+        """
+        m, h, kin = self.model.constant, self.hoist, self.kin
+        u, ud = traj.state, traj.state_dot
+        l, v, a = kin.l, kin.v, kin.a
+
+        def form(x, A, y):
+            return np.einsum("ti,ij,tj->t", x, A, y)
+
+        kinetic = (0.5 * h.rho1 * l * form(ud, m["P0"], ud) + h.rho1 * v * form(ud, m["P1"], u)
+                   + 0.5 * h.rho1 * v * v / l * form(u, m["P2"], u))
+        strain = 0.5 * (h.g - a) / l * (h.m1 * form(u, m["D0"], u)
+                                        + h.rho1 * l * form(u, m["D1"], u))
+        return kinetic, strain
+
+
+class DirectSolver:
+    """Spectral elements on ξ = x/l from the discrete Lagrangian (docs/theory.md §8)."""
+
+    name = "direct"
+
+    def build(self, hoist: Hoist, kin: Kinematics, settings, initial: InitialState) -> DirectRun:
+        return DirectRun(hoist, kin, settings, initial)
+
+
+SOLVER = DirectSolver()

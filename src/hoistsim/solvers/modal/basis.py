@@ -1,0 +1,203 @@
+"""Bases of the Galerkin solver: the time-varying true modes and the assumed modes.
+
+Each basis gives, on a chunk of times, the functions ``U_i`` at the quadrature points,
+their slopes and material time derivatives, and their values at the conveyance
+(:class:`BasisValues`) — everything the matrices of :mod:`.matrices` need.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...model.hoist import Hoist
+from ...model.jet import Jet
+from ...model.kinematics import Kinematics
+from ...model.modes import TrueModes
+
+__all__ = ["BasisValues", "TrueModeBasis", "AssumedModeBasis"]
+
+
+@dataclass(frozen=True)
+class BasisValues:
+    """Basis functions and their material time derivatives on a chunk of times.
+
+    With ``Q = D(κx)/Dt`` and ``P = D²(κx)/Dt²`` a sine ``U = sin(κx)`` has
+    ``DU/Dt = cos(κx) Q`` and ``D²U/Dt² = cos(κx) P − sin(κx) Q²`` (docs/theory.md §6.2).
+
+    Attributes
+    ----------
+    U, Ux, DU, DDU : (n_c, n_q, n) arrays
+        ``U_i``, ``∂U_i/∂x`` [1/m], ``DU_i/Dt`` [1/s], ``D²U_i/Dt²`` [1/s²] at the
+        quadrature points.
+    phi, dphi, ddphi : (n_c, n) arrays
+        ``U_i(l(t), t)`` and its first two time derivatives (the conveyance).
+    spring : (n_c, n, n) array
+        ``2 ke U_i(l) U_j(l)`` [N/m], written so that it stays finite as ke → ∞.
+    """
+
+    U: np.ndarray
+    Ux: np.ndarray
+    DU: np.ndarray
+    DDU: np.ndarray
+    phi: np.ndarray
+    dphi: np.ndarray
+    ddphi: np.ndarray
+    spring: np.ndarray
+
+
+def _sine_values(kappa: Jet, xi: np.ndarray, kin: Kinematics):
+    """U, Ux, DU, DDU of sin(κ x) for κ jets ``(n_c, n)`` at ``x = l ξ``, ξ ``(n_q,)``."""
+    k, kd, kdd = (c[:, None, :] for c in (kappa.f, kappa.f1, kappa.f2))
+    X = (kin.l[:, None] * xi[None, :])[:, :, None]
+    v, a = kin.v[:, None, None], kin.a[:, None, None]
+    S, Co = _sin_cos(kappa.f * kin.l[:, None], xi)
+    Q = X * kd + v * k  # D(κx)/Dt
+    P = X * kdd + 2.0 * v * kd + a * k  # D²(κx)/Dt²
+    return S, k * Co, Co * Q, Co * P - S * Q * Q
+
+
+def _sin_cos(theta: np.ndarray, xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """sin and cos of θ_i ξ_q, ``(n_c, n_q, n)``, for θ ``(n_c, n)`` and nodes ξ ``(n_q,)``.
+
+    Gauss–Legendre nodes are symmetric, ξ = ½(1 ± u): with A = θ/2 and B = θu/2,
+    sin(A ± B) and cos(A ± B) need the trigonometric functions of B on the nodes
+    u > 0 only — half the cost of the assembly's dominant operation.  Nodes that are
+    not symmetric about ½ are evaluated directly.
+    """
+    u = 2.0 * xi - 1.0
+    nq, half = u.size, u.size // 2
+    symmetric = nq > 1 and np.allclose(u, -u[::-1], rtol=0.0, atol=1e-14) and np.all(
+        np.diff(u) > 0
+    )
+    if not symmetric:
+        arg = theta[:, None, :] * xi[None, :, None]
+        return np.sin(arg), np.cos(arg)
+    A = 0.5 * theta[:, None, :]
+    B = A * u[nq - half :][None, :, None]  # the nodes with u > 0, ascending
+    sA, cA, sB, cB = np.sin(A), np.cos(A), np.sin(B), np.cos(B)
+    p, m = sA * cB, cA * sB
+    cc, ss = cA * cB, sA * sB
+    S = np.empty((theta.shape[0], nq, theta.shape[1]))
+    Co = np.empty_like(S)
+    S[:, nq - half :], S[:, :half] = p + m, (p - m)[:, ::-1]
+    Co[:, nq - half :], Co[:, :half] = cc - ss, (cc + ss)[:, ::-1]
+    if nq % 2:  # the middle node, ξ = ½
+        S[:, half], Co[:, half] = sA[:, 0], cA[:, 0]
+    return S, Co
+
+
+class _WeakForm:
+    """A basis of the consistent formulation: its matrices are those of :mod:`.matrices`."""
+
+    hoist: Hoist
+
+    def matrices(self, kin: Kinematics, theta: Jet, xi: np.ndarray, weights: np.ndarray):
+        """M, C, K, F of the weak form (docs/theory.md §6) on a chunk of times."""
+        from .matrices import weak_form_matrices
+
+        return weak_form_matrices(self.hoist, self.evaluate(kin, xi, theta), kin, xi, weights)
+
+
+class TrueModeBasis(_WeakForm):
+    """The time-varying true modes ``U_i = sin(κ_i(t) x)`` (:class:`hoistsim.model.modes.TrueModes`)
+    with their material time derivatives.
+
+    The modes are those of the hoist with a small compliance in series with the guides
+    (docs/theory.md §6.4); the physical stiffness enters K exactly, whatever the basis.
+
+    Parameters
+    ----------
+    hoist : Hoist
+    n_modes : int
+    soften : bool
+        Use the series compliance (default True); False gives the unmodified modes.
+    """
+
+    name = "true"
+
+    def __init__(self, hoist: Hoist, n_modes: int, soften: bool = True) -> None:
+        self.hoist = hoist
+        self.n = n_modes
+        self.modes = TrueModes(hoist, n_modes, soften)
+        self.modal_hoist = self.modes.modal_hoist
+
+    def phases(self, kin: Kinematics) -> Jet:
+        """θ_i(t) = κ_i l with its time derivatives, ``(n_t, n)``."""
+        return self.modes.phases(kin)
+
+    def shape(self, theta: Jet, xi: np.ndarray, kin: Kinematics | None = None) -> np.ndarray:
+        """``U_i`` at relative positions ``xi (n_c, n_x)``: ``(n_c, n_x, n)``."""
+        return self.modes.shape(theta, xi)
+
+    def evaluate(self, kin: Kinematics, xi: np.ndarray, theta: Jet) -> BasisValues:
+        h = self.modal_hoist
+        kappa = theta / kin.length_jet()
+        U, Ux, DU, DDU = _sine_values(kappa, xi, kin)
+        phi = theta.sin()
+        w = h.guide_compliance(kin.l)[:, None]
+        # s_i = U_i(l)/w_b, finite at w_b = 0: from α sinθ + β cosθ = 0 (docs/theory.md §6.3)
+        th, c = theta.f, h.wave_velocity(kin.l)[:, None]
+        alpha = 1.0 - h.end_mass * w * (th * c / kin.l[:, None]) ** 2
+        good = np.abs(alpha) >= 0.5
+        via_root = -(h.m1 * h.g * th / kin.l[:, None]) * np.cos(th) / np.where(good, alpha, 1.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            direct = phi.f / w
+        s = np.where(good, via_root, direct)
+        # 2 ke U_i(l) U_j(l) = (w_b²/w) s_i s_j with the physical w, capped where the softened
+        # modes do not vanish at the pinned conveyance
+        if h is not self.hoist:
+            w = w**2 / self.hoist.pin_compliance(kin.l)[:, None]
+        spring = w[:, :, None] * s[:, :, None] * s[:, None, :]
+        return BasisValues(U, Ux, DU, DDU, phi.f, phi.f1, phi.f2, spring)
+
+
+class AssumedModeBasis(_WeakForm):
+    """Assumed modes: ``x/l`` (the conveyance's shape) and ``sin(iπx/l)``, i = 1..n−1.
+
+    ``sin(iπx/l)`` alone vanishes at the conveyance and would pin it; the linear
+    shape makes the conveyance a degree of freedom, so that the basis is
+    complete for the cable-guided hoist (docs/theory.md §6.5).
+    """
+
+    name = "amm"
+
+    def __init__(self, hoist: Hoist, n_modes: int) -> None:
+        self.hoist = hoist
+        self.n = n_modes
+
+    def phases(self, kin: Kinematics) -> Jet:
+        """θ = iπ of the sines (constant), ``(n_t, n − 1)``."""
+        return Jet.constant(np.broadcast_to(np.arange(1, self.n) * np.pi, (kin.l.size, self.n - 1)))
+
+    def shape(self, theta: Jet, xi: np.ndarray, kin: Kinematics | None = None) -> np.ndarray:
+        """``U_i`` at relative positions ``xi (n_c, n_x)``: ``(n_c, n_x, n)``."""
+        return np.concatenate([xi[:, :, None], np.sin(theta.f[:, None, :] * xi[:, :, None])], 2)
+
+    def evaluate(self, kin: Kinematics, xi: np.ndarray, theta: Jet) -> BasisValues:
+        h = self.hoist
+        nc, nq = kin.l.size, xi.size
+        kappa = theta / kin.length_jet()  # (n_c, n-1)
+        S, Sx, DS, DDS = _sine_values(kappa, xi, kin)
+        l, v, a = kin.l[:, None], kin.v[:, None], kin.a[:, None]
+        # ξ = x/l at a material point: Dξ/Dt = (v/l)(1 − ξ), D²ξ/Dt² = (1 − ξ)(a/l − 2v²/l²)
+        one_m = 1.0 - xi[None, :]
+        parts = (
+            np.broadcast_to(xi[None, :], (nc, nq)),
+            np.broadcast_to(1.0 / l, (nc, nq)),
+            v / l * one_m,
+            one_m * (a / l - 2.0 * v * v / l**2),
+        )
+        U, Ux, DU, DDU = (
+            np.concatenate([p[..., None], q], axis=2) for p, q in zip(parts, (S, Sx, DS, DDS),
+                                                                      strict=True)
+        )
+        phi = np.zeros((nc, self.n))
+        phi[:, 0] = 1.0
+        zero = np.zeros((nc, self.n))
+        # 2 ke for the linear shape only, capped at the anchor
+        w = h.pin_compliance(kin.l)
+        spring = np.zeros((nc, self.n, self.n))
+        spring[:, 0, 0] = 1.0 / w
+        return BasisValues(U, Ux, DU, DDU, phi, zero, zero, spring)

@@ -1,0 +1,80 @@
+"""The matrices of the consistent (weak) Galerkin formulation, docs/theory.md §6.
+
+Each is a small function of the basis values on a chunk of times, named after the
+equation it implements.  Shapes: ``(n_c, n, n)`` matrices, ``(n_c, n)`` loads, row j
+(test function), column i (trial function).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...model.hoist import Hoist
+from ...model.kinematics import Kinematics
+from .basis import BasisValues
+
+__all__ = [
+    "weak_form_matrices", "rope_integral", "mass_matrix", "damping_matrix", "stiffness_matrix",
+    "load_vector",
+]
+
+
+def rope_integral(weight: np.ndarray, A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """∫ w A_j B_i dx by quadrature: ``(n_c, n, n)`` with row j, column i."""
+    return np.matmul(np.swapaxes(A * weight[:, :, None], 1, 2), B)
+
+
+def mass_matrix(b: BasisValues, rho_w: np.ndarray, end_mass: float) -> np.ndarray:
+    """Eq. (6.4a): ``M_ji = ρ1 ∫ U_j U_i dx + (m1 + me) U_j(l) U_i(l)`` [kg]."""
+    return rope_integral(rho_w, b.U, b.U) + end_mass * b.phi[:, :, None] * b.phi[:, None, :]
+
+
+def damping_matrix(b: BasisValues, rho_w: np.ndarray, end_mass: float) -> np.ndarray:
+    """Eq. (6.4b): ``C_ji = 2 ρ1 ∫ U_j DU_i/Dt dx + 2 (m1 + me) U_j(l) dU_i(l)/dt`` [kg/s]."""
+    return 2.0 * (rope_integral(rho_w, b.U, b.DU)
+                  + end_mass * b.phi[:, :, None] * b.dphi[:, None, :])
+
+
+def stiffness_matrix(
+    b: BasisValues, rho_w: np.ndarray, tension_w: np.ndarray, end_mass: float
+) -> np.ndarray:
+    """Eq. (6.4c) [N/m]:
+
+    ``K_ji = ρ1 ∫ U_j D²U_i/Dt² dx + ∫ T1 U_j,x U_i,x dx + (m1+me) U_j(l) d²U_i(l)/dt²
+    + 2 ke U_j(l) U_i(l)``.
+    """
+    return (
+        rope_integral(rho_w, b.U, b.DDU)
+        + rope_integral(tension_w, b.Ux, b.Ux)
+        + end_mass * b.phi[:, :, None] * b.ddphi[:, None, :]
+        + b.spring
+    )
+
+
+def load_vector(
+    b: BasisValues, kin: Kinematics, xi: np.ndarray, rho_w: np.ndarray, tension_w: np.ndarray
+) -> np.ndarray:
+    """Eq. (6.4d) [N]: ``F_j = −ρ1 ∫ U_j D²h/Dt² dx + (e/l) ∫ T1 U_j,x dx``.
+
+    ``D²h/Dt² = (1 − x/l) χ(t)`` with ``χ = ë − 2vė/l − a e/l + 2v² e/l²`` (§6.1); the
+    second term is the boundary load ``−T1 h_x`` that the printed Eq. (13) drops.
+    """
+    l, v, a, e, ed, edd = kin.l, kin.v, kin.a, kin.e, kin.ed, kin.edd
+    chi = edd - 2.0 * v * ed / l - a * e / l + 2.0 * v * v * e / l**2
+    inertia = np.einsum("cq,cqj->cj", rho_w * (1.0 - xi)[None, :], b.U)
+    boundary = np.einsum("cq,cqj->cj", tension_w, b.Ux)
+    return -chi[:, None] * inertia + (e / l)[:, None] * boundary
+
+
+def weak_form_matrices(h: Hoist, b: BasisValues, kin: Kinematics, xi: np.ndarray,
+                       weights: np.ndarray):
+    """M, C, K (Eqs. 6.4a–c) and F (6.4d) on a chunk of times from the basis values ``b``."""
+    l = kin.l[:, None]
+    rho_w = h.rho1 * l * weights[None, :]
+    tension_w = h.tension(l * xi[None, :], l, kin.a[:, None]) * l * weights[None, :]
+    return (
+        mass_matrix(b, rho_w, h.end_mass),
+        damping_matrix(b, rho_w, h.end_mass),
+        stiffness_matrix(b, rho_w, tension_w, h.end_mass),
+        load_vector(b, kin, xi, rho_w, tension_w),
+    )

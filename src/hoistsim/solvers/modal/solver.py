@@ -1,0 +1,186 @@
+"""The modal solver as a plug-in: the Galerkin model, Newmark-β, its initial state and the
+field its coordinates describe (for the outputs and the energy balance)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...errors import ParameterError
+from ...model.hoist import Hoist
+from ...model.initial import InitialState
+from ...model.jet import Jet
+from ...model.kinematics import Kinematics
+from ...model.modes import gauss_legendre
+from ..base import EnergyTerms, Trajectory
+from ..integrators.newmark import newmark
+from .basis import AssumedModeBasis, TrueModeBasis
+from .model import GalerkinModel
+from .printed import PrintedModeBasis
+
+__all__ = ["ModalSolver", "ModalModel", "SOLVER", "make_basis", "galerkin_model"]
+
+#: ``solver.basis`` -> the basis of the consistent formulation
+BASES = {"true": TrueModeBasis, "amm": AssumedModeBasis}
+#: points of the Gauss rule on which the energy of the field is integrated
+ENERGY_QUADRATURE = 64
+
+
+def make_basis(hoist: Hoist, n: int, formulation: str | None, basis: str | None):
+    """The basis object for the ``[solver]`` strings (turned into an object once, here)."""
+    if formulation == "paper":
+        return PrintedModeBasis(hoist, n)
+    return BASES[basis or "true"](hoist, n)
+
+
+def galerkin_model(hoist: Hoist, kin: Kinematics, n: int, *, formulation: str | None = None,
+                   basis: str | None = None, quadrature: int | None = None) -> GalerkinModel:
+    """The Galerkin model of ``n`` modes for the ``[solver]`` strings ``formulation``, ``basis``."""
+    return GalerkinModel(hoist, kin, make_basis(hoist, n, formulation, basis), quadrature)
+
+
+class ModalModel:
+    """The Galerkin discretisation of one run, integrated by Newmark-β.
+
+    Parameters
+    ----------
+    hoist : Hoist
+    kin : Kinematics
+    settings : SolverSettings
+    initial : InitialState
+    """
+
+    def __init__(self, hoist: Hoist, kin: Kinematics, settings, initial: InitialState) -> None:
+        self.hoist, self.kin, self.settings, self.initial = hoist, kin, settings, initial
+        self.galerkin = galerkin_model(hoist, kin, settings.modes,
+                                       formulation=settings.formulation, basis=settings.basis,
+                                       quadrature=settings.quadrature)
+        basis = self.galerkin.basis
+        self.printed = isinstance(basis, PrintedModeBasis)
+        self.n_work = 2 * kin.time.size  # progress units: assembly, then the steps
+        self.description = {
+            "formulation": "paper" if self.printed else "consistent",
+            "basis": basis.name,
+            "quadrature": int(self.galerkin.xi.size),
+        }
+
+    # ------------------------------------------------------------------
+    def integrate(self, progress=None) -> Trajectory:
+        """Assemble M, C, K, F on the grid and march with Newmark-β."""
+        nt = self.kin.time.size
+        M, C, K, F = self.galerkin.assemble(progress=progress)
+        q0, qd0 = self.initial_state(M[0])
+        done = (lambda k: progress(nt + k)) if progress else None
+        res = newmark(self.kin.time, M, C, K, F, q0, qd0, beta=self.settings.beta,
+                      gamma=self.settings.gamma, progress=done)
+        return Trajectory(res.q, res.q_dot, res.q_ddot, res.beta, res.gamma)
+
+    def initial_state(self, M0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``q(0)``, ``q̇(0)`` for the ``[initial]`` table.
+
+        ``rest`` (default, the paper's): ``q = q̇ = 0``, i.e. ``ȳ = ȳ_t = 0`` and hence
+        ``y_t(x,0) = ė(0)(1 − x/l(0))``.  ``sine``: ``y(x,0) = A sin(πx/l(0))`` with
+        ``y_t(x,0) = 0``, projected onto the basis in the inner product of M(0) (rope mass
+        plus the conveyance's) *with the conveyance's displacement imposed exactly*
+        (``U(l)ᵀq = 0``, a constrained least-squares projection).  Without the
+        constraint a residual ``Y(0) ~ 1e-8 m`` against the pinning spring of a hoist that
+        starts at the guide anchors holds megajoules and destroys the run.
+        """
+        g, n = self.galerkin, self.galerkin.n
+        if self.initial.at_rest:
+            return np.zeros(n), np.zeros(n)
+        k0 = self.kin[slice(0, 1)]
+        if abs(float(k0.v[0])) > 0.0:
+            raise ParameterError(
+                "`initial.kind` = \"sine\" needs the motion to start from rest (v(0) = 0); "
+                f"this motion starts at v = {float(k0.v[0]):g} m/s"
+            )
+        xi, weights = g.xi, g.weights
+        U = g.shape(xi)[0]  # (n_q, n)
+        phi = g.shape(np.ones(1))[0, 0]  # (n,)
+        W = self.hoist.rho1 * float(k0.l[0]) * weights
+        # y − h with h = e(1 − ξ); the sine and the lift vanish at the conveyance: Y(0) = 0
+        y0 = self.initial.amplitude * np.sin(np.pi * xi) - float(k0.e[0]) * (1.0 - xi)
+        # at rest (v(0) = 0, so U_t = 0): Σ U q̇ = −h_t = −ė(1 − ξ), and Ẏ(0) = 0
+        yd0 = -float(k0.ed[0]) * (1.0 - xi)
+        kkt = np.block([[M0, phi[:, None]], [phi[None, :], np.zeros((1, 1))]])
+        q0 = np.linalg.solve(kkt, np.concatenate([U.T @ (W * y0), [0.0]]))[:n]
+        qd0 = np.linalg.solve(kkt, np.concatenate([U.T @ (W * yd0), [0.0]]))[:n]
+        return q0, qd0
+
+    # ------------------------------------------------------------------
+    def displacement(self, traj: Trajectory, xi: np.ndarray) -> np.ndarray:
+        """y [m] at relative positions ``xi (n_t, n_x)``."""
+        return self.galerkin.displacement(xi, traj.state)
+
+    def at_mass(self) -> np.ndarray:
+        """``U_i(l(t), t)``, ``(n_t, n)``."""
+        return self.galerkin.shape(np.ones(1))[:, 0, :]
+
+    def mass_displacement(self, traj: Trajectory) -> np.ndarray:
+        """``Y(t) = Σ U_i(l) q_i`` [m]."""
+        return np.einsum("tn,tn->t", self.at_mass(), traj.state)
+
+    def orders(self, traj: Trajectory):
+        """The coordinates themselves: ``q``, ``q̇`` and ``U_i(l)``."""
+        return traj.state, traj.state_dot, self.at_mass()
+
+    def energy_terms(self, traj: Trajectory) -> EnergyTerms | None:
+        """Dy/Dt, y_x and the pull at the head sheave of the Galerkin field, integrated with
+        a 64-point Gauss rule (None for the printed formulation, which has no consistent
+        energy: its field does not satisfy the conveyance equation)."""
+        if self.printed:
+            return None
+        xi, weights = gauss_legendre(ENERGY_QUADRATURE)
+        V, yx, F0, yxl, Y, Ydot = _modal_field(self, traj, xi, weights)
+        h, kin = self.hoist, self.kin
+        T = h.tension(kin.l[:, None] * xi[None, :], kin.l[:, None], kin.a[:, None])
+        W = kin.l[:, None] * weights[None, :]
+        kinetic = 0.5 * h.rho1 * np.sum(W * V**2, axis=1)
+        strain = 0.5 * np.sum(W * T * yx**2, axis=1)
+        return EnergyTerms(kinetic, strain, Y, Ydot, F0, yxl)
+
+
+def _modal_field(model: ModalModel, traj: Trajectory, xi: np.ndarray, weights: np.ndarray):
+    """Dy/Dt, y_x at the nodes ``xi`` and at the conveyance, and the consistent pull at the
+    head sheave, from the Galerkin coordinates (and their rates), in chunks of 256 times."""
+    g, kin, h = model.galerkin, model.kin, model.hoist
+    q, qd, qdd = traj.state, traj.state_dot, traj.state_ddot
+    nodes = np.concatenate([[0.0], xi, [1.0]])  # still symmetric about ½
+    nt = kin.time.size
+    V, yx = np.empty((nt, nodes.size)), np.empty((nt, nodes.size))
+    Y, Ydot, F0 = np.empty(nt), np.empty(nt), np.empty(nt)
+    w_all = np.concatenate([[0.0], weights, [0.0]])
+    one_m = 1.0 - nodes[None, :]
+    for s in range(0, nt, 256):
+        sl = slice(s, min(s + 256, nt))
+        k = kin[sl]
+        theta = Jet(g.phases.f[sl], g.phases.f1[sl], g.phases.f2[sl])
+        b = g.basis.evaluate(k, nodes, theta)
+        qs, qds = q[sl], qd[sl]
+        Dh = one_m * (k.ed - k.e * k.v / k.l)[:, None]  # D h/Dt of the lift
+        V[sl] = Dh + np.einsum("tqn,tn->tq", b.U, qds) + np.einsum("tqn,tn->tq", b.DU, qs)
+        yx[sl] = -(k.e / k.l)[:, None] + np.einsum("tqn,tn->tq", b.Ux, qs)
+        Y[sl] = np.einsum("tn,tn->t", b.phi, qs)
+        Ydot[sl] = np.einsum("tn,tn->t", b.phi, qds) + np.einsum("tn,tn->t", b.dphi, qs)
+        # the weak form tested with φ = 1 − ξ (φ(0) = 1, φ(l) = 0):
+        #   T1(0) y_x(0) = −∫ ρ1 φ D²y/Dt² dx + (1/l) ∫ T1 y_x dx
+        chi = k.edd - 2.0 * k.v * k.ed / k.l - k.a * k.e / k.l + 2.0 * k.v**2 * k.e / k.l**2
+        acc = (one_m * chi[:, None] + np.einsum("tqn,tn->tq", b.U, qdd[sl])
+               + 2.0 * np.einsum("tqn,tn->tq", b.DU, qds) + np.einsum("tqn,tn->tq", b.DDU, qs))
+        T = h.tension(k.l[:, None] * nodes[None, :], k.l[:, None], k.a[:, None])
+        W = k.l[:, None] * w_all[None, :]
+        F0[sl] = (-h.rho1 * np.sum(W * one_m * acc, axis=1)
+                  + np.sum(W * T * yx[sl], axis=1) / k.l)
+    return V[:, 1:-1], yx[:, 1:-1], F0, yx[:, -1], Y, Ydot
+
+
+class ModalSolver:
+    """Galerkin on time-varying true modes (or assumed modes, or the printed Eq. (23))."""
+
+    name = "modal"
+
+    def build(self, hoist: Hoist, kin: Kinematics, settings, initial: InitialState) -> ModalModel:
+        return ModalModel(hoist, kin, settings, initial)
+
+
+SOLVER = ModalSolver()

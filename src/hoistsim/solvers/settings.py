@@ -1,0 +1,141 @@
+"""The ``[solver]`` table: numerical settings, validated where they are defined."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+from .. import _validate as val
+from .._schema import INTEGER, NUMBER, STRING, key, keys_of
+from ..errors import ParameterError
+from . import SOLVERS, get_solver
+
+__all__ = ["SolverSettings", "FORMULATIONS", "BASES"]
+
+#: modal formulations and bases: value -> what it means
+FORMULATIONS = {"consistent": "the weak form, default", "paper": "Eq. (23) as printed"}
+BASES = {"true": "time-varying true modes, default", "amm": "assumed modes"}
+
+
+@dataclass(frozen=True, kw_only=True)
+class SolverSettings:
+    """Numerical settings of a run (every field is a ``[solver]`` key).
+
+    Options that only one solver reads (``formulation``, ``basis``, ``quadrature`` for
+    ``modal``; ``elements``, ``order`` for ``direct``) default to None, meaning that
+    solver's own default; giving one to a solver that does not read it is an error.
+
+    Attributes
+    ----------
+    modes : int
+        Number of orders q_i(t): the modal solver's basis size, and the number of true
+        modes a direct solution is projected on.
+    dt : float
+        Time step [s].
+    t_end : float or None
+        End time [s]; None means the end of the motion.
+    method : str
+        A solver of :data:`hoistsim.solvers.SOLVERS`.
+    formulation : {"consistent", "paper"} or None
+        Modal: the weak form (default) or the printed Eq. (23) (docs/theory.md §6–§7).
+    basis : {"true", "amm"} or None
+        Modal, consistent formulation: true modes (default) or assumed modes.
+    beta, gamma : float
+        Newmark parameters (average acceleration: 1/4, 1/2).
+    quadrature : int or None
+        Modal: Gauss–Legendre points along the rope (default 2·modes + 12).
+    elements, order : int or None
+        Direct: number of spectral elements (16) and their polynomial order (6).
+    """
+
+    modes: int = key(20, kind=INTEGER, help="number of modes (orders q_i)")
+    dt: float = key(0.01, kind=NUMBER, unit="s", help="time step")
+    t_end: float | None = key(None, kind=NUMBER, unit="s",
+                              help="end time (default: the end of the motion)")
+    method: str = key("modal", kind=STRING, help="solver", choices=tuple(SOLVERS))
+    formulation: str | None = key(None, kind=STRING, help="modal formulation (default "
+                                  "consistent)", choices=tuple(FORMULATIONS))
+    basis: str | None = key(None, kind=STRING, help="modal basis (default true)",
+                            choices=tuple(BASES))
+    beta: float = key(0.25, kind=NUMBER, help="Newmark beta")
+    gamma: float = key(0.5, kind=NUMBER, help="Newmark gamma")
+    quadrature: int | None = key(None, kind=INTEGER,
+                                 help="modal: Gauss points along the rope (default 2 modes + 12)")
+    elements: int | None = key(None, kind=INTEGER, help="direct: spectral elements (default 16)")
+    order: int | None = key(None, kind=INTEGER,
+                            help="direct: polynomial order of the elements (default 6)")
+
+    def __post_init__(self) -> None:
+        _whole("modes", self.modes, 1)
+        object.__setattr__(self, "dt", val.positive("solver.dt", self.dt, "s"))
+        if self.t_end is not None:
+            t_end = val.positive("solver.t_end", self.t_end, "s")
+            object.__setattr__(self, "t_end", t_end)
+            if self.dt > t_end:
+                raise ParameterError(f"`solver.dt` = {self.dt:g} s is longer than "
+                                     f"`solver.t_end` = {t_end:g} s; use dt <= t_end")
+        get_solver_name(self.method)
+        _choice("formulation", self.formulation, FORMULATIONS)
+        _choice("basis", self.basis, BASES)
+        if self.formulation == "paper" and self.basis is not None:
+            raise ParameterError(
+                f"`solver.basis` = {self.basis!r} cannot be combined with `solver.formulation` "
+                "= \"paper\": the printed Eq. (23) uses its own modes sin(omega x/c); drop the "
+                "basis or use formulation = \"consistent\""
+            )
+        beta, gamma = val.finite("solver.beta", self.beta), val.finite("solver.gamma", self.gamma)
+        if not 0.0 <= beta <= 0.5:
+            raise ParameterError(f"`solver.beta` = {beta:g} must lie in [0, 0.5]; 0.25 is standard")
+        if not 0.0 < gamma <= 1.0:
+            raise ParameterError(f"`solver.gamma` = {gamma:g} must lie in (0, 1]; 0.5 is standard")
+        object.__setattr__(self, "beta", beta)
+        object.__setattr__(self, "gamma", gamma)
+        if self.quadrature is not None:
+            _whole("quadrature", self.quadrature, 1)
+            if self.quadrature < self.modes + 2:
+                raise ParameterError(
+                    f"`solver.quadrature` = {self.quadrature} is too few points for {self.modes} "
+                    f"modes; use at least {self.modes + 2} (default {2 * self.modes + 12})")
+        for name in ("elements", "order"):
+            if getattr(self, name) is not None:
+                _whole(name, getattr(self, name), 1)
+        reads = SOLVERS[self.method][2]
+        for name in ("formulation", "basis", "quadrature", "elements", "order"):
+            if getattr(self, name) is not None and name not in reads:
+                users = [m for m, (_, _, opts) in SOLVERS.items() if name in opts]
+                raise ParameterError(
+                    f"`solver.{name}` = {getattr(self, name)!r} is not used by method = "
+                    f"\"{self.method}\"; remove it or use method = \"{users[0]}\""
+                )
+
+    def replace(self, **changes) -> SolverSettings:
+        """A copy with ``changes`` (None values are ignored), validated again."""
+        changes = {k: v for k, v in changes.items() if v is not None}
+        return dataclasses.replace(self, **changes) if changes else self
+
+    @classmethod
+    def keys(cls):
+        """The ``[solver]`` keys with their units, meanings and defaults."""
+        return keys_of(cls)
+
+
+def get_solver_name(name) -> str:
+    if not isinstance(name, str) or name not in SOLVERS:
+        get_solver(str(name))  # raises, listing the solvers
+    return name
+
+
+def _choice(name: str, value, options: dict[str, str]) -> None:
+    if value is not None and value not in options:
+        listed = " or ".join(f'"{k}" ({v})' for k, v in options.items())
+        raise ParameterError(f"`solver.{name}` = {value!r} is not known; use {listed}")
+
+
+def _whole(name: str, value, lowest: int, why: str = "") -> None:
+    if isinstance(value, bool) or not isinstance(value, int | float) or (
+            isinstance(value, float) and not (math.isfinite(value) and value.is_integer())):
+        raise ParameterError(f"`solver.{name}` = {value!r} must be a whole number >= {lowest}")
+    if value < lowest:
+        raise ParameterError(f"`solver.{name}` = {value} must be at least {lowest}"
+                             + (f": {why}" if why else ""))
