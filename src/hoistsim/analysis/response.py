@@ -21,7 +21,7 @@ from ..solvers import get_solver
 from ..solvers.base import Trajectory
 from .case import Case
 from .energy import EnergyHistory, energy_history
-from .frequencies import Crossing, resonance_crossings
+from .resonance import Crossing, resonance_crossings
 from .variables import ENERGY_VARIABLES, dataset
 
 __all__ = ["SimulationResult", "simulate"]

@@ -18,7 +18,8 @@ import numpy as np
 
 from .._version import __version__
 from ..analysis.case import Case
-from ..analysis.frequencies import frequencies_along, natural_frequencies
+from ..analysis.frequencies import natural_frequencies
+from ..analysis.resonance import frequencies_along
 from ..analysis.response import simulate
 from ..analysis.stability import stability
 from ..analysis.summary import peak

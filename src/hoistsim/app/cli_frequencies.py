@@ -1,0 +1,180 @@
+"""``hoistsim frequencies`` and ``hoistsim profile``."""
+
+from __future__ import annotations
+
+import click
+
+from ..errors import ParameterError
+from .cli import FREQUENCY_METHODS, _guarded, main
+
+
+def _parse_lengths(text: str, L: float):
+    """``START:STOP:STEP`` [m], STOP included; each value in 0 < l <= L."""
+    import numpy as np
+
+    parts = text.split(":")
+    try:
+        start, stop, step = (float(p) for p in parts)
+    except ValueError:
+        raise ParameterError(
+            f"`--lengths` = {text!r} must be START:STOP:STEP in metres, e.g. 5:390:5"
+        ) from None
+    if not all(np.isfinite([start, stop, step])) or step <= 0 or stop < start:
+        raise ParameterError(
+            f"`--lengths` = {text!r} needs finite START <= STOP and STEP > 0 [m], e.g. 5:390:5"
+        )
+    n = int(np.floor((stop - start) / step + 1e-9))
+    values = start + step * np.arange(n + 1)
+    if stop - values[-1] > 1e-9 * max(1.0, abs(stop)):
+        values = np.append(values, stop)
+    bad = values[(values <= 0) | (values > L)]
+    if bad.size:
+        raise ParameterError(
+            f"`--lengths` = {text!r} contains l = {bad[0]:g} m, outside the guide ropes: "
+            f"every length needs 0 < l <= L = {L:g} m"
+        )
+    return values
+
+
+# ----------------------------------------------------------------------------
+@main.command()
+@click.argument("case", type=click.Path(dir_okay=False))
+@click.option("--lengths", metavar="START:STOP:STEP",
+              help="Rope lengths [m] (STOP included). Without it, follow the case's motion "
+                   "on the solver's time grid.")
+@click.option("--modes", type=click.IntRange(min=1), default=6, show_default=True,
+              help="Number of natural frequencies.")
+@click.option("--method", type=click.Choice(FREQUENCY_METHODS), default="exact",
+              show_default=True,
+              help="modified: sin(ωx/c) with the paper's c(t), Eq. (16); constant: "
+                   "c = sqrt(Tc/rho1); exact: Bessel J0/Y0; numerical: Chebyshev eigen-solve.")
+@click.option("--accel", type=float, default=0.0, show_default=True,
+              help="Frozen rope acceleration a [m/s^2] (with --lengths); must be < g.")
+@click.option("--rail", is_flag=True,
+              help="Rail-guided limit: the conveyance pinned laterally (ke = inf, no guide mass).")
+@click.option("--rail-stiffness", type=float, default=None, metavar="KE",
+              help="With --rail: a finite rail stiffness ke [N/m] instead of the pinned limit "
+                   "(the paper uses 1e8).")
+@click.option("--constant-tension", type=click.Choice(["bottom", "top", "mean"]),
+              default="bottom", show_default=True,
+              help="Tension Tc [N] of the constant method: at the conveyance, at the head "
+                   "sheave, or their mean.")
+@click.option("--derivatives", is_flag=True,
+              help="When following the motion, add d omega/dt [rad/s^2] and d2 omega/dt2 "
+                   "[rad/s^3] columns.")
+@click.option("--frozen-acceleration/--no-frozen-acceleration", default=True, show_default=True,
+              help="When following the motion: put a(t) into the tension (the paper's c(t); "
+                   "omega then jumps where a jumps), or a = 0 (omega depends on l alone and is "
+                   "as smooth as l(t)).")
+@click.option("--crossings", "crossings_out", type=click.Path(dir_okay=False), default=None,
+              help="When following the motion, write the resonance crossings (CSV: "
+                   "mode,frequency,time,length,rising).")
+@click.option("--out", required=True, type=click.Path(dir_okay=False),
+              help="Output CSV: length,omega_1..N [m, rad/s] (or time,length,omega_1..N).")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None,
+              help="Draw Fig. 3 (modified, constant and exact with the excitation line) or, "
+                   "with --rail, Fig. 4 (cable- against rail-guided). Format from the suffix.")
+@_guarded
+def frequencies(case, lengths, modes, method, accel, rail, rail_stiffness, constant_tension,
+                derivatives, frozen_acceleration, crossings_out, out, plot) -> None:
+    """Natural frequencies [rad/s] of the hoist in CASE against rope length or time."""
+    import numpy as np
+
+    from ..analysis.frequencies import natural_frequencies
+    from .casefile import load_case
+    from .io import write_csv
+
+    c = load_case(case)
+    hoist = c.hoist
+    if rail_stiffness is not None and not rail:
+        raise ParameterError("`--rail-stiffness` needs `--rail`")
+    rail_hoist = hoist.as_rail(np.inf if rail_stiffness is None else rail_stiffness)
+    used = rail_hoist if rail else hoist
+    Omega = list(c.excitation.frequencies)
+    kw = {"constant_tension": constant_tension}
+    if lengths is not None:
+        l = _parse_lengths(lengths, hoist.L)
+        hoist.check_acceleration("--accel", accel)
+        om = natural_frequencies(used, l, modes, method=method, accel=accel, **kw)
+        header = ["length"] + [f"omega_{i}" for i in range(1, modes + 1)]
+        cols = [l, *om.T]
+        if plot:
+            from . import plots
+
+            if rail:
+                cable = natural_frequencies(hoist, l, modes, method=method, accel=accel, **kw)
+                plots.fig4_rail(l, cable, om, plot, excitation=Omega, method=method)
+            else:
+                data = {m: natural_frequencies(hoist, l, modes, method=m, accel=accel, **kw)
+                        for m in ("modified", "constant", "exact")}
+                plots.fig3_frequencies(l, data, plot, excitation=Omega)
+        write_csv(out, header, cols)
+        click.echo(f"wrote {out}: {l.size} lengths x {modes} modes ({method})", err=True)
+        return
+    _along_motion(c, used, modes, method, Omega, kw, frozen_acceleration, derivatives, plot,
+                  crossings_out, out)
+
+
+def _along_motion(c, used, modes, method, Omega, kw, frozen_acceleration, derivatives, plot,
+                  crossings_out, out) -> None:
+    """``frequencies`` without ``--lengths``: ω_i(t) along the case's motion."""
+    import numpy as np
+
+    from ..analysis.frequencies import natural_frequencies
+    from ..analysis.resonance import frequencies_along
+    from .io import write_csv
+
+    t = c.time_grid()
+    hist = frequencies_along(used, c.motion, t, modes, method=method, excitation_frequencies=Omega,
+                             frozen_acceleration=frozen_acceleration, **kw)
+    header = ["time", "length"] + [f"omega_{i}" for i in range(1, modes + 1)]
+    cols = [hist.time, hist.length, *hist.omega.T]
+    if derivatives:
+        header += [f"omega_dot_{i}" for i in range(1, modes + 1)]
+        header += [f"omega_ddot_{i}" for i in range(1, modes + 1)]
+        cols += [*hist.omega_dot.T, *hist.omega_ddot.T]
+    if plot:
+        from . import plots
+
+        data = {m: natural_frequencies(used, hist.length, modes, method=m, **kw)
+                for m in ("modified", "constant", "exact")}
+        order = np.argsort(hist.length, kind="stable")
+        plots.fig3_frequencies(hist.length[order], {k: v[order] for k, v in data.items()}, plot,
+                               excitation=Omega)
+    if crossings_out:
+        cr = hist.crossings
+        write_csv(crossings_out, ["mode", "frequency", "time", "length", "rising"],
+                  [[x.mode for x in cr], [x.frequency for x in cr], [x.time for x in cr],
+                   [x.length for x in cr], [float(x.rising) for x in cr]])
+    write_csv(out, header, cols)
+    click.echo(f"wrote {out}: {t.size} times x {modes} modes ({method})", err=True)
+    if hist.crossings:
+        click.echo("resonance crossings (omega_i = excitation frequency):")
+        click.echo(f"{'mode':>4} {'Omega [rad/s]':>13} {'time [s]':>9} {'length [m]':>10}")
+        for x in hist.crossings:
+            click.echo(f"{x.mode:>4d} {x.frequency:>13.6g} {x.time:>9.3f} {x.length:>10.3f}")
+
+
+# ----------------------------------------------------------------------------
+@main.command()
+@click.argument("case", type=click.Path(dir_okay=False))
+@click.option("--out", required=True, type=click.Path(dir_okay=False),
+              help="Output CSV: time,length,velocity,acceleration [s, m, m/s, m/s^2].")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None,
+              help="Draw Fig. 2 (l, v and a against time). Format from the suffix.")
+@_guarded
+def profile(case, out, plot) -> None:
+    """The winding motion of CASE on the solver's time grid (Fig. 2)."""
+    from .casefile import load_case
+    from .io import write_csv
+
+    c = load_case(case)
+    st = c.motion(c.time_grid())
+    if plot:
+        from . import plots
+
+        plots.fig2_profile(st.time, st.length, st.velocity, st.acceleration, plot)
+    write_csv(out, ["time", "length", "velocity", "acceleration"],
+              [st.time, st.length, st.velocity, st.acceleration])
+    click.echo(f"wrote {out}: {st.time.size} times, {st.time[-1]:g} s, "
+               f"l = {st.length[0]:g} -> {st.length[-1]:g} m", err=True)

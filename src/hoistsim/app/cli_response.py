@@ -1,0 +1,131 @@
+"""``hoistsim simulate`` and ``hoistsim stability``."""
+
+from __future__ import annotations
+
+import click
+
+from ..errors import ParameterError
+from ..solvers import SOLVERS
+from ..solvers.settings import BASES, FORMULATIONS
+from .cli import _guarded, _key_help, main
+
+
+# ----------------------------------------------------------------------------
+@main.command(name="simulate")
+@click.argument("case", type=click.Path(dir_okay=False))
+@click.option("--out", required=True, type=click.Path(dir_okay=False),
+              help="Output NetCDF file (time [s], mode, above_mass [m]; every variable with "
+                   "units).")
+@click.option("--method", type=click.Choice(list(SOLVERS)), default=None,
+              help="; ".join(f"{k}: {d}" for k, (_, d, _) in SOLVERS.items())
+                   + " (overrides solver.method).")
+@click.option("--elements", type=click.IntRange(min=1), default=None,
+              help=f"Direct solver: {_key_help('elements')}.")
+@click.option("--order", type=click.IntRange(min=1), default=None,
+              help=f"Direct solver: {_key_help('order')}.")
+@click.option("--formulation", type=click.Choice(list(FORMULATIONS)), default=None,
+              help="; ".join(f"{k}: {d}" for k, d in FORMULATIONS.items())
+                   + " (modal; overrides solver.formulation).")
+@click.option("--basis", type=click.Choice(list(BASES)), default=None,
+              help="; ".join(f"{k}: {d}" for k, d in BASES.items())
+                   + " (modal, consistent formulation; overrides solver.basis).")
+@click.option("--modes", type=click.IntRange(min=1), default=None,
+              help=f"{_key_help('modes')} (overrides solver.modes).")
+@click.option("--dt", type=float, default=None,
+              help=f"{_key_help('dt')} (overrides solver.dt).")
+@click.option("--plot", "plot_dir", type=click.Path(file_okay=False), default=None,
+              help="Folder for Fig. 5 (conveyance and rope point), Fig. 6 (q1..q6) and "
+                   "Fig. 7 (energy [J] and its rate [W]).")
+@click.option("--csv", "csv", is_flag=True,
+              help="Also write the scalar series [s, m, m/s, m/s^2] as CSV beside --out.")
+@click.option("--progress/--no-progress", default=None,
+              help="Progress bar on stderr (default: only on a terminal).")
+@_guarded
+def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, dt, plot_dir,
+                 csv, progress) -> None:
+    """Lateral response of the hoist in CASE along its motion (NetCDF, optional CSV, plots)."""
+    from pathlib import Path
+
+    import numpy as np
+
+    from ..analysis.response import simulate
+    from ..analysis.summary import peak
+    from .casefile import load_case
+    from .io import write_csv, write_netcdf
+
+    c = load_case(case)
+    res = simulate(c, method=method, formulation=formulation, basis=basis, modes=modes, dt=dt,
+                   elements=elements, order=order, progress=progress)
+    if plot_dir:
+        from . import plots
+
+        folder = Path(plot_dir)
+        plots.fig5_response(res, folder / "fig5.png")
+        plots.fig6_coordinates(res, folder / "fig6.png")
+        if res.energy is not None:
+            plots.fig7_energy(res.energy, folder / "fig7.png")
+    if csv:
+        k = res.kin
+        cols = [res.time, k.l, k.v, k.a, k.e, res.mass_displacement]
+        header = ["time", "length", "velocity", "acceleration", "excitation",
+                  "mass_displacement"]
+        for j, d in enumerate(res.above_mass):
+            header.append(f"displacement_above_mass_{d:g}")
+            cols.append(res.displacement_above_mass[:, j])
+        write_csv(Path(out).with_suffix(".csv"), header, cols)
+    write_netcdf(res.to_xarray(), out)
+    Ymax, t_max = peak(res.time, res.mass_displacement)
+    click.echo(f"wrote {out}: {res.time.size} steps, {res.settings['method']} "
+               f"({res.settings['formulation']}, {res.settings['basis']})", err=True)
+    click.echo(f"max |Y| = {Ymax:.6g} m at t = {t_max:.2f} s, "
+               f"l = {np.interp(t_max, res.time, res.kin.l):.2f} m")
+
+
+# ----------------------------------------------------------------------------
+@main.command()
+@click.argument("case", type=click.Path(dir_okay=False))
+@click.option("--out", required=True, type=click.Path(dir_okay=False),
+              help="Output CSV, one row per direction: direction,fraction_energy_rate_negative,"
+                   "energy_start,energy_end,verdict,... [J]; the energy series go to the "
+                   "NetCDF file of the same name.")
+@click.option("--amplitude", type=float, default=0.01, show_default=True,
+              help="Initial amplitude A [m] of y(x,0) = A sin(pi x/l(0)), at rest, e = 0.")
+@click.option("--method", type=click.Choice(list(SOLVERS)), default=None,
+              help="Solver (default: the case's, modal).")
+@click.option("--modes", type=click.IntRange(min=1), default=None,
+              help=f"{_key_help('modes')}.")
+@click.option("--dt", type=float, default=None, help=f"{_key_help('dt')}.")
+@click.option("--plot", "plot_dir", type=click.Path(file_okay=False), default=None,
+              help="Folder for Fig. 8 (dE/dt when lowering and hoisting, by term).")
+@click.option("--progress/--no-progress", default=None,
+              help="Progress bar on stderr (default: only on a terminal).")
+@_guarded
+def stability(case, out, amplitude, method, modes, dt, plot_dir, progress) -> None:
+    """Free vibration along CASE's motion and its reverse: the sign of dE/dt [W]."""
+    import math
+    from pathlib import Path
+
+    from ..analysis.stability import stability as run
+    from .casefile import load_case
+    from .io import write_netcdf, write_table
+
+    c = load_case(case)
+    if not (math.isfinite(amplitude) and amplitude != 0):
+        raise ParameterError(f"`--amplitude` = {amplitude:g} m must be a non-zero number")
+    kw = {k: v for k, v in (("modes", modes), ("dt", dt)) if v is not None}
+    res = run(c, amplitude=amplitude, method=method, progress=progress, **kw)
+    cols = ["direction", "fraction_energy_rate_negative", "energy_start", "energy_end",
+            "verdict", "energy_max", "work_top_flux", "work_jerk", "work_guide",
+            "fraction_energy_rate_paper_negative"]
+    rows = [[getattr(d, k) for k in cols] for d in res.directions]
+    if plot_dir:
+        from . import plots
+
+        plots.fig8_stability(res, Path(plot_dir) / "fig8.png")
+    write_netcdf(res.to_xarray(), Path(out).with_suffix(".nc"))
+    write_table(out, cols, rows)
+    click.echo(f"{'direction':<9} {'dE/dt<0':>8} {'E start [J]':>12} {'E end [J]':>12} "
+               f"{'verdict':<8} main driver (work of the term)")
+    for d in res.directions:
+        click.echo(f"{d.direction:<9} {100 * d.fraction_energy_rate_negative:>7.1f}% "
+                   f"{d.energy_start:>12.5g} {d.energy_end:>12.5g} {d.verdict:<8} {d.driver}")
