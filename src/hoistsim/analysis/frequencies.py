@@ -49,9 +49,7 @@ from ..model.jet import Jet
 from ..model.spectrum import (
     check_modes,
     constant_wave_velocity,
-    implicit_jet,
     sine_frequencies,
-    sine_residual,
 )
 
 __all__ = ["METHODS", "natural_frequencies"]

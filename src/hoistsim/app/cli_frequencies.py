@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from ..errors import ParameterError
-from .cli import FREQUENCY_METHODS, _guarded, main
+from .shell import FREQUENCY_METHODS, _guarded, main
 
 
 def _parse_lengths(text: str, L: float):

@@ -7,7 +7,7 @@ import click
 from ..errors import ParameterError
 from ..solvers import SOLVERS
 from ..solvers.settings import BASES, FORMULATIONS
-from .cli import _guarded, _key_help, main
+from .shell import _guarded, _key_help, main
 
 
 # ----------------------------------------------------------------------------

@@ -6,7 +6,7 @@ import click
 
 from ..errors import ParameterError
 from ..solvers import SOLVERS
-from .cli import _guarded, main
+from .shell import _guarded, main
 
 
 # ----------------------------------------------------------------------------

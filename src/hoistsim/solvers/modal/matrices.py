@@ -11,7 +11,7 @@ import numpy as np
 
 from ...model.hoist import Hoist
 from ...model.kinematics import Kinematics
-from .basis import BasisValues
+from .values import BasisValues
 
 __all__ = [
     "weak_form_matrices", "rope_integral", "mass_matrix", "damping_matrix", "stiffness_matrix",
