@@ -73,7 +73,16 @@ class KeySpec:
             return f"{self.help}{unit}; required"
         if self.default is None:
             return f"{self.help}{unit}"
-        return f"{self.help}{unit}; default {self.default!r}"
+        return f"{self.help}{unit}; default {toml_value(self.default)}"
+
+
+def toml_value(value) -> str:
+    """``value`` as a case file writes it (``"text"``, ``[30.0]``, ``0.25``)."""
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, tuple | list):
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
+    return repr(value)
 
 
 def key(default: Any = MISSING, *, kind: str, unit: str = "", help: str = "",

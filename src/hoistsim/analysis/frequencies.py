@@ -229,8 +229,8 @@ def _bessel_jets(z: Jet):
     out = []
     for f0, f1 in ((special.j0, special.j1), (special.y0, special.y1)):
         v0, v1 = f0(z.f), f1(z.f)
-        out.append(z._chain(v0, -v1, -v0 + v1 / z.f))
-        out.append(z._chain(v1, v0 - v1 / z.f, -v1 - v0 / z.f + 2.0 * v1 / z.f**2))
+        out.append(z.chain(v0, -v1, -v0 + v1 / z.f))
+        out.append(z.chain(v1, v0 - v1 / z.f, -v1 - v0 / z.f + 2.0 * v1 / z.f**2))
     j0, j1, y0, y1 = out
     return j0, y0, j1, y1
 

@@ -160,11 +160,10 @@ class SimulationResult:
         """Draw the result (``kind``: "response" Fig. 5, "coordinates" Fig. 6, "energy"
         Fig. 7, "envelope"); ``ax`` an Axes (or the panels) to draw into, ``path`` to save.
         Returns the figure."""
-        from ..app import plots
+        from ..app.plots import envelope, fig5_response, fig6_coordinates, fig7_energy
 
-        draw = {"response": plots.fig5_response, "coordinates": plots.fig6_coordinates,
-                "energy": lambda r, **kw: plots.fig7_energy(r.energy, **kw),
-                "envelope": plots.envelope}[kind]
+        draw = {"response": fig5_response, "coordinates": fig6_coordinates,
+                "energy": lambda r, **kw: fig7_energy(r.energy, **kw), "envelope": envelope}[kind]
         return draw(self, path=path, ax=ax)
 
 

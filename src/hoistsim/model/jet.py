@@ -75,7 +75,7 @@ class Jet:
     def reciprocal(self) -> Jet:
         """``1/f`` with its derivatives."""
         inv = 1.0 / self.f
-        return self._chain(inv, -(inv**2), 2.0 * inv**3)
+        return self.chain(inv, -(inv**2), 2.0 * inv**3)
 
     def __truediv__(self, other) -> Jet:
         return self * as_jet(other).reciprocal()
@@ -85,28 +85,28 @@ class Jet:
 
     def __pow__(self, n: float) -> Jet:
         p = self.f ** (n - 2.0)
-        return self._chain(p * self.f**2, n * p * self.f, n * (n - 1.0) * p)
+        return self.chain(p * self.f**2, n * p * self.f, n * (n - 1.0) * p)
 
-    def _chain(self, g0, g1, g2) -> Jet:
+    def chain(self, g0, g1, g2) -> Jet:
         """Compose with a scalar function g whose derivatives at f are g0, g1, g2."""
         return Jet(g0, g1 * self.f1, g2 * self.f1**2 + g1 * self.f2)
 
     # --- elementary functions -----------------------------------------
     def sin(self) -> Jet:
         s, c = np.sin(self.f), np.cos(self.f)
-        return self._chain(s, c, -s)
+        return self.chain(s, c, -s)
 
     def cos(self) -> Jet:
         s, c = np.sin(self.f), np.cos(self.f)
-        return self._chain(c, -s, -c)
+        return self.chain(c, -s, -c)
 
     def sqrt(self) -> Jet:
         r = np.sqrt(self.f)
-        return self._chain(r, 0.5 / r, -0.25 / (r * self.f))
+        return self.chain(r, 0.5 / r, -0.25 / (r * self.f))
 
     def log1p(self) -> Jet:
         d = 1.0 / (1.0 + self.f)
-        return self._chain(np.log1p(self.f), d, -(d**2))
+        return self.chain(np.log1p(self.f), d, -(d**2))
 
 
 def as_jet(x) -> Jet:
