@@ -6,22 +6,19 @@ Runs in a few seconds; writes a NetCDF file and two figures to OUT_DIR (default:
 """
 
 import sys
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 import hoistsim as hs
-from hoistsim.analysis.stability import stability
 from hoistsim.analysis.summary import peak
-from hoistsim.app import plots
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "out/tour")
 out.mkdir(parents=True, exist_ok=True)
 
 # 1. a case file, as an engineer writes it (here the paper's, shortened to 30 s)
 case = hs.load_case(Path(__file__).with_name("paper.toml"))
-case = replace(case, solver=replace(case.solver, t_end=30.0, modes=12))
+case = case.replace(solver=case.solver.replace(t_end=30.0, modes=12))
 print(f"hoist: m1 = {case.hoist.m1} kg, guide preload T0 = {case.hoist.T0:g} N, "
       f"motion {case.motion.kind} over {case.motion.duration:.1f} s")
 
@@ -49,11 +46,11 @@ print(f"max|Y| = {1e3 * Ymax:.2f} mm at t = {t_max:.2f} s; modal and direct diff
 res.to_xarray().to_netcdf(out / "tour.nc")
 
 # 5. energy and its rate [J], [W]
-E = res.energy
+E = res.energy  # computed once, inside the solve, from the solver's own energy terms
 print(f"largest vibration energy {E.energy.max():.3f} J")
-plots.fig5_response(res, out / "response.png")
-plots.fig7_energy(E, out / "energy.png")
+res.plot("response", path=out / "response.png")
+res.plot("energy", path=out / "energy.png")
 
 # 6. stability of the free vibration in both directions
-for d in stability(case, progress=False, dt=0.02).directions:
+for d in hs.stability(case, progress=False, dt=0.02).directions:
     print(f"{d.direction}: {d.verdict}, E {d.energy_start:.3g} -> {d.energy_end:.3g} J")
