@@ -39,9 +39,6 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-import scipy.linalg
-from scipy import special
-from scipy.optimize.elementwise import find_root
 
 from ..errors import ParameterError, SolverError
 from ..model.hoist import Hoist
@@ -64,6 +61,8 @@ _TOL = {"xrtol": 4 * np.finfo(float).eps, "xatol": 1e-300, "fatol": 0.0, "frtol"
 # ----------------------------------------------------------------------------
 def _bessel_phase(z: np.ndarray) -> np.ndarray:
     """Continuous (unwrapped) phase θ0(z) of J0 + i Y0, DLMF 10.18 [rad]; θ0(0+) = −π/2."""
+    from scipy import special
+
     base = np.arctan2(special.y0(z), special.j0(z))
     # DLMF 10.18.18 for nu = 0; accurate to < 1e-3 rad for z >= 3.5, where it picks the branch
     zz = np.maximum(z, 3.5)
@@ -84,6 +83,8 @@ def _exact_phase_function(omega, i, l, a, w, hoist: Hoist):
     """G(ω) = Δ − (i−1)π − π/2 − atan2(α, β) for the exact (Bessel) method."""
     z0, z1 = _exact_z(hoist, omega, l, a)
     delta = _bessel_phase(z0) - _bessel_phase(z1)
+    from scipy import special
+
     j0, y0, j1, y1 = special.j0(z1), special.y0(z1), special.j1(z1), special.y1(z1)
     M0 = np.hypot(j0, y0)
     dM0 = -(j0 * j1 + y0 * y1) / M0
@@ -95,6 +96,8 @@ def _exact_phase_function(omega, i, l, a, w, hoist: Hoist):
 
 def _solve(f, lo, hi, args, what: str) -> np.ndarray:
     """Chandrupatla's bracketing method (scipy), for the exact method's phase function."""
+    from scipy.optimize.elementwise import find_root
+
     res = find_root(f, (lo, hi), args=args, tolerances=_TOL)
     if not np.all(res.success):
         bad = np.flatnonzero(~np.asarray(res.success).ravel())
@@ -189,6 +192,8 @@ def _cheb(n: int) -> tuple[np.ndarray, np.ndarray]:
 
 def _numerical(hoist: Hoist, l, a, n_modes: int, n: int) -> np.ndarray:
     """Generalised eigen-solve A φ = ω² B φ on Chebyshev points in ξ = x/l."""
+    import scipy.linalg
+
     if n < 2 * n_modes + 8:
         n = 2 * n_modes + 8
     xi, D = _cheb(n)
@@ -226,6 +231,8 @@ def _numerical(hoist: Hoist, l, a, n_modes: int, n: int) -> np.ndarray:
 # ----------------------------------------------------------------------------
 def _bessel_jets(z: Jet):
     """J0, Y0, J1, Y1 of a jet argument, from J0' = −J1, J1' = J0 − J1/z (and the same for Y)."""
+    from scipy import special
+
     out = []
     for f0, f1 in ((special.j0, special.j1), (special.y0, special.y1)):
         v0, v1 = f0(z.f), f1(z.f)
@@ -274,6 +281,8 @@ def harmonic_response(hoist: Hoist, length: float, Omega: float, x, accel: float
     ndarray
         Amplitude of y at ``x`` per metre of head-sheave amplitude [m/m].
     """
+    from scipy import special
+
     hoist.check_length("length", length)
     x = np.asarray(x, dtype=float)
     ga = hoist.g - accel

@@ -10,7 +10,6 @@ import numpy as np
 from ..model.hoist import Hoist
 from ..model.jet import Jet
 from ..model.spectrum import constant_wave_velocity, implicit_jet, sine_residual
-from .frequencies import Method, _exact_residual, natural_frequencies
 from .variables import dataset
 
 __all__ = ["Crossing", "FrequencyHistory", "frequencies_along", "resonance_crossings"]
@@ -68,7 +67,7 @@ def frequencies_along(
     time,
     n_modes: int,
     *,
-    method: Method = "modified",
+    method: str = "modified",
     frozen_acceleration: bool = True,
     constant_tension: str = "bottom",
     excitation_frequencies=(),
@@ -92,6 +91,8 @@ def frequencies_along(
     excitation_frequencies : sequence of float
         Ω [rad/s] for which resonance crossings are listed.
     """
+    from .frequencies import _exact_residual, natural_frequencies
+
     st = motion(np.asarray(time, dtype=float))
     hoist.check_length("motion length", st.length)
     acc = st.acceleration if frozen_acceleration else np.zeros_like(st.acceleration)
