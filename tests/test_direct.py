@@ -7,6 +7,7 @@ import xarray as xr
 from click.testing import CliRunner
 
 import hoistsim as hs
+from hoistsim.analysis.summary import peak
 from hoistsim.app.casefile import case_from_dict
 from hoistsim.app.cli import main
 from hoistsim.model.kinematics import Kinematics
@@ -59,7 +60,7 @@ def test_stationary_standing_waves_are_the_exact_modes(paper_hoist, rail, l):
         M, K = M[:-1, :-1], K[:-1, :-1]  # accuracy of the small eigenvalues, ~eps·|K|/λ)
     om = np.sqrt(np.sort(scipy.linalg.eigvals(K, M).real))[:6]
     np.testing.assert_allclose(om, hs.natural_frequencies(h, [l], 6, method="exact")[0],
-                               rtol=1e-9)
+                               rtol=1e-11)  # measured 1.3e-12 (all six cases)
 
 
 def test_free_energy_of_a_stationary_hoist_is_conserved(paper_hoist):
@@ -71,7 +72,7 @@ def test_free_energy_of_a_stationary_hoist_is_conserved(paper_hoist):
                          solve=solve)
     M, _, K, _ = d.system(0)
     E = np.array([0.5 * v @ (M @ v) + 0.5 * u @ (K @ u) for u, v in zip(r.q, r.q_dot, strict=True)])
-    assert np.abs(E / E[0] - 1).max() < 1e-11
+    assert np.abs(E / E[0] - 1).max() < 3e-13  # measured 2.8e-14
 
 
 def test_stepwise_and_batched_newmark_agree():
@@ -94,16 +95,20 @@ def _short(case, t_end):
 
 
 def test_direct_agrees_with_modal_on_the_paper_case():
-    """First 40 s of the paper's case: two independent discretisations, same dt."""
+    """First 40 s of the paper's case: two independent discretisations, same dt.
+
+    Measured: max|ΔY| 1.06e-4 of max|Y| (docs/verification.md §2: 1.1e-4 … 1.6e-4 in the
+    bulk), the rope 30 m above 1.7e-4, the orders q1…q6 1.6e-4.
+    """
     case = _short(hs.load_case(PAPER_TOML), 40.0)
     m = hs.simulate(case, modes=20, progress=False)
     d = hs.simulate(case, method="direct", elements=12, order=6, progress=False)
     S = np.abs(d.mass_displacement).max()
-    assert np.abs(m.mass_displacement - d.mass_displacement).max() < 2e-3 * S
+    assert np.abs(m.mass_displacement - d.mass_displacement).max() < 5e-4 * S
     a_m, a_d = (np.nan_to_num(r.displacement_above_mass[:, 0]) for r in (m, d))
-    assert np.abs(a_m - a_d).max() < 5e-3 * np.abs(a_d).max()
+    assert np.abs(a_m - a_d).max() < 1e-3 * np.abs(a_d).max()
     # the direct field projected on the true modes gives the same orders
-    assert np.abs(m.q[:, :6] - d.q[:, :6]).max() < 1e-2 * np.abs(m.q[:, :6]).max()
+    assert np.abs(m.q[:, :6] - d.q[:, :6]).max() < 1e-3 * np.abs(m.q[:, :6]).max()
 
 
 def test_direct_hoisting_from_the_anchor_is_stable_and_agrees():
@@ -117,8 +122,11 @@ def test_direct_hoisting_from_the_anchor_is_stable_and_agrees():
     d = hs.simulate(case, method="direct", elements=12, order=6, progress=False)
     assert d.mass_displacement[0] == 0.0 and np.all(np.isfinite(d.trajectory.state))
     S = np.abs(d.mass_displacement).max()
-    assert S < 0.05  # no spurious growth: 36 mm, as the modal solver says
-    assert np.abs(m.mass_displacement - d.mass_displacement).max() < 5e-3 * S
+    # no spurious growth: the refined peak is docs/verification.md's 35.929616 mm (16 × 6
+    # elements, the whole ascent; its peak is at 39.87 s) — measured 2.3e-6 off with 12
+    Y, _ = peak(d.time, d.mass_displacement)
+    assert Y == pytest.approx(35.929616e-3, rel=2e-5)
+    assert np.abs(m.mass_displacement - d.mass_displacement).max() < 1e-3 * S  # meas. 1.9e-4
 
 
 def test_cli_simulate_direct_keeps_the_netcdf_contract(tmp_path):
@@ -137,7 +145,7 @@ def test_cli_simulate_direct_keeps_the_netcdf_contract(tmp_path):
 
 def test_deep_skip_s_curve_with_exact_guides_modal_equals_direct():
     """A heavier, deeper hoist (9 t, 1,050 m, exact heavy-rope guide stiffness, jerk-limited
-    motion, two harmonics): the two solvers agree to 1e-3 of max|Y| (measured 6.3e-5)."""
+    motion, two harmonics): the two solvers agree to 3e-4 of max|Y| (measured 6.3e-5)."""
     case = case_from_dict({
         "system": dict(rho1=6.0, rho2=4.0, m1=9000.0, L=1050.0, T0=1.2e5,
                        guide_stiffness="exact"),
@@ -149,7 +157,7 @@ def test_deep_skip_s_curve_with_exact_guides_modal_equals_direct():
     m = hs.simulate(case, progress=False)
     d = hs.simulate(case, method="direct", elements=10, progress=False)
     S = np.abs(d.mass_displacement).max()
-    assert np.abs(m.mass_displacement - d.mass_displacement).max() < 1e-3 * S
+    assert np.abs(m.mass_displacement - d.mass_displacement).max() < 3e-4 * S
 
 
 def test_paper_rail_stiffness_is_the_pinned_limit(paper_hoist):
@@ -157,4 +165,4 @@ def test_paper_rail_stiffness_is_the_pinned_limit(paper_hoist):
     l = [50.0, 200.0, 390.0]
     rail = hs.natural_frequencies(paper_hoist.as_rail(1e8), l, 6)
     pinned = hs.natural_frequencies(paper_hoist.as_rail(), l, 6)
-    assert np.all(rail <= pinned) and np.abs(rail / pinned - 1).max() < 1e-6
+    assert np.all(rail <= pinned) and np.abs(rail / pinned - 1).max() < 1e-6  # measured 5.4e-7

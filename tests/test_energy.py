@@ -23,13 +23,17 @@ def short_cases():
     return {"lowering": low, "hoisting": up}
 
 
-@pytest.mark.parametrize("direction,pointwise", [("lowering", 0.01), ("hoisting", 0.01)])
+@pytest.mark.parametrize("direction,pointwise,closure", [
+    ("lowering", 5e-4, 2e-4),  # measured 6.4e-5, 3.0e-5
+    ("hoisting", 2e-3, 1e-3),  # measured 3.5e-4, 5.6e-4 (1e-3: docs/verification.md §5)
+])
 def test_direct_energy_rate_matches_the_derivative_of_the_energy(short_cases, direction,
-                                                                 pointwise):
+                                                                 pointwise, closure):
     """The corrected control-volume rate is dE/dt of the direct solution.
 
     Integrated, the balance E(t) = E(0) + ∫ dE/dt + corner jumps closes to 1e-3 of max E;
-    pointwise, against fourth-order differences, to 1 % of max|dE/dt|.  (The energy of the
+    pointwise, against fourth-order differences, to 1e-3 of max|dE/dt| at Δt = 0.01 s over
+    the first 40 s (measured 6.4e-5 lowering, 3.5e-4 hoisting).  (The energy of the
     spectral-element field is its exact quadratic form: a global Gauss rule, inexact for a
     slope with kinks at the element boundaries, made the hoisting check 17 % off.)
     """
@@ -42,23 +46,24 @@ def test_direct_energy_rate_matches_the_derivative_of_the_energy(short_cases, di
     assert np.abs(E.energy_rate - E.energy_rate_numeric)[ok].max() < pointwise * S
     closed = E.energy[0] + cumulative_trapezoid(E.energy_rate, r.time, initial=0.0)
     closed += np.cumsum(E.corner_jump)
-    assert np.abs(E.energy - closed).max() < 1e-3 * E.energy.max()
-    # the printed Eq. (29) is no derivative of the energy
+    assert np.abs(E.energy - closed).max() < closure * E.energy.max()
+    # the printed Eq. (29) is no derivative of the energy (measured 0.69, 1.05 of max|dE/dt|)
     assert np.abs(E.energy_rate_paper - E.energy_rate_numeric)[ok].max() > 0.2 * S
 
 
 @pytest.mark.parametrize("direction", ["lowering", "hoisting"])
 def test_modal_energy_rate_and_energy(short_cases, direction):
-    """The modal field: E equals the direct solver's to 1 % of max E, and its rate — with the
-    head-sheave pull from the weak form tested with 1 − x/l, not from the slope of a
-    truncated series — is dE/dt to 0.5 % (measured 3.4e-4 lowering, 7.0e-4 hoisting)."""
+    """The modal field: E equals the direct solver's to 2e-3 of max E (measured 3.0e-4
+    lowering, 2.7e-4 hoisting), and its rate — with the head-sheave pull from the weak form
+    tested with 1 − x/l, not from the slope of a truncated series — is dE/dt to 2e-3 of
+    max|dE/dt| (measured 3.4e-4 lowering, 7.0e-4 hoisting)."""
     m = hs.simulate(short_cases[direction], progress=False).energy
     d = hs.simulate(short_cases[direction], method="direct", elements=12,
                            progress=False).energy
-    assert np.abs(m.energy - d.energy).max() < 0.01 * d.energy.max()
+    assert np.abs(m.energy - d.energy).max() < 2e-3 * d.energy.max()
     ok = m.smooth
     S = np.abs(m.energy_rate_numeric[ok]).max()
-    assert np.abs(m.energy_rate - m.energy_rate_numeric)[ok].max() < 0.005 * S
+    assert np.abs(m.energy_rate - m.energy_rate_numeric)[ok].max() < 2e-3 * S
 
 
 def test_energy_jumps_at_the_corners_of_a_trapezoid(short_cases):
@@ -69,11 +74,22 @@ def test_energy_jumps_at_the_corners_of_a_trapezoid(short_cases):
     assert list(r.time[k]) == [8.0]  # the end of the acceleration phase
     dt = r.time[1] - r.time[0]
     observed = E.energy[k] - E.energy[k - 1] - 0.5 * (E.energy_rate[k] + E.energy_rate[k - 1]) * dt
+    # measured 6.1 % off: the trapezoidal rule for the rate over the step that holds the jump
     np.testing.assert_allclose(observed, E.corner_jump[k], rtol=0.1)
 
 
-def test_stationary_free_energy_is_conserved():
-    """No motion, no excitation: E is constant (the direct solver's discrete Lagrangian)."""
+@pytest.mark.parametrize("method,initial,drift", [
+    ("modal", 3e-6, 5e-14),  # measured 5.6e-7 (the sine projected on 20 modes), 4.7e-15
+    ("direct", 2e-12, 1e-12),  # measured 2.4e-13, 9.2e-14
+])
+def test_stationary_free_energy_is_conserved(method, initial, drift):
+    """No motion, no excitation: E is its initial value for all time.
+
+    Average-acceleration Newmark conserves the discrete energy of a constant (M, K) exactly,
+    so E drifts only by round-off.  (Its rate, every term of which carries v, a or a
+    derivative of ke, is identically zero here and tests nothing.)  E(0) is the strain
+    energy of y = A sin(πx/l): ½ g (Aπ/l)² (m1 l/2 + rho1 l²/4), with Y = 0 (no guide term).
+    """
     from hoistsim.app.casefile import case_from_dict
 
     case = case_from_dict({
@@ -82,10 +98,11 @@ def test_stationary_free_energy_is_conserved():
         "initial": dict(kind="sine", amplitude=0.01),
         "solver": dict(dt=0.01),
     })
-    for method in ("modal", "direct"):
-        E = hs.simulate(case, method=method, progress=False).energy
-        assert np.abs(E.energy / E.energy[0] - 1).max() < 1e-3, method
-        assert np.abs(E.energy_rate).max() < 1e-3 * E.energy[0]
+    h, l, A = case.hoist, 150.0, 0.01
+    E0 = 0.5 * h.g * (A * np.pi / l) ** 2 * (h.m1 * l / 2 + h.rho1 * l**2 / 4)
+    E = hs.simulate(case, method=method, progress=False).energy.energy
+    assert E[0] == pytest.approx(E0, rel=initial)
+    assert np.abs(E / E[0] - 1).max() < drift
 
 
 def test_paper_formulation_has_no_energy():

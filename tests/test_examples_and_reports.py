@@ -1,14 +1,18 @@
 """The documentation example runs; the paper and case reports hold what they promise."""
 
+import re
 import runpy
 import sys
+import tomllib
 from pathlib import Path
 
 import numpy as np
+import pytest
 import xarray as xr
 from click.testing import CliRunner
 
 from hoistsim.app.cli import main
+from hoistsim.app.report import PAPER_CASE
 
 from .conftest import PAPER_TOML, ROOT
 
@@ -19,7 +23,7 @@ def test_api_tour_example_runs(tmp_path, monkeypatch, capsys):
     text = capsys.readouterr().out
     assert "mode 2 crosses 3.142 rad/s" in text and "lowering:" in text
     diff = float(text.split("modal and direct differ by ")[1].split(" %")[0])
-    assert diff < 1.0
+    assert diff < 0.1  # measured 0.02 % (printed to 0.01 %)
     assert (tmp_path / "tour.nc").exists() and (tmp_path / "energy.png").exists()
 
 
@@ -34,7 +38,18 @@ def test_paper_command_reproduces_the_figures_and_claims(tmp_path):
     assert html.count("data:image/png;base64,") >= 8  # self-contained
     assert "Where hoistsim departs from the printed equations" in html
     assert html.count(">reproduced<") == 8 and html.count(">differs<") == 1
-    assert "8.17 s" in r.stdout
+    # the claim's numbers against the trapezoid's closed form, not against its own text: from
+    # rest at l0, l = l0 + a t²/2 until v_max, then l0 + v²/2a + v (t − v/a)
+    toml = tomllib.loads(PAPER_CASE.read_text())  # the case the command runs
+    mo, dt = toml["motion"], toml["solver"]["dt"]
+    v, a, l0 = mo["v_max"], mo["a_max"], mo["l_start"]
+    assert 30.0 - l0 > v**2 / (2 * a)  # 30 m is reached at full speed
+    t30 = v / a + (30.0 - l0 - v**2 / (2 * a)) / v  # 8.1667 s
+    first = np.ceil(t30 / dt - 1e-9) * dt  # the first sample with 30 m paid out: 8.17 s
+    found = re.search(r"first defined at t = ([0-9.]+) s \(l = 30 m at ([0-9.]+) s\)", r.stdout)
+    assert found, r.stdout
+    assert float(found[1]) == pytest.approx(first, abs=0.005)
+    assert float(found[2]) == pytest.approx(t30, abs=5e-4)
     f3 = np.loadtxt(out / "fig3.csv", delimiter=",", skiprows=1)
     assert f3.shape[1] == 1 + 3 * 6
     ds = xr.open_dataset(out / "fig8.nc")

@@ -21,7 +21,7 @@ def test_exact_matches_independent_chebyshev_to_1e8(hoist_name, request):
     l = np.linspace(5.0, 0.987 * h.L, 40)
     ex = natural_frequencies(h, l, 6, method="exact")
     nu = natural_frequencies(h, l, 6, method="numerical", n_cheb=72)
-    assert np.abs(ex / nu - 1).max() < 1e-8
+    assert np.abs(ex / nu - 1).max() < 3e-11  # measured 4.8e-13 paper, 2.9e-12 deep
 
 
 @pytest.mark.parametrize("accel", [-0.75, 0.75])
@@ -29,7 +29,7 @@ def test_exact_matches_chebyshev_under_acceleration(paper_hoist, accel):
     l = np.array([5.0, 60.0, 200.0, 380.0])
     ex = natural_frequencies(paper_hoist, l, 6, method="exact", accel=accel)
     nu = natural_frequencies(paper_hoist, l, 6, method="numerical", accel=accel)
-    assert np.abs(ex / nu - 1).max() < 1e-8
+    assert np.abs(ex / nu - 1).max() < 1e-12  # measured 1.2e-13, 1.1e-13
 
 
 def test_modified_within_few_percent_constant_visibly_not(paper_hoist):
@@ -63,8 +63,9 @@ def test_light_rope_fundamental_is_pendulum_on_springs(paper_hoist):
     l = np.array([50.0, 200.0, 350.0])
     expect = np.sqrt((2 * h.ke(l) + h.m1 * h.g / l) / h.end_mass)
     for method in ("exact", "modified"):
+        # measured 7.4e-9; rho1 l/m1 ≤ 7e-8 bounds what the rope's mass may change
         np.testing.assert_allclose(natural_frequencies(h, l, 1, method=method)[:, 0], expect,
-                                   rtol=1e-6)
+                                   rtol=7e-8)
 
 
 def test_complete_ordered_and_finite_up_to_the_anchor(paper_hoist):

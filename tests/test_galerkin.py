@@ -44,13 +44,21 @@ def _steady(hoist, l, Om, n, formulation):
     return (m.lift(xi) + m.shape(xi)[0] @ qh)[0], M[0], K[0], qh
 
 
-@pytest.mark.parametrize("l,Om", [(50.0, 2.0), (200.0, 0.05), (200.0, np.pi), (390.0, np.pi)])
-def test_consistent_formulation_converges_to_exact_harmonic_response(paper_hoist, l, Om):
-    """The weak form with the conveyance equation and the boundary load −T1 h_x."""
+@pytest.mark.parametrize("l,Om,tol", [
+    (50.0, 2.0, 1e-5),  # measured 2.2e-6 at 40 modes
+    (200.0, 0.05, 3e-6),  # measured 6.8e-7
+    (200.0, np.pi, 2e-4),  # measured 3.3e-5
+    (390.0, np.pi, 2e-4),  # measured 1.45e-4 (docs/verification.md §3: < 2e-4)
+])
+def test_consistent_formulation_converges_to_exact_harmonic_response(paper_hoist, l, Om, tol):
+    """The weak form with the conveyance equation and the boundary load −T1 h_x.
+
+    Errors as a fraction of the amplitude; the rate in n is in tests/test_convergence.py.
+    """
     exact = harmonic_response(paper_hoist, l, Om, [l, 0.5 * l])
     err = [np.abs(_steady(paper_hoist, l, Om, n, "consistent")[0] - exact).max()
            for n in (10, 20, 40)]
-    assert err[2] < err[0] and err[2] < 2e-4 * np.abs(exact).max()
+    assert err[2] < err[1] < err[0] and err[2] < tol * np.abs(exact).max()
 
 
 def test_printed_formulation_does_not_converge(paper_hoist):
@@ -130,4 +138,5 @@ def test_time_domain_steady_state_of_a_stationary_hoist():
         qh = _steady(h, l, Om, n, "consistent")[3]
         r = newmark(t, M, C, K, F, np.zeros(n), Om * qh)
         errs.append(np.abs(r.q - np.sin(Om * t)[:, None] * qh).max() / np.abs(qh).max())
-    assert errs[1] < 1e-3 and errs[0] / errs[1] == pytest.approx(4.0, rel=0.1)
+    # measured 1.41e-4 and a ratio of 3.9996
+    assert errs[1] < 5e-4 and errs[0] / errs[1] == pytest.approx(4.0, rel=0.01)

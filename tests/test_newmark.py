@@ -59,7 +59,7 @@ def test_damped_forced_oscillator_steady_state():
     r = newmark(t, m * one, c * one, k * one, F0 * np.sin(W * t)[:, None], np.zeros(1),
                 np.zeros(1))
     X = F0 / (k - m * W**2 + 1j * c * W)  # steady state q = Im(X e^{iWt})
-    late = t > 40  # the transient has decayed by e^{-c t / 2m} < 1e-3
+    late = t > 40  # the transient has decayed by e^{-c t / 2m} < 3.4e-4 (measured 2.7e-4)
     np.testing.assert_allclose(r.q[late, 0], np.imag(X * np.exp(1j * W * t[late])),
                                atol=5e-4 * abs(X))
 

@@ -9,6 +9,7 @@ import xarray as xr
 from click.testing import CliRunner
 
 import hoistsim as hs
+from hoistsim.analysis.summary import peak
 from hoistsim.app.casefile import case_from_dict
 from hoistsim.app.cli import main
 
@@ -35,17 +36,28 @@ def test_paper_case_runs_to_the_anchor(paper_result):
     assert r.time[-1] == pytest.approx(73.0) and r.kin.l[-1] == pytest.approx(395.0)
     assert np.all(np.isfinite(r.q)) and np.all(np.isfinite(r.mass_displacement))
     # pinned at the guide anchors by 2ke capped at 5e14 N/m: |Y| ~ T1 y_x / 2ke ~ 1e-11 m
-    assert abs(r.mass_displacement[-1]) < 1e-9
-    assert r.status == "success"
+    assert abs(r.mass_displacement[-1]) < 1e-9  # measured 4.7e-11
+    # the answer, not a status flag: max|Y| against the direct solver's refined 47.624421 mm
+    # (16 × 6 elements, Δt = 0.00125 s; docs/verification.md §2: error 1.19e-4)
+    Y, _ = peak(r.time, r.mass_displacement)
+    assert Y == pytest.approx(47.624421e-3, rel=5e-4)  # measured 1.186e-4
+
+
+def _time_rope_is_paid_out(l0, l, v, a):
+    """When a trapezoid from rest at l0 reaches length l in its constant-speed phase."""
+    assert l - l0 > v**2 / (2 * a)
+    return v / a + (l - l0 - v**2 / (2 * a)) / v
 
 
 def test_rope_point_30m_above_is_paid_out_at_8_17s(paper_result):
     r = paper_result
+    t30 = _time_rope_is_paid_out(5.0, 30.0, 6.0, 0.75)  # 8 + 1/6 s
     y30 = r.displacement_above_mass[:, 0]
-    assert np.all(np.isnan(y30[r.time < 8.16])) and np.all(np.isfinite(y30[r.time > 8.17]))
+    assert np.all(np.isnan(y30[r.time < t30])) and np.all(np.isfinite(y30[r.time >= t30]))
     # a point 30 m above the conveyance that has just left the head sheave moves with e(t)
-    k = np.argmax(r.time > 8.17)
-    assert y30[k] == pytest.approx(r.kin.e[k], abs=2e-3)
+    k = np.argmax(r.time >= t30)
+    assert r.time[k] == pytest.approx(8.17)
+    assert y30[k] == pytest.approx(r.kin.e[k], abs=5e-5)  # measured 8.8e-6 (e = 1.0e-2 m)
 
 
 def test_each_order_resonates_where_its_frequency_crosses_pi(paper_result):
@@ -85,17 +97,21 @@ def test_time_step_convergence_is_second_order():
     Y = [hs.simulate(case, dt=dt, modes=10, progress=False).mass_displacement[:: int(0.04 / dt)]
          for dt in (0.04, 0.02, 0.01)]
     ratio = np.abs(Y[0] - Y[1]).max() / np.abs(Y[1] - Y[2]).max()
-    assert ratio == pytest.approx(4.0, rel=0.15)
+    assert ratio == pytest.approx(4.0, rel=0.05)  # measured 3.946
 
 
-def test_initial_sine_shape_at_rest():
+@pytest.mark.parametrize("method,atol", [
+    ("modal", 1e-7),  # measured 1.04e-8: the projection on 20 modes
+    ("direct", 4e-14),  # measured 3.7e-15: 16 elements of order 6 interpolate it to round-off
+])
+def test_initial_sine_shape_at_rest(method, atol):
     case = replace(_hoisting_case(), initial=hs.InitialState(kind="sine", amplitude=0.01),
                    excitation=hs.NoExcitation())
     case = replace(case, motion=hs.trapezoidal(5.0, 395.0, 6.0, 0.75))
-    r = hs.simulate(case, progress=False, dt=0.05)
+    r = hs.simulate(case, progress=False, dt=0.05, method=method)
     xi = np.linspace(0, 1, 21)
     y0 = r.displacement(xi)[0]
-    np.testing.assert_allclose(y0, 0.01 * np.sin(np.pi * xi), atol=2e-4)  # projection on 20 modes
+    np.testing.assert_allclose(y0, 0.01 * np.sin(np.pi * xi), rtol=0, atol=atol)
 
 
 def test_to_xarray_contract(paper_result):

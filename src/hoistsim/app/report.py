@@ -134,7 +134,10 @@ def _stability_csv(stab, path: Path) -> None:
 
 
 def _paper_claims(case, res, stab, lengths, om, cable, rail) -> list[Claim]:
+    d = float(res.above_mass[0])
     t_paid = float(res.time[np.argmax(np.isfinite(res.displacement_above_mass[:, 0]))])
+    fine = case.motion(np.linspace(0.0, case.motion.duration, 200_001))
+    t_reach = float(np.interp(d, fine.length, fine.time))  # l(t) rises monotonically
     rel = np.abs(om["modified"] / om["exact"] - 1).max(axis=0)
     con = np.abs(om["constant"] / om["exact"] - 1).max()
     u_modes = [i + 1 for i in range(6) if 0 < np.argmin(cable[:, i]) < cable.shape[0] - 1]
@@ -145,8 +148,9 @@ def _paper_claims(case, res, stab, lengths, om, cable, rail) -> list[Claim]:
     Ymax, tmax = peak(res.time, res.mass_displacement)
     return [
         Claim("The rope point 30 m above the conveyance is paid out at 8.17 s (Fig. 5b).",
-              f"first defined at t = {t_paid:.2f} s (l = 30 m at 8.167 s)",
-              abs(t_paid - 8.17) < 0.011, "l(t) of the trapezoidal profile reaches 30 m then."),
+              f"first defined at t = {t_paid:.2f} s (l = {d:g} m at {t_reach:.3f} s)",
+              abs(t_reach - 8.17) < 0.005 and t_paid - t_reach < res.time[1] - res.time[0],
+              "l(t) of the trapezoidal profile reaches 30 m then."),
         Claim("Cable-guided frequencies first decrease, then increase with length; rail-guided "
               "ones decrease (Fig. 4).",
               f"modes {', '.join(map(str, u_modes))} U-shaped; mode 1 falls monotonically; "
