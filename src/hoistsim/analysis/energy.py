@@ -78,6 +78,24 @@ class EnergyHistory:
     corner_jump: np.ndarray
 
     @property
+    def balance_residual(self) -> np.ndarray:
+        """``(E(t) − E(0) − ∫₀ᵗ dE/dt − Σ corner jumps) / max E`` [-], ``(n_t,)``.
+
+        The integral is the trapezoidal rule with its Euler–Maclaurin end correction
+        (fourth order on a uniform grid), so that a resolved solution closes to far below
+        the tolerances it is judged by; an unresolved or unstable one does not.
+        """
+        t, r = self.time, self.energy_rate
+        h = np.diff(t)
+        integral = np.concatenate([[0.0], np.cumsum(0.5 * h * (r[1:] + r[:-1]))])
+        if r.size >= 5 and np.allclose(h, h[0], rtol=1e-9, atol=0.0):
+            dr = _derivative(r, t)
+            integral -= h[0] ** 2 / 12.0 * (dr - dr[0])
+        scale = np.max(np.abs(self.energy)) or 1.0
+        closed = self.energy[0] + integral + np.cumsum(self.corner_jump)
+        return (self.energy - closed) / scale
+
+    @property
     def smooth(self) -> np.ndarray:
         """Samples where dE/dt is defined: not at a corner, not the first or last sample."""
         ok = np.ones(self.time.size, dtype=bool)
@@ -101,6 +119,7 @@ class EnergyHistory:
             "energy_rate_numeric": self.energy_rate_numeric,
             "energy_rate_paper": self.energy_rate_paper,
             "energy_corner_jump": self.corner_jump,
+            "energy_balance_residual": self.balance_residual,
         }
 
 

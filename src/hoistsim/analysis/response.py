@@ -19,6 +19,7 @@ from ..model.kinematics import Kinematics, kinematics
 from ..model.spectrum import modified_frequencies
 from ..solvers import get_solver
 from ..solvers.base import Trajectory
+from .accuracy import Accuracy, assess
 from .case import Case
 from .energy import EnergyHistory, energy_history
 from .resonance import Crossing, resonance_crossings
@@ -60,6 +61,10 @@ class SimulationResult:
         Where ω_i(t) crosses an excitation frequency.
     energy : EnergyHistory or None
         The energy balance (None for the printed formulation, which has none).
+    mass_displacement_error : (n_t,) [m] or None
+        The integrator's estimate of the error of ``mass_displacement``.
+    accuracy : Accuracy
+        The run's self-check: its error estimates against ``solver.rtol`` and the warnings.
     settings : dict
         Solver settings actually used (NetCDF attributes ``solver_*``).
     model : Model
@@ -82,16 +87,33 @@ class SimulationResult:
     displacement_at_depth: np.ndarray
     crossings: tuple[Crossing, ...]
     energy: EnergyHistory | None
+    mass_displacement_error: np.ndarray | None
+    accuracy: Accuracy
     settings: dict
     model: Any = field(repr=False, compare=False)
     trajectory: Trajectory = field(repr=False, compare=False)
-    status: str = "success"
-    message: str = "The run reached t_end."
 
     def __post_init__(self) -> None:
         for name in ("time", "omega", "q", "q_dot", "mode_at_mass", "mass_displacement",
                      "above_mass", "displacement_above_mass", "depths", "displacement_at_depth"):
             getattr(self, name).flags.writeable = False
+
+    @property
+    def status(self) -> str:
+        """``"success"``, or ``"unreliable"`` when the self-check is over the tolerance."""
+        return "success" if self.accuracy.reliable else "unreliable"
+
+    @property
+    def message(self) -> str:
+        """What the self-check found, in words."""
+        if self.accuracy.reliable:
+            return "The run reached t_end within the requested accuracy."
+        return " ".join(w[0].upper() + w[1:] + "." for w in self.accuracy.warnings)
+
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        """The self-check's warnings (empty when the run is within its tolerance)."""
+        return self.accuracy.warnings
 
     @property
     def mode_contribution(self) -> np.ndarray:
@@ -139,6 +161,8 @@ class SimulationResult:
         if self.energy is not None:
             energy = self.energy.variables()
             data.update({name: energy[name] for name in ENERGY_VARIABLES})
+        if self.mass_displacement_error is not None:
+            data["mass_displacement_error"] = self.mass_displacement_error
         n_field = self.case.output.field_points
         if n_field:
             coords["xi"], data["field"] = self.field(n_field)
@@ -154,6 +178,7 @@ class SimulationResult:
             ),
         }
         attrs.update({f"solver_{key}": val for key, val in self.settings.items()})
+        attrs.update(self.accuracy.attributes())
         return dataset(data, coords, attrs)
 
     def plot(self, kind: str = "response", ax=None, path=None):
@@ -230,22 +255,34 @@ def simulate(
         traj = model.integrate(progress=update)
     finally:
         close()
+    return _result(case, settings, solver.name, kin, model, traj)
+
+
+def _result(case: Case, settings, name: str, kin: Kinematics, model, traj) -> SimulationResult:
+    """The frozen result of a finished integration, with its energy and self-check."""
+    time = kin.time
     q, q_dot, phi = model.orders(traj)
     above = np.asarray(case.output.above_mass, dtype=float)
     depths = np.asarray(case.output.depths, dtype=float)
     terms = model.energy_terms(traj)
+    energy = energy_history(case.hoist, kin, terms) if terms is not None else None
+    Y = model.mass_displacement(traj)
+    Y_error = None
+    if traj.error is not None:
+        e = traj.error
+        Y_error = np.abs(model.mass_displacement(Trajectory(e, e, e, traj.beta, traj.gamma)))
+    accuracy = assess(time, kin.l, case.hoist.L, Y, Y_error, energy, settings)
     omega = modified_frequencies(case.hoist, kin.l, settings.modes, accel=kin.a)
+    description = {"method": name, "modes": settings.modes, "dt": settings.dt,
+                   "t_end": float(time[-1]), "beta": traj.beta, "gamma": traj.gamma,
+                   "initial": case.initial.kind, "field_points": case.output.field_points,
+                   **model.description, **traj.integrator}
     return SimulationResult(
-        case, time, kin, omega, q, q_dot, phi, model.mass_displacement(traj), above,
+        case, time, kin, omega, q, q_dot, phi, Y, above,
         _at(model, traj, 1.0 - above[None, :] / kin.l[:, None]), depths,
         _at(model, traj, depths[None, :] / kin.l[:, None]),
         resonance_crossings(time, kin.l, omega, case.excitation.frequencies),
-        energy_history(case.hoist, kin, terms) if terms is not None else None,
-        {"method": solver.name, "modes": settings.modes, "dt": settings.dt,
-         "t_end": float(time[-1]), "beta": traj.beta, "gamma": traj.gamma,
-         "initial": case.initial.kind, "field_points": case.output.field_points,
-         **model.description},
-        model, traj,
+        energy, Y_error, accuracy, description, model, traj,
     )
 
 

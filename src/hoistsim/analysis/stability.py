@@ -61,6 +61,21 @@ class DirectionResult:
     history: EnergyHistory
 
     @property
+    def reliable(self) -> bool:
+        """False when the run behind the verdict failed its self-check (see ``warnings``)."""
+        return self.result.accuracy.reliable
+
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        return self.result.warnings
+
+    @property
+    def stated_verdict(self) -> str:
+        """The verdict as it may be printed: marked when the numbers behind it are not
+        within the requested accuracy."""
+        return self.verdict if self.reliable else f"{self.verdict} (UNRELIABLE)"
+
+    @property
     def driver(self) -> str:
         """The term of dE/dt that does the most work, and its sign."""
         works = {"head-sheave flux": self.work_top_flux, "jerk": self.work_jerk,
@@ -75,6 +90,17 @@ class StabilityResult:
 
     directions: tuple[DirectionResult, ...]
     amplitude: float
+
+    #: the columns of the stability table (CSV), one row per direction
+    COLUMNS = ("direction", "fraction_energy_rate_negative", "energy_start", "energy_end",
+               "verdict", "energy_max", "work_top_flux", "work_jerk", "work_guide",
+               "fraction_energy_rate_paper_negative", "reliable")
+
+    def table(self) -> tuple[list[str], list[list]]:
+        """``(header, rows)`` of the stability table; ``reliable`` is 1 or 0."""
+        rows = [[getattr(d, c) if c != "reliable" else int(d.reliable) for c in self.COLUMNS]
+                for d in self.directions]
+        return list(self.COLUMNS), rows
 
     def to_xarray(self):
         """Energy series of both directions on a common ``time`` coordinate."""

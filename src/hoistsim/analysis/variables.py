@@ -61,6 +61,10 @@ _ALL = (
              "rope displacement at x = l(t) - d"),
     Variable("displacement_at_depth", ("time", "depth"), "m", "rope displacement at a fixed depth"),
     Variable("field", ("time", "xi"), "m", "rope displacement y(x, t)"),
+    Variable("mass_displacement_error", _T, "m",
+             "estimated error of Y(t) from the time integration"),
+    Variable("energy_balance_residual", _T, "1",
+             "(E(t) - E(0) - integral of dE/dt - corner jumps) / max E"),
     # the energy balance
     Variable("energy", _T, "J", "vibration energy E(t), Eq. (24)"),
     Variable("energy_kinetic_rope", _T, "J", "kinetic energy of the rope"),

@@ -7,7 +7,7 @@ import click
 from ..errors import ParameterError
 from ..solvers import SOLVERS
 from ..solvers.settings import BASES, FORMULATIONS
-from .shell import _guarded, _key_help, main
+from .shell import _guarded, _key_help, main, warn
 
 
 # ----------------------------------------------------------------------------
@@ -74,6 +74,7 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
             cols.append(res.displacement_above_mass[:, j])
         write_csv(Path(out).with_suffix(".csv"), header, cols)
     write_netcdf(res.to_xarray(), out)
+    warn(res.warnings)
     Ymax, t_max = peak(res.time, res.mass_displacement)
     click.echo(f"wrote {out}: {res.time.size} steps, {res.settings['method']} "
                f"({res.settings['formulation']}, {res.settings['basis']})", err=True)
@@ -114,10 +115,7 @@ def stability(case, out, amplitude, method, modes, dt, plot_dir, progress) -> No
         raise ParameterError(f"`--amplitude` = {amplitude:g} m must be a non-zero number")
     kw = {k: v for k, v in (("modes", modes), ("dt", dt)) if v is not None}
     res = run(c, amplitude=amplitude, method=method, progress=progress, **kw)
-    cols = ["direction", "fraction_energy_rate_negative", "energy_start", "energy_end",
-            "verdict", "energy_max", "work_top_flux", "work_jerk", "work_guide",
-            "fraction_energy_rate_paper_negative"]
-    rows = [[getattr(d, k) for k in cols] for d in res.directions]
+    cols, rows = res.table()
     if plot_dir:
         from . import plots
 
@@ -128,4 +126,6 @@ def stability(case, out, amplitude, method, modes, dt, plot_dir, progress) -> No
                f"{'verdict':<8} main driver (work of the term)")
     for d in res.directions:
         click.echo(f"{d.direction:<9} {100 * d.fraction_energy_rate_negative:>7.1f}% "
-                   f"{d.energy_start:>12.5g} {d.energy_end:>12.5g} {d.verdict:<8} {d.driver}")
+                   f"{d.energy_start:>12.5g} {d.energy_end:>12.5g} {d.stated_verdict:<8} "
+                   f"{d.driver}")
+        warn(d.warnings, f"{d.direction}: ")

@@ -6,7 +6,7 @@ import click
 
 from ..errors import ParameterError
 from ..solvers import SOLVERS
-from .shell import _guarded, main
+from .shell import _guarded, main, warn
 
 
 # ----------------------------------------------------------------------------
@@ -53,6 +53,7 @@ def report(case, out, method, progress) -> None:
                f"l = {summary['length_at_max']:.1f} m")
     for d, v, f in summary["stability"]:
         click.echo(f"{d}: {v} (dE/dt < 0 for {100 * f:.0f} % of the run)")
+    warn(summary["warnings"])
     click.echo(f"wrote {out}/report.html", err=True)
 
 

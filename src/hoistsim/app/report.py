@@ -127,10 +127,7 @@ def paper_report(out: str | Path, progress: bool | None = None) -> list[Claim]:
 
 
 def _stability_csv(stab, path: Path) -> None:
-    cols = ["direction", "fraction_energy_rate_negative", "energy_start", "energy_end",
-            "verdict", "energy_max", "work_top_flux", "work_jerk", "work_guide",
-            "fraction_energy_rate_paper_negative"]
-    write_table(path, cols, [[getattr(d, c) for c in cols] for d in stab.directions])
+    write_table(path, *stab.table())
 
 
 def _paper_claims(case, res, stab, lengths, om, cable, rail) -> list[Claim]:
@@ -260,8 +257,10 @@ def case_report(case: Case, out: str | Path, *, method: str | None = None,
         "max_energy": float(E.energy.max()),
         "time_of_max_energy": float(res.time[np.argmax(E.energy)]),
         "crossings": [(c.mode, c.time, c.length) for c in res.crossings],
-        "stability": [(d.direction, d.verdict, d.fraction_energy_rate_negative)
+        "stability": [(d.direction, d.stated_verdict, d.fraction_energy_rate_negative)
                       for d in stab.directions],
+        "warnings": [*res.warnings, *(f"{d.direction}: {w}" for d in stab.directions
+                                      for w in d.warnings)],
     }
     rows = [("largest sway of the conveyance", f"{Ymax * 1e3:.2f} mm at t = {tY:.2f} s, "
              f"l = {summary['length_at_max']:.1f} m"),
@@ -274,7 +273,9 @@ def case_report(case: Case, out: str | Path, *, method: str | None = None,
                 summary["crossings"]) or "none"),
             ("stability of the free vibration", "; ".join(
                 f"{d}: {v} (dE/dt < 0 for {100 * f:.0f} %)" for d, v, f in
-                summary["stability"]))]
+                summary["stability"])),
+            ("accuracy (self-check)", "; ".join(summary["warnings"]) or
+             f"within the requested accuracy (solver.rtol = {res.accuracy.rtol:g})")]
     table = "<table>" + "".join(f"<tr><th>{html.escape(a)}</th><td>{html.escape(b)}</td></tr>"
                                 for a, b in rows) + "</table>"
     sections = [("Summary", table),

@@ -23,6 +23,12 @@ def _key_help(name: str) -> str:
     return _SOLVER_KEYS[name].describe().replace("; default None", "")
 
 
+def warn(warnings, prefix: str = "") -> None:
+    """Print each warning of a result on stderr, one line each."""
+    for w in warnings:
+        click.echo(f"hoistsim: warning: {prefix}{w}", err=True)
+
+
 def _fail(message: str, status: int) -> None:
     click.echo(f"hoistsim: error: {message}", err=True)
     sys.exit(status)

@@ -19,7 +19,7 @@ The driver (:func:`hoistsim.simulate`) knows solvers only through this protocol:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
@@ -37,6 +37,11 @@ class Trajectory:
         The solver's unknowns and their first two time derivatives.
     beta, gamma : float
         Parameters of the integrator that produced it.
+    error : ndarray or None
+        Estimated global error of ``state`` from the time integration, ``(n_t, n_state)``
+        (None where the integrator gives none).
+    integrator : dict
+        What the integrator did (name, steps, ...), for the NetCDF attributes.
     """
 
     state: np.ndarray
@@ -44,6 +49,8 @@ class Trajectory:
     state_ddot: np.ndarray
     beta: float
     gamma: float
+    error: np.ndarray | None = None
+    integrator: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)

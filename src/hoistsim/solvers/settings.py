@@ -41,6 +41,9 @@ class SolverSettings:
         Modal: the weak form (default) or the printed Eq. (23) (docs/theory.md §6–§7).
     basis : {"true", "amm"} or None
         Modal, consistent formulation: true modes (default) or assumed modes.
+    rtol : float
+        Requested accuracy of the sway relative to its largest value; every run checks
+        itself against it (:mod:`hoistsim.analysis.accuracy`).
     beta, gamma : float
         Newmark parameters (average acceleration: 1/4, 1/2).
     quadrature : int or None
@@ -58,6 +61,8 @@ class SolverSettings:
                                   "consistent)", choices=tuple(FORMULATIONS))
     basis: str | None = key(None, kind=STRING, help="modal basis (default true)",
                             choices=tuple(BASES))
+    rtol: float = key(1e-4, kind=NUMBER, help="requested accuracy of the sway, relative to "
+                      "its largest value (the self-check warns beyond it)")
     beta: float = key(0.25, kind=NUMBER, help="Newmark beta")
     gamma: float = key(0.5, kind=NUMBER, help="Newmark gamma")
     quadrature: int | None = key(None, kind=INTEGER,
@@ -84,6 +89,11 @@ class SolverSettings:
                 "= \"paper\": the printed Eq. (23) uses its own modes sin(omega x/c); drop the "
                 "basis or use formulation = \"consistent\""
             )
+        rtol = val.positive("solver.rtol", self.rtol)
+        if rtol >= 1.0:
+            raise ParameterError(f"`solver.rtol` = {rtol:g} must be below 1 (it is relative to "
+                                 "the largest sway); e.g. rtol = 1e-4")
+        object.__setattr__(self, "rtol", rtol)
         beta, gamma = val.finite("solver.beta", self.beta), val.finite("solver.gamma", self.gamma)
         if not 0.0 <= beta <= 0.5:
             raise ParameterError(f"`solver.beta` = {beta:g} must lie in [0, 0.5]; 0.25 is standard")

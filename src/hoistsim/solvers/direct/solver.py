@@ -11,7 +11,7 @@ from ...model.kinematics import Kinematics
 from ...model.modes import TrueModes
 from ..base import EnergyTerms, Trajectory
 from ..integrators import banded
-from ..integrators.newmark import newmark_stepwise
+from ..integrators.newmark import newmark_stepwise, richardson_error
 from .model import DirectModel
 
 __all__ = ["DirectSolver", "DirectRun", "SOLVER"]
@@ -43,10 +43,15 @@ class DirectRun:
         u0, ud0 = self.model.initial_state(self.initial)
         res = newmark_stepwise(kin.time, self.model.system, u0, ud0, beta=s.beta, gamma=s.gamma,
                                progress=progress, solve=banded.solve)
+        # the same on every other step: the Richardson estimate of the time error
+        coarse = newmark_stepwise(kin.time[::2], lambda k: self.model.system(2 * k), u0, ud0,
+                                  beta=s.beta, gamma=s.gamma, solve=banded.solve)
+        error = richardson_error(kin.time, res, coarse)
         return Trajectory(self.model.full_state(res.q),
                           np.concatenate([kin.ed[:, None], res.q_dot], axis=1),
                           np.concatenate([kin.edd[:, None], res.q_ddot], axis=1),
-                          res.beta, res.gamma)
+                          res.beta, res.gamma, np.concatenate([0.0 * kin.e[:, None], error], 1),
+                          {"integrator": "newmark", "steps": kin.time.size - 1})
 
     def displacement(self, traj: Trajectory, xi: np.ndarray) -> np.ndarray:
         """y [m] at relative positions ``xi (n_t, n_x)``."""

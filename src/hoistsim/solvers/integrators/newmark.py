@@ -18,7 +18,7 @@ import numpy as np
 
 from ...errors import ParameterError, SolverError
 
-__all__ = ["NewmarkResult", "newmark", "newmark_stepwise"]
+__all__ = ["NewmarkResult", "newmark", "newmark_stepwise", "richardson_error"]
 
 
 @dataclass(frozen=True)
@@ -173,6 +173,22 @@ def _integrate(time, step, q0, qd0, qdd0, beta, gamma, progress) -> NewmarkResul
     if progress is not None:
         progress(nt - 1)
     return NewmarkResult(q, qd, qdd, beta, gamma)
+
+
+def richardson_error(time: np.ndarray, fine: NewmarkResult, coarse: NewmarkResult) -> np.ndarray:
+    """Estimated global error ``(n_t, n)`` of ``fine`` from ``coarse``, the same problem on
+    every other step of ``time`` (``time[::2]``).
+
+    Newmark-β is of order ``p = 2`` for γ = 1/2 (else 1): the error of the coarse run is
+    ``2^p`` times the fine one's, so ``(q_fine − q_coarse)/(2^p − 1)`` estimates the fine
+    run's error at the shared times; between them it is interpolated linearly.
+    """
+    p = 2 if abs(fine.gamma - 0.5) < 1e-12 else 1
+    t2 = time[::2]
+    d = (fine.q[::2] - coarse.q) / (2.0**p - 1.0)
+    if d.shape[0] == time.size:
+        return d
+    return np.stack([np.interp(time, t2, d[:, j]) for j in range(d.shape[1])], axis=1)
 
 
 def _steps(time: np.ndarray) -> np.ndarray:

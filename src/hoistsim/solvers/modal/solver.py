@@ -12,7 +12,7 @@ from ...model.jet import Jet
 from ...model.kinematics import Kinematics
 from ...model.modes import gauss_legendre
 from ..base import EnergyTerms, Trajectory
-from ..integrators.newmark import newmark
+from ..integrators.newmark import newmark, richardson_error
 from .basis import AssumedModeBasis, TrueModeBasis
 from .model import GalerkinModel
 from .printed import PrintedModeBasis
@@ -70,9 +70,14 @@ class ModalModel:
         M, C, K, F = self.galerkin.assemble(progress=progress)
         q0, qd0 = self.initial_state(M[0])
         done = (lambda k: progress(nt + k)) if progress else None
-        res = newmark(self.kin.time, M, C, K, F, q0, qd0, beta=self.settings.beta,
-                      gamma=self.settings.gamma, progress=done)
-        return Trajectory(res.q, res.q_dot, res.q_ddot, res.beta, res.gamma)
+        t, b, g = self.kin.time, self.settings.beta, self.settings.gamma
+        res = newmark(t, M, C, K, F, q0, qd0, beta=b, gamma=g, progress=done)
+        # the same on every other step: the Richardson estimate of the time error
+        half = slice(None, None, 2)
+        coarse = newmark(t[half], M[half], C[half], K[half], F[half], q0, qd0, beta=b, gamma=g)
+        return Trajectory(res.q, res.q_dot, res.q_ddot, res.beta, res.gamma,
+                          richardson_error(t, res, coarse),
+                          {"integrator": "newmark", "steps": t.size - 1})
 
     def initial_state(self, M0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``q(0)``, ``q̇(0)`` for the ``[initial]`` table.

@@ -1,0 +1,119 @@
+"""How good an answer is: the self-check every run carries.
+
+A run is judged by two independent measures, both relative:
+
+``time_error``
+    the integrator's estimate of the global error of the conveyance's displacement,
+    ``max|ΔY| / max|Y|`` (Newmark-β: Richardson from the same run on every other step);
+``energy_balance``
+    ``max |E(t) − E(0) − ∫ dE/dt − corner jumps| / max E`` — the energy balance of the
+    PDE, which a resolved solution closes and an unresolved or unstable one does not.
+
+Both exclude the last :data:`END_WINDOW` seconds of a run that ends with the conveyance
+at the guide anchors (l = L), where the guide spring grows without bound and holds the
+conveyance to a fraction of a millimetre.  Each is compared with the requested tolerance
+(``solver.rtol`` for Y, ten times it for the energy); an answer over it carries a warning
+that names the setting to change, and an answer wrong by more than its own size (a
+blow-up) is an error.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import SolverError
+
+__all__ = ["Accuracy", "assess", "END_WINDOW", "ENERGY_FACTOR"]
+
+#: seconds before the end of a descent to the anchors that the self-check leaves out [s]
+END_WINDOW = 0.1
+#: the energy balance is judged against this multiple of ``solver.rtol``
+ENERGY_FACTOR = 10.0
+#: an estimated error beyond this (relative) is a blow-up, not an answer
+BLOW_UP = 1.0
+
+
+@dataclass(frozen=True)
+class Accuracy:
+    """The self-check of one run.
+
+    Attributes
+    ----------
+    rtol : float
+        The requested relative accuracy of Y.
+    time_error : float or None
+        Estimated ``max|ΔY| / max|Y|`` of the time integration (None: not estimated).
+    energy_balance : float or None
+        ``max |residual| / max E`` of the energy balance (None: no energy).
+    warnings : tuple of str
+        One sentence per measure over its tolerance, naming the setting to change.
+    """
+
+    rtol: float
+    time_error: float | None
+    energy_balance: float | None
+    warnings: tuple[str, ...] = ()
+
+    @property
+    def reliable(self) -> bool:
+        """True when every measure is within its tolerance."""
+        return not self.warnings
+
+    def attributes(self) -> dict:
+        """NetCDF attributes (NaN where a measure is not available)."""
+        return {"rtol": self.rtol,
+                "error_estimate": np.nan if self.time_error is None else self.time_error,
+                "energy_balance_error": (np.nan if self.energy_balance is None
+                                         else self.energy_balance),
+                "reliable": int(self.reliable),
+                "warnings": " | ".join(self.warnings)}
+
+
+def judged(time: np.ndarray, length: np.ndarray, L: float) -> np.ndarray:
+    """The samples the self-check reads: all but the last :data:`END_WINDOW` seconds of a
+    run that ends at the guide anchors."""
+    keep = np.ones(time.size, dtype=bool)
+    if abs(length[-1] - L) <= 1e-9 * L:
+        keep &= time <= time[-1] - END_WINDOW
+    keep[0] = True
+    return keep
+
+
+def assess(time, length, L, Y, Y_error, energy, settings) -> Accuracy:
+    """The self-check of a run (arrays ``(n_t,)``); raises SolverError on a blow-up.
+
+    Parameters
+    ----------
+    time, length : [s], [m]; L : [m]
+    Y, Y_error : [m] the conveyance's displacement and the estimated error of it (or None)
+    energy : EnergyHistory or None
+    settings : SolverSettings
+    """
+    keep = judged(time, length, L)
+    scale = float(np.max(np.abs(Y[keep]))) or 1.0
+    time_error = None if Y_error is None else float(np.max(np.abs(Y_error[keep]))) / scale
+    balance = None if energy is None else float(np.max(np.abs(energy.balance_residual[keep])))
+    rtol = settings.rtol
+    what = []
+    if time_error is not None and time_error > rtol:
+        what.append(f"the estimated error of the conveyance's sway is {time_error:.2g} of its "
+                    f"largest value, over `solver.rtol` = {rtol:g}")
+    if balance is not None and balance > ENERGY_FACTOR * rtol:
+        what.append(f"the energy balance closes only to {balance:.2g} of the largest energy, "
+                    f"over {ENERGY_FACTOR:g} x `solver.rtol`")
+    fix = _fix(settings)
+    warnings = tuple(f"{w}; {fix}" for w in what)
+    worst = max([e for e in (time_error, balance) if e is not None], default=0.0)
+    if not np.isfinite(worst) or worst > BLOW_UP:
+        raise SolverError(
+            "the run did not converge (a blow-up): " + "; ".join(what or ["non-finite"])
+            + f"; no result is given. {fix[0].upper() + fix[1:]}"
+        )
+    return Accuracy(rtol, time_error, balance, warnings)
+
+
+def _fix(settings) -> str:
+    return (f"reduce `solver.dt` (now {settings.dt:g} s) or raise `solver.modes` "
+            f"(now {settings.modes})")
