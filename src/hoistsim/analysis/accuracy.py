@@ -11,7 +11,10 @@ A run is judged by two independent measures, both relative:
 
 Both exclude the last :data:`END_WINDOW` seconds of a run that ends with the conveyance
 at the guide anchors (l = L), where the guide spring grows without bound and holds the
-conveyance to a fraction of a millimetre.  Each is compared with the requested tolerance
+conveyance to a fraction of a millimetre.  The energy balance, evaluated on the output
+grid, is also left out where that grid cannot resolve the conveyance's own oscillation
+(``2 ω_c Δt > 1``, ``ω_c = sqrt(2 ke/(m1 + me))``): there the energy exchanges at 2 ω_c
+and a quadrature on the samples is no measure of the solution.  Each is compared with the requested tolerance
 (``solver.rtol`` for Y, ten times it for the energy); an answer over it carries a warning
 that names the setting to change, and an answer wrong by more than its own size (a
 blow-up) is an error.
@@ -81,19 +84,27 @@ def judged(time: np.ndarray, length: np.ndarray, L: float) -> np.ndarray:
     return keep
 
 
-def assess(time, length, L, Y, Y_error, energy, settings) -> Accuracy:
+def resolved(time: np.ndarray, length: np.ndarray, hoist) -> np.ndarray:
+    """The samples whose spacing resolves the conveyance's own frequency (``2 ω_c Δt <= 1``)."""
+    dt = np.gradient(time)
+    omega_c = 1.0 / np.sqrt(hoist.pin_compliance(length) * hoist.end_mass)
+    return 2.0 * omega_c * dt <= 1.0
+
+
+def assess(time, length, hoist, Y, Y_error, energy, settings) -> Accuracy:
     """The self-check of a run (arrays ``(n_t,)``); raises SolverError on a blow-up.
 
     Parameters
     ----------
-    time, length : [s], [m]; L : [m]
+    time, length : [s], [m]; hoist : Hoist
     Y, Y_error : [m] the conveyance's displacement and the estimated error of it (or None)
     energy : EnergyHistory or None
     settings : SolverSettings
     """
-    keep = judged(time, length, L)
+    keep = judged(time, length, hoist.L)
     scale = float(np.max(np.abs(Y[keep]))) or 1.0
     time_error = None if Y_error is None else float(np.max(np.abs(Y_error[keep]))) / scale
+    keep &= resolved(time, length, hoist)
     balance = None if energy is None else float(np.max(np.abs(energy.balance_residual[keep])))
     rtol = settings.rtol
     what = []

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from .._version import __version__
-from ..model.kinematics import Kinematics, kinematics
+from ..model.kinematics import Kinematics, Prescribed
 from ..model.spectrum import modified_frequencies
 from ..solvers import get_solver
 from ..solvers.base import Trajectory
@@ -246,10 +246,11 @@ def simulate(
     case = case.replace(solver=settings) if settings is not case.solver else case
     solver = get_solver(settings.method)
     time = case.time_grid()
-    kin = kinematics(case.motion, case.excitation, time)
+    prescribed = Prescribed(case.motion, case.excitation)
+    kin = prescribed(time)
     case.hoist.check_length("motion length", kin.l)
     case.hoist.check_acceleration("motion acceleration", kin.a)
-    model = solver.build(case.hoist, kin, settings, case.initial)
+    model = solver.build(case.hoist, kin, settings, case.initial, prescribed)
     update, close = _progress_bar(model.n_work, progress, f"hoistsim {solver.name}")
     try:
         traj = model.integrate(progress=update)
@@ -271,7 +272,7 @@ def _result(case: Case, settings, name: str, kin: Kinematics, model, traj) -> Si
     if traj.error is not None:
         e = traj.error
         Y_error = np.abs(model.mass_displacement(Trajectory(e, e, e, traj.beta, traj.gamma)))
-    accuracy = assess(time, kin.l, case.hoist.L, Y, Y_error, energy, settings)
+    accuracy = assess(time, kin.l, case.hoist, Y, Y_error, energy, settings)
     omega = modified_frequencies(case.hoist, kin.l, settings.modes, accel=kin.a)
     description = {"method": name, "modes": settings.modes, "dt": settings.dt,
                    "t_end": float(time[-1]), "beta": traj.beta, "gamma": traj.gamma,

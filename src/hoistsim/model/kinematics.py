@@ -8,7 +8,7 @@ import numpy as np
 
 from .jet import Jet
 
-__all__ = ["Kinematics", "kinematics"]
+__all__ = ["Kinematics", "kinematics", "Prescribed"]
 
 
 @dataclass(frozen=True)
@@ -42,3 +42,24 @@ def kinematics(motion, excitation, time) -> Kinematics:
     st = motion(np.asarray(time, dtype=float))
     e, ed, edd = excitation.evaluate(st.time)
     return Kinematics(st.time, st.length, st.velocity, st.acceleration, st.jerk, e, ed, edd)
+
+
+@dataclass(frozen=True)
+class Prescribed:
+    """The prescribed motion and excitation, to be evaluated at any times.
+
+    A solver with its own time steps (an error-controlled integrator) asks for the
+    kinematics at its stage times; ``breakpoints`` are the corners of the motion [s],
+    which its steps must not straddle.
+    """
+
+    motion: object
+    excitation: object
+
+    def __call__(self, time) -> Kinematics:
+        return kinematics(self.motion, self.excitation, time)
+
+    def breakpoints(self, t0: float, t1: float) -> np.ndarray:
+        """The motion's corners strictly inside ``(t0, t1)`` [s]."""
+        b = np.asarray(getattr(self.motion, "breakpoints", ()), dtype=float)
+        return b[(b > t0) & (b < t1)]

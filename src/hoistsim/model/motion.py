@@ -101,6 +101,12 @@ class PiecewiseJerkProfile:
         """Rope length at the end of the motion [m]."""
         return float(self(np.array([self.duration])).length[0])
 
+    @property
+    def breakpoints(self) -> np.ndarray:
+        """The corners: times [s] where the jerk (or, for a trapezoid, the acceleration)
+        jumps, the start and end of the motion included."""
+        return np.concatenate([self.starts, [self.duration]])
+
     def reversed(self) -> PiecewiseJerkProfile:
         """The same motion run backwards, ``l_r(t) = l(T − t)`` (lowering ↔ hoisting)."""
         d = self.durations[::-1]
@@ -265,6 +271,11 @@ class TableProfile:
     def reversed(self) -> TableProfile:
         """The same motion run backwards, ``l_r(t) = l(T − t)``."""
         return TableProfile(self.t[-1] - self.t[::-1], self.l[::-1], self.smoothing)
+
+    @property
+    def breakpoints(self) -> np.ndarray:
+        """A cubic spline is C² inside the table: only its ends are corners [s]."""
+        return np.array([0.0, self.duration])
 
     @property
     def l_start(self) -> float:

@@ -10,6 +10,7 @@ from .. import _validate as val
 from .._schema import INTEGER, NUMBER, STRING, key, keys_of
 from ..errors import ParameterError
 from . import SOLVERS, get_solver
+from .stepping import INTEGRATORS
 
 __all__ = ["SolverSettings", "FORMULATIONS", "BASES"]
 
@@ -32,7 +33,10 @@ class SolverSettings:
         Number of orders q_i(t): the modal solver's basis size, and the number of true
         modes a direct solution is projected on.
     dt : float
-        Time step [s].
+        The output interval [s] (``integrator = "auto"``), or the step of Newmark-β.
+    integrator : {"auto", "newmark"}
+        Error-controlled collocation (default) or fixed-step Newmark-β
+        (:mod:`hoistsim.solvers.stepping`).
     t_end : float or None
         End time [s]; None means the end of the motion.
     method : str
@@ -53,7 +57,8 @@ class SolverSettings:
     """
 
     modes: int = key(20, kind=INTEGER, help="number of modes (orders q_i)")
-    dt: float = key(0.01, kind=NUMBER, unit="s", help="time step")
+    dt: float = key(0.01, kind=NUMBER, unit="s",
+                    help="output interval (the step of integrator = \"newmark\")")
     t_end: float | None = key(None, kind=NUMBER, unit="s",
                               help="end time (default: the end of the motion)")
     method: str = key("modal", kind=STRING, help="solver", choices=tuple(SOLVERS))
@@ -61,6 +66,8 @@ class SolverSettings:
                                   "consistent)", choices=tuple(FORMULATIONS))
     basis: str | None = key(None, kind=STRING, help="modal basis (default true)",
                             choices=tuple(BASES))
+    integrator: str = key("auto", kind=STRING, help="time integration",
+                          choices=tuple(INTEGRATORS))
     rtol: float = key(1e-4, kind=NUMBER, help="requested accuracy of the sway, relative to "
                       "its largest value (the self-check warns beyond it)")
     beta: float = key(0.25, kind=NUMBER, help="Newmark beta")
@@ -89,6 +96,10 @@ class SolverSettings:
                 "= \"paper\": the printed Eq. (23) uses its own modes sin(omega x/c); drop the "
                 "basis or use formulation = \"consistent\""
             )
+        if self.integrator not in INTEGRATORS:
+            raise ParameterError(
+                f"`solver.integrator` = {self.integrator!r} is not known; use "
+                + " or ".join(f'"{k}" ({d})' for k, d in INTEGRATORS.items()))
         rtol = val.positive("solver.rtol", self.rtol)
         if rtol >= 1.0:
             raise ParameterError(f"`solver.rtol` = {rtol:g} must be below 1 (it is relative to "

@@ -60,17 +60,28 @@ class DirectModel:
     # ------------------------------------------------------------------
     def coefficients(self, k: int) -> dict[str, float]:
         """The scalar coefficients of the constant matrices at time index ``k``."""
-        h, kin = self.hoist, self.kin
-        l, v, a = kin.l[k], kin.v[k], kin.a[k]
-        ga = h.g - a
-        return {
-            "mass_P0": h.rho1 * l,
-            "damp": h.rho1 * v,
-            "K_P1": h.rho1 * a,
-            "K_P2": -h.rho1 * v * v / l,
-            "K_D0": ga * h.m1 / l,
-            "K_D1": ga * h.rho1,
-        }
+        return _coefficients(self.hoist, self.kin.l[k], self.kin.v[k], self.kin.a[k])
+
+    def dense_system(self, kin: Kinematics):
+        """M, C, K ``(k, n, n)`` and F ``(k, n)`` on the free nodes at the times of ``kin``
+        (any times: for an integrator with its own steps), dense."""
+        h, m = self.hoist, self.constant
+        c = _coefficients(h, kin.l[:, None, None], kin.v[:, None, None], kin.a[:, None, None])
+        f = slice(1, None)
+        last = self.n_dof - 2
+        M = c["mass_P0"] * m["P0"][f, f]
+        M[:, last, last] += h.end_mass
+        C = c["damp"] * m["skew"][f, f]
+        K = (c["K_P1"] * m["P1"][f, f] + c["K_P2"] * m["P2"][f, f] + c["K_D0"] * m["D0"][f, f]
+             + c["K_D1"] * m["D1"][f, f])
+        K[:, last, last] += 1.0 / h.pin_compliance(kin.l)
+        c = {k: v[:, :, 0] for k, v in c.items()}  # (k, 1) against the top column
+        top = {k: v[f, 0][None, :] for k, v in m.items()}
+        k_top = (c["K_P1"] * top["P1"] + c["K_P2"] * top["P2"] + c["K_D0"] * top["D0"]
+                 + c["K_D1"] * top["D1"])
+        F = -(c["mass_P0"] * top["P0"] * kin.edd[:, None] + c["damp"] * top["skew"]
+              * kin.ed[:, None] + k_top * kin.e[:, None])
+        return M, C, K, F
 
     def system(self, k: int):
         """Mass, damping, stiffness (banded) and load on the free nodes at time index ``k``."""
@@ -137,3 +148,17 @@ class DirectModel:
             y, y_t, y_x = e0 * (1.0 - xi), ed0 * (1.0 - xi), -e0 / l + 0.0 * xi
         # the state is u(ξ, t) = y(l ξ, t): at fixed ξ, u_t = y_t + ξ v y_x
         return y, y_t + xi * v * y_x
+
+
+def _coefficients(h: Hoist, l, v, a) -> dict:
+    """The scalar coefficients of the constant matrices (docs/theory.md §8) for the length
+    ``l`` [m], velocity ``v`` [m/s] and acceleration ``a`` [m/s²] (arrays broadcast)."""
+    ga = h.g - a
+    return {
+        "mass_P0": h.rho1 * l,
+        "damp": h.rho1 * v,
+        "K_P1": h.rho1 * a,
+        "K_P2": -h.rho1 * v * v / l,
+        "K_D0": ga * h.m1 / l,
+        "K_D1": ga * h.rho1,
+    }

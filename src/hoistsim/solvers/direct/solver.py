@@ -12,6 +12,7 @@ from ...model.modes import TrueModes
 from ..base import EnergyTerms, Trajectory
 from ..integrators import banded
 from ..integrators.newmark import newmark_stepwise, richardson_error
+from ..stepping import collocation_trajectory
 from .model import DirectModel
 
 __all__ = ["DirectSolver", "DirectRun", "SOLVER"]
@@ -26,8 +27,10 @@ class DirectRun:
     The state is the nodal values at fixed ξ, the driven head-sheave node included.
     """
 
-    def __init__(self, hoist: Hoist, kin: Kinematics, settings, initial: InitialState) -> None:
+    def __init__(self, hoist: Hoist, kin: Kinematics, settings, initial: InitialState,
+                 prescribed=None) -> None:
         self.hoist, self.kin, self.settings, self.initial = hoist, kin, settings, initial
+        self.prescribed = prescribed
         self.model = DirectModel(hoist, kin, settings.elements or ELEMENTS,
                                  settings.order or ORDER)
         self.n_work = kin.time.size
@@ -38,6 +41,26 @@ class DirectRun:
         }
 
     def integrate(self, progress=None) -> Trajectory:
+        """March with the integrator the settings name (:mod:`hoistsim.solvers.stepping`)."""
+        run = {"newmark": self._newmark, "auto": self._collocation}[self.settings.integrator]
+        return run(progress)
+
+    def _collocation(self, progress=None) -> Trajectory:
+        """Radau IIA with error control on the dense free-node system."""
+        kin = self.kin
+        u0, ud0 = self.model.initial_state(self.initial)
+        amplitude = max(np.abs(kin.e).max(), abs(self.initial.amplitude or 0.0))
+        tr = collocation_trajectory(lambda t: self.model.dense_system(self.prescribed(t)),
+                                    kin.time, u0, ud0, self.settings,
+                                    self.prescribed.breakpoints(kin.time[0], kin.time[-1]),
+                                    amplitude, progress)
+        zero = 0.0 * kin.e[:, None]
+        return Trajectory(self.model.full_state(tr.state),
+                          np.concatenate([kin.ed[:, None], tr.state_dot], axis=1),
+                          np.concatenate([kin.edd[:, None], tr.state_ddot], axis=1),
+                          tr.beta, tr.gamma, np.concatenate([zero, tr.error], 1), tr.integrator)
+
+    def _newmark(self, progress=None) -> Trajectory:
         """Newmark-β on the banded system of the free nodes."""
         kin, s = self.kin, self.settings
         u0, ud0 = self.model.initial_state(self.initial)
@@ -104,8 +127,9 @@ class DirectSolver:
 
     name = "direct"
 
-    def build(self, hoist: Hoist, kin: Kinematics, settings, initial: InitialState) -> DirectRun:
-        return DirectRun(hoist, kin, settings, initial)
+    def build(self, hoist: Hoist, kin: Kinematics, settings, initial: InitialState,
+              prescribed=None) -> DirectRun:
+        return DirectRun(hoist, kin, settings, initial, prescribed)
 
 
 SOLVER = DirectSolver()

@@ -13,6 +13,7 @@ from ...model.kinematics import Kinematics
 from ...model.modes import gauss_legendre
 from ..base import EnergyTerms, Trajectory
 from ..integrators.newmark import newmark, richardson_error
+from ..stepping import collocation_trajectory
 from .basis import AssumedModeBasis, TrueModeBasis
 from .model import GalerkinModel
 from .printed import PrintedModeBasis
@@ -49,14 +50,16 @@ class ModalModel:
     initial : InitialState
     """
 
-    def __init__(self, hoist: Hoist, kin: Kinematics, settings, initial: InitialState) -> None:
+    def __init__(self, hoist: Hoist, kin: Kinematics, settings, initial: InitialState,
+                 prescribed=None) -> None:
         self.hoist, self.kin, self.settings, self.initial = hoist, kin, settings, initial
+        self.prescribed = prescribed
         self.galerkin = galerkin_model(hoist, kin, settings.modes,
                                        formulation=settings.formulation, basis=settings.basis,
                                        quadrature=settings.quadrature)
         basis = self.galerkin.basis
         self.printed = isinstance(basis, PrintedModeBasis)
-        self.n_work = 2 * kin.time.size  # progress units: assembly, then the steps
+        self.n_work = (2 if settings.integrator == "newmark" else 1) * kin.time.size
         self.description = {
             "formulation": "paper" if self.printed else "consistent",
             "basis": basis.name,
@@ -65,6 +68,30 @@ class ModalModel:
 
     # ------------------------------------------------------------------
     def integrate(self, progress=None) -> Trajectory:
+        """March with the integrator the settings name (:mod:`hoistsim.solvers.stepping`)."""
+        run = {"newmark": self._newmark, "auto": self._collocation}[self.settings.integrator]
+        return run(progress)
+
+    def system(self, t: np.ndarray):
+        """M, C, K ``(k, n, n)`` and F ``(k, n)`` at any times ``t (k,)`` [s]."""
+        order = np.argsort(t)
+        g = GalerkinModel(self.hoist, self.prescribed(t[order]), self.galerkin.basis,
+                          self.settings.quadrature)
+        back = np.empty_like(order)
+        back[order] = np.arange(order.size)
+        return tuple(x[back] for x in g.matrices(slice(None)))
+
+    def _collocation(self, progress=None) -> Trajectory:
+        """Radau IIA with error control, dense output on the grid."""
+        t = self.kin.time
+        M0 = self.system(t[:1])[0][0]
+        q0, qd0 = self.initial_state(M0)
+        amplitude = max(np.abs(self.kin.e).max(), abs(self.initial.amplitude or 0.0))
+        return collocation_trajectory(self.system, t, q0, qd0, self.settings,
+                                      self.prescribed.breakpoints(t[0], t[-1]), amplitude,
+                                      progress)
+
+    def _newmark(self, progress=None) -> Trajectory:
         """Assemble M, C, K, F on the grid and march with Newmark-β."""
         nt = self.kin.time.size
         M, C, K, F = self.galerkin.assemble(progress=progress)
@@ -184,8 +211,9 @@ class ModalSolver:
 
     name = "modal"
 
-    def build(self, hoist: Hoist, kin: Kinematics, settings, initial: InitialState) -> ModalModel:
-        return ModalModel(hoist, kin, settings, initial)
+    def build(self, hoist: Hoist, kin: Kinematics, settings, initial: InitialState,
+              prescribed=None) -> ModalModel:
+        return ModalModel(hoist, kin, settings, initial, prescribed)
 
 
 SOLVER = ModalSolver()

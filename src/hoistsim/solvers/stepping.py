@@ -1,0 +1,62 @@
+"""How a solver marches: the ``[solver] integrator`` choices, between the settings and the
+integrators (which know nothing of ropes or of settings).
+
+``auto``
+    Radau IIA collocation (4 stages, order 7, L-stable) with error control
+    (:mod:`hoistsim.solvers.integrators.collocation`): steps chosen from an embedded
+    estimate, the corners of the motion as step ends, dense output onto the uniform
+    ``dt`` grid.  Its tolerance is ``solver.rtol / 10`` (calibrated so that the error of
+    the conveyance's sway meets ``solver.rtol``: docs/verification.md §7); the run is
+    repeated on the bisected steps, and the difference is the reported error estimate of
+    the coarser run — the finer run is the answer.
+``newmark``
+    Today's fixed-step Newmark-β with ``dt`` as the step (the paper's), its error
+    estimated by Richardson from the same run on every other step.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Trajectory
+
+__all__ = ["INTEGRATORS", "H_MIN", "collocation_trajectory"]
+
+#: ``solver.integrator`` -> what it is
+INTEGRATORS = {
+    "auto": "error-controlled Radau IIA collocation, dt is the output interval (default)",
+    "newmark": "fixed-step Newmark-beta, dt is the step (the paper's)",
+}
+#: the shortest step [s]: where a mode's frequency grows without bound (the conveyance at
+#: the guide anchors) steps this short are accepted as they are and the L-stable method
+#: damps what they cannot resolve
+H_MIN = 1e-3
+#: the integrator's tolerance as a fraction of ``solver.rtol``
+TOLERANCE_FRACTION = 0.1
+
+
+def collocation_trajectory(system, time: np.ndarray, q0: np.ndarray, qd0: np.ndarray,
+                           settings, breakpoints, amplitude: float,
+                           progress=None) -> Trajectory:
+    """Integrate ``system`` (``system(t (k,)) -> M, C, K (k, n, n), F (k, n)``) from
+    ``q0, qd0`` over ``time`` with error control; the state on ``time`` with its estimated
+    error.  ``amplitude`` [units of q] sets what counts as zero (``atol``)."""
+    from .integrators._draft import integrate
+
+    rtol = TOLERANCE_FRACTION * settings.rtol
+    atol = rtol * max(amplitude, 1e-12)
+    t0, t1 = float(time[0]), float(time[-1])
+    total = t1 - t0
+    report = (lambda t: progress(int(time.size * (t - t0) / total))) if progress else None
+    coarse = integrate(system, (t0, t1), q0, qd0, rtol=rtol, atol=atol, t_eval=time,
+                       breakpoints=breakpoints, h_min=H_MIN, method="radau4",
+                       progress=report)
+    fine_mesh = np.sort(np.concatenate([coarse.t_steps,
+                                        0.5 * (coarse.t_steps[1:] + coarse.t_steps[:-1])]))
+    fine = integrate(system, (t0, t1), q0, qd0, rtol=rtol, atol=atol, t_eval=time,
+                     breakpoints=breakpoints, method="radau4", _mesh=fine_mesh)
+    info = {"integrator": "auto", "integration_method": "radau4", "steps": coarse.n_steps,
+            "rejected_steps": coarse.n_rejected, "forced_steps": coarse.n_forced,
+            "system_evaluations": coarse.n_system_evaluations + fine.n_system_evaluations,
+            "integrator_rtol": rtol}
+    return Trajectory(fine.q, fine.qd, fine.qdd, 0.25, 0.5, fine.q - coarse.q, info)
