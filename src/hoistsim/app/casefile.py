@@ -25,7 +25,7 @@ from ..errors import CaseFileError, ParameterError
 from ..model.excitation import EXCITATION_KEYS, build_excitation
 from ..model.hoist import Hoist
 from ..model.initial import InitialState
-from ..model.motion import MOTION_KEYS, build_motion
+from ..model.profiles import MOTION_KEYS, build_motion
 from ..solvers.settings import SolverSettings
 
 __all__ = ["SCHEMA", "load_case", "case_from_dict", "schema_markdown", "update_docs"]

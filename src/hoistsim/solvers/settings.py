@@ -10,7 +10,7 @@ from .. import _validate as val
 from .._schema import INTEGER, NUMBER, STRING, key, keys_of
 from ..errors import ParameterError
 from . import SOLVERS, get_solver
-from .stepping import INTEGRATORS
+from .integrators import INTEGRATORS
 
 __all__ = ["SolverSettings", "FORMULATIONS", "BASES"]
 

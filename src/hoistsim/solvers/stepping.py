@@ -19,14 +19,10 @@ from __future__ import annotations
 import numpy as np
 
 from .base import Trajectory
+from .integrators import INTEGRATORS
 
 __all__ = ["INTEGRATORS", "H_MIN", "collocation_trajectory"]
 
-#: ``solver.integrator`` -> what it is
-INTEGRATORS = {
-    "auto": "error-controlled Radau IIA collocation, dt is the output interval (default)",
-    "newmark": "fixed-step Newmark-beta, dt is the step (the paper's)",
-}
 #: the shortest step [s]: where a mode's frequency grows without bound (the conveyance at
 #: the guide anchors) steps this short are accepted as they are and the L-stable method
 #: damps what they cannot resolve
@@ -41,7 +37,7 @@ def collocation_trajectory(system, time: np.ndarray, q0: np.ndarray, qd0: np.nda
     """Integrate ``system`` (``system(t (k,)) -> M, C, K (k, n, n), F (k, n)``) from
     ``q0, qd0`` over ``time`` with error control; the state on ``time`` with its estimated
     error.  ``amplitude`` [units of q] sets what counts as zero (``atol``)."""
-    from .integrators._draft import integrate
+    from .integrators.collocation import integrate
 
     rtol = TOLERANCE_FRACTION * settings.rtol
     atol = rtol * max(amplitude, 1e-12)
