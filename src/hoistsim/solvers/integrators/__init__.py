@@ -5,7 +5,7 @@
 them is :mod:`hoistsim.solvers.stepping`.
 """
 
-#: ``solver.integrator`` -> what it is
+#: the integrator choices of a case file's [solver] table -> what each is
 INTEGRATORS = {
     "auto": "error-controlled Radau IIA collocation, dt is the output interval (default)",
     "newmark": "fixed-step Newmark-beta, dt is the step (the paper's)",
