@@ -16,8 +16,8 @@ grid, is also left out where that grid cannot resolve the conveyance's own oscil
 (``2 ω_c Δt > 1``, ``ω_c = sqrt(2 ke/(m1 + me))``): there the energy exchanges at 2 ω_c
 and a quadrature on the samples is no measure of the solution.  Each is compared with
 the requested tolerance (``solver.rtol`` for Y, ten times it for the energy); an answer
-over it carries a warning that names the setting to change, and an answer wrong by more than its own size (a
-blow-up) is an error.
+over it carries a warning that names the setting to change, and an answer wrong by more
+than its own size (a blow-up) is an error.
 """
 
 from __future__ import annotations
