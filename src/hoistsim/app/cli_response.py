@@ -7,13 +7,13 @@ import click
 from ..errors import ParameterError
 from ..solvers import SOLVERS
 from ..solvers.settings import BASES, FORMULATIONS
-from .shell import _guarded, _key_help, main
+from .shell import _guarded, _key_help, main, output_options
 
 
 # ----------------------------------------------------------------------------
 @main.command(name="simulate")
 @click.argument("case", type=click.Path(dir_okay=False))
-@click.option("--out", required=True, type=click.Path(dir_okay=False),
+@click.option("--out", required=True, type=str,
               help="Output NetCDF file (time [s], mode, above_mass [m]; every variable with "
                    "units).")
 @click.option("--method", type=click.Choice(list(SOLVERS)), default=None,
@@ -33,13 +33,14 @@ from .shell import _guarded, _key_help, main
               help=f"{_key_help('modes')} (overrides solver.modes).")
 @click.option("--dt", type=float, default=None,
               help=f"{_key_help('dt')} (overrides solver.dt).")
-@click.option("--plot", "plot_dir", type=click.Path(file_okay=False), default=None,
+@click.option("--plot", "plot_dir", type=str, default=None,
               help="Folder for Fig. 5 (conveyance and rope point), Fig. 6 (q1..q6) and "
                    "Fig. 7 (energy [J] and its rate [W]).")
 @click.option("--csv", "csv", is_flag=True,
               help="Also write the scalar series [s, m, m/s, m/s^2] as CSV beside --out.")
 @click.option("--progress/--no-progress", default=None,
               help="Progress bar on stderr (default: only on a terminal).")
+@output_options
 @_guarded
 def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, dt, plot_dir,
                  csv, progress) -> None:
@@ -50,30 +51,28 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
 
     from ..analysis.response import simulate
     from ..analysis.summary import peak
-    from .casefile import load_case
     from .io import write_csv, write_netcdf
+    from .outputs import Outputs
+    from .runs import check_budget, load, run_settings
 
-    c = load_case(case)
-    res = simulate(c, method=method, formulation=formulation, basis=basis, modes=modes, dt=dt,
-                   elements=elements, order=order, progress=progress)
-    if plot_dir:
-        from . import plots
-
-        folder = Path(plot_dir)
-        plots.fig5_response(res, folder / "fig5.png")
-        plots.fig6_coordinates(res, folder / "fig6.png")
-        if res.energy is not None:
-            plots.fig7_energy(res.energy, folder / "fig7.png")
-    if csv:
-        k = res.kin
-        cols = [res.time, k.l, k.v, k.a, k.e, res.mass_displacement]
-        header = ["time", "length", "velocity", "acceleration", "excitation",
-                  "mass_displacement"]
-        for j, d in enumerate(res.above_mass):
-            header.append(f"displacement_above_mass_{d:g}")
-            cols.append(res.displacement_above_mass[:, j])
-        write_csv(Path(out).with_suffix(".csv"), header, cols)
-    write_netcdf(res.to_xarray(), out)
+    with Outputs("simulate") as plan:
+        plan.file("--out", out, "nc")
+        if csv:
+            plan.file("--csv", Path(out).with_suffix(".csv"), "csv", header=CSV_HEADER)
+        if plot_dir:
+            plan.folder("--plot", plot_dir, ["fig5.png", "fig6.png", "fig7.png"])
+        c = load(case, plan)
+        plan.ready()
+        settings, names = run_settings(c, method=method, formulation=formulation, basis=basis,
+                                       modes=modes, dt=dt, elements=elements, order=order)
+        check_budget(c, settings, names)
+        res = simulate(c, method=method, formulation=formulation, basis=basis, modes=modes,
+                       dt=dt, elements=elements, order=order, progress=progress)
+        if plot_dir:
+            _plots(res, plan["--plot"])
+        if csv:
+            _csv(res, plan["--csv"], write_csv)
+        write_netcdf(res.to_xarray(), plan["--out"])
     Ymax, t_max = peak(res.time, res.mass_displacement)
     click.echo(f"wrote {out}: {res.time.size} steps, {res.settings['method']} "
                f"({res.settings['formulation']}, {res.settings['basis']})", err=True)
@@ -81,10 +80,32 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
                f"l = {np.interp(t_max, res.time, res.kin.l):.2f} m")
 
 
+CSV_HEADER = "time,length,velocity,acceleration,excitation,mass_displacement"
+
+
+def _plots(res, folder) -> None:
+    from . import plots
+
+    plots.fig5_response(res, folder / "fig5.png")
+    plots.fig6_coordinates(res, folder / "fig6.png")
+    if res.energy is not None:
+        plots.fig7_energy(res.energy, folder / "fig7.png")
+
+
+def _csv(res, path, write_csv) -> None:
+    k = res.kin
+    cols = [res.time, k.l, k.v, k.a, k.e, res.mass_displacement]
+    header = CSV_HEADER.split(",")
+    for j, d in enumerate(res.above_mass):
+        header.append(f"displacement_above_mass_{d:g}")
+        cols.append(res.displacement_above_mass[:, j])
+    write_csv(path, header, cols)
+
+
 # ----------------------------------------------------------------------------
 @main.command()
 @click.argument("case", type=click.Path(dir_okay=False))
-@click.option("--out", required=True, type=click.Path(dir_okay=False),
+@click.option("--out", required=True, type=str,
               help="Output CSV, one row per direction: direction,fraction_energy_rate_negative,"
                    "energy_start,energy_end,verdict,... [J]; the energy series go to the "
                    "NetCDF file of the same name.")
@@ -95,10 +116,11 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
 @click.option("--modes", type=click.IntRange(min=1), default=None,
               help=f"{_key_help('modes')}.")
 @click.option("--dt", type=float, default=None, help=f"{_key_help('dt')}.")
-@click.option("--plot", "plot_dir", type=click.Path(file_okay=False), default=None,
+@click.option("--plot", "plot_dir", type=str, default=None,
               help="Folder for Fig. 8 (dE/dt when lowering and hoisting, by term).")
 @click.option("--progress/--no-progress", default=None,
               help="Progress bar on stderr (default: only on a terminal).")
+@output_options
 @_guarded
 def stability(case, out, amplitude, method, modes, dt, plot_dir, progress) -> None:
     """Free vibration along CASE's motion and its reverse: the sign of dE/dt [W]."""
@@ -106,24 +128,36 @@ def stability(case, out, amplitude, method, modes, dt, plot_dir, progress) -> No
     from pathlib import Path
 
     from ..analysis.stability import stability as run
-    from .casefile import load_case
     from .io import write_netcdf, write_table
+    from .outputs import Outputs
+    from .runs import check_budget, load, run_settings
 
-    c = load_case(case)
-    if not (math.isfinite(amplitude) and amplitude != 0):
-        raise ParameterError(f"`--amplitude` = {amplitude:g} m must be a non-zero number")
-    kw = {k: v for k, v in (("modes", modes), ("dt", dt)) if v is not None}
-    res = run(c, amplitude=amplitude, method=method, progress=progress, **kw)
     cols = ["direction", "fraction_energy_rate_negative", "energy_start", "energy_end",
             "verdict", "energy_max", "work_top_flux", "work_jerk", "work_guide",
             "fraction_energy_rate_paper_negative"]
-    rows = [[getattr(d, k) for k in cols] for d in res.directions]
-    if plot_dir:
-        from . import plots
+    with Outputs("stability") as plan:
+        plan.file("--out", out, "csv", header=",".join(cols))
+        plan.file("--out (its NetCDF sibling)", Path(out).with_suffix(".nc"), "nc")
+        if plot_dir:
+            plan.folder("--plot", plot_dir, ["fig8.png"])
+        c = load(case, plan)
+        if not (math.isfinite(amplitude) and amplitude != 0):
+            raise ParameterError(f"`--amplitude` = {amplitude:g} m must be a non-zero number")
+        if abs(amplitude) > c.hoist.L:
+            raise ParameterError(f"`--amplitude` = {amplitude:g} m is larger than the shaft "
+                                 f"(L = {c.hoist.L:g} m); use a small amplitude, e.g. 0.01")
+        plan.ready()
+        settings, names = run_settings(c, method=method, modes=modes, dt=dt)
+        check_budget(c, settings, names, runs=2)
+        kw = {k: v for k, v in (("modes", modes), ("dt", dt)) if v is not None}
+        res = run(c, amplitude=amplitude, method=method, progress=progress, **kw)
+        rows = [[getattr(d, k) for k in cols] for d in res.directions]
+        if plot_dir:
+            from . import plots
 
-        plots.fig8_stability(res, Path(plot_dir) / "fig8.png")
-    write_netcdf(res.to_xarray(), Path(out).with_suffix(".nc"))
-    write_table(out, cols, rows)
+            plots.fig8_stability(res, plan["--plot"] / "fig8.png")
+        write_netcdf(res.to_xarray(), plan["--out (its NetCDF sibling)"])
+        write_table(plan["--out"], cols, rows)
     click.echo(f"{'direction':<9} {'dE/dt<0':>8} {'E start [J]':>12} {'E end [J]':>12} "
                f"{'verdict':<8} main driver (work of the term)")
     for d in res.directions:

@@ -6,25 +6,30 @@ import click
 
 from ..errors import ParameterError
 from ..solvers import SOLVERS
-from .shell import _guarded, main
+from .shell import _guarded, main, output_options
 
 
 # ----------------------------------------------------------------------------
 @main.command()
-@click.option("--out", required=True, type=click.Path(file_okay=False),
+@click.option("--out", required=True, type=str,
               help="Folder for fig2…fig8 (PNG and SVG), their data (CSV, NetCDF) and "
                    "report.html.")
 @click.option("--progress/--no-progress", default=None,
               help="Progress bars on stderr (default: only on a terminal).")
+@output_options
 @_guarded
 def paper(out, progress) -> None:
     """Reproduce every figure and claim of the paper from scratch (its Section 4 case)."""
     import time
 
+    from .outputs import Outputs
     from .report import paper_report
 
     t0 = time.perf_counter()
-    claims = paper_report(out, progress=progress)
+    with Outputs("paper") as plan:
+        plan.folder("--out", out)
+        plan.ready()
+        claims = paper_report(plan["--out"], progress=progress)
     for c in claims:
         mark = "reproduced" if c.reproduced else "DIFFERS   "
         click.echo(f"{mark}  {c.claim}")
@@ -35,19 +40,30 @@ def paper(out, progress) -> None:
 
 @main.command()
 @click.argument("case", type=click.Path(dir_okay=False))
-@click.option("--out", required=True, type=click.Path(file_okay=False),
+@click.option("--out", required=True, type=str,
               help="Folder for the figures (PNG, SVG), data (NetCDF, CSV) and report.html.")
 @click.option("--method", type=click.Choice(list(SOLVERS)), default=None,
               help="Solver (default: the case's, modal).")
 @click.option("--progress/--no-progress", default=None,
               help="Progress bars on stderr (default: only on a terminal).")
+@output_options
 @_guarded
 def report(case, out, method, progress) -> None:
     """An engineering report of the hoist in CASE: frequencies, sway, energy, stability."""
-    from .casefile import load_case
-    from .report import case_report
+    from .budget import check_frequencies, check_grid
+    from .outputs import Outputs
+    from .report import REPORT_FILES, case_report
+    from .runs import check_budget, limit, load, run_settings
 
-    summary = case_report(load_case(case), out, method=method, progress=progress)
+    with Outputs("report") as plan:
+        plan.folder("--out", out, REPORT_FILES)
+        c = load(case, plan)
+        plan.ready()
+        settings, names = run_settings(c, method=method)
+        check_budget(c, settings, names, runs=3)
+        n_t = check_grid(c, {}, limit())
+        check_frequencies(4 * n_t, settings.modes, "exact", "solver.dt", limit())
+        summary = case_report(c, plan["--out"], method=method, progress=progress)
     click.echo(f"largest sway of the conveyance: {1e3 * summary['max_mass_displacement']:.2f} "
                f"mm at t = {summary['time_of_max']:.2f} s, "
                f"l = {summary['length_at_max']:.1f} m")
@@ -63,57 +79,132 @@ def report(case, out, method, progress) -> None:
               help="A case-file key and its values: START:STOP:NUM (evenly spaced, both ends "
                    "included) or a comma list, e.g. system.T0=1e4:1e5:10 [units of the key]. "
                    "Repeat for more keys; every combination runs.")
-@click.option("--out", required=True, type=click.Path(),
+@click.option("--out", required=True, type=str,
               help="Summary Dataset: NetCDF (.nc) or Zarr (.zarr). Finished cases are kept in "
                    "OUT.parts/ so that a re-run resumes.")
 @click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True,
-              help="Worker processes of the local dask cluster.")
+              help="Worker processes of the local dask cluster (at most 4 x the CPUs).")
 @click.option("--scheduler", default=None, metavar="tcp://HOST:8786",
               help="Use an existing dask.distributed scheduler instead of a local cluster.")
-@click.option("--plot", "plot_dir", type=click.Path(file_okay=False), default=None,
+@click.option("--plot", "plot_dir", type=str, default=None,
               help="Folder for max|Y| [m] against the varied keys.")
 @click.option("--progress/--no-progress", default=None,
               help="Progress bar on stderr (default: only on a terminal).")
+@output_options
 @_guarded
 def sweep_cmd(case, varies, out, workers, scheduler, plot_dir, progress) -> None:
-    """Every combination of the varied keys of CASE, run on dask.distributed."""
+    """Every combination of the varied keys of CASE, run on dask.distributed.
+
+    Exit status: 0 when every case ran; 3 when some cases failed (the summary is written,
+    the failed cases carry their message in `error`); 2 when every case was invalid; 1
+    when every case failed in the solver.
+    """
     from pathlib import Path
 
-    from .casefile import load_case
+    from .sweep import locked
+
+    lock = locked(Path(str(out) + ".parts"))
+    try:
+        n, failed = _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock)
+    finally:
+        lock.release()
+    click.echo(f"{n} cases, {failed} failed; wrote {out}", err=True)
+    if failed:
+        click.echo(f"hoistsim: {failed} of {n} cases failed (see the `error` variable); "
+                   "exit status 3", err=True)
+        raise SystemExit(3)
+
+
+def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock):
+    from pathlib import Path
+
+    from .budget import check_sweep
     from .io import write_netcdf, write_zarr
+    from .outputs import Outputs
+    from .runs import limit, load
     from .sweep import parse_vary, sweep
 
-    c = load_case(case)
-    grid = dict(parse_vary(v) for v in varies)
-    if len(grid) != len(varies):
-        raise ParameterError("`--vary` names the same key twice; give each key once")
-    out_p = Path(out)
-    if out_p.suffix not in (".nc", ".zarr"):
-        raise ParameterError(f"`--out` = {out!r} must end in .nc (NetCDF) or .zarr (Zarr)")
-    client = None
-    if scheduler:
-        from dask.distributed import Client
+    with Outputs("sweep") as plan:
+        suffix = Path(out).suffix
+        if suffix == ".zarr":
+            plan.folder("--out", out, kind="zarr")
+        elif suffix == ".nc" or not out:
+            plan.file("--out", out, "nc")
+        else:
+            raise ParameterError(f"`--out` = {out!r} must end in .nc (NetCDF) or .zarr (Zarr)")
+        if plot_dir:
+            plan.folder("--plot", plot_dir, ["sweep_max_mass_displacement.png"])
+        c = load(case, plan)
+        grid = dict(parse_vary(v) for v in varies)
+        if len(grid) != len(varies):
+            raise ParameterError("`--vary` names the same key twice; give each key once")
+        check_sweep({k: len(v) for k, v in grid.items()}, workers, limit())
+        _check_scheduler(scheduler)
+        plan.ready()
+        out_p = Path(out)
+        store = lock.acquire()
+        with _client(scheduler) as client:
+            ds = sweep(c.source, grid, client=client, workers=workers, store=store,
+                       base=c.path.parent if c.path else None, progress=progress)
+        n, failed = ds.attrs["n_cases"], ds.attrs["n_failed"]
+        if failed == n:
+            _all_failed(ds)
+        if out_p.suffix == ".zarr":
+            write_zarr(ds, plan["--out"])
+        else:
+            write_netcdf(ds, plan["--out"])
+        if plot_dir:
+            from . import plots
 
-        try:
-            client = Client(scheduler, timeout=10)
-        except OSError as err:
-            raise ParameterError(
-                f"`--scheduler` = {scheduler!r} cannot be reached: {err}"
-            ) from None
+            plots.sweep_map(ds, plan["--plot"] / "sweep_max_mass_displacement.png")
+    return n, failed
+
+
+def _all_failed(ds) -> None:
+    errors = [str(e) for e in ds["error"].values.ravel()]
+    invalid = all(e.startswith(("ParameterError", "CaseFileError")) for e in errors)
+    msg = (f"every one of the {len(errors)} cases failed, e.g. {errors[0][:300]}; nothing "
+           "was written")
+    if invalid:
+        raise ParameterError(f"`--vary`: {msg}")
+    from ..errors import SolverError
+
+    raise SolverError(msg)
+
+
+def _check_scheduler(scheduler) -> None:
+    if scheduler is None:
+        return
+    from urllib.parse import urlsplit
+
     try:
-        ds = sweep(c.source, grid, client=client, workers=workers,
-                   store=out_p.with_name(out_p.name + ".parts"),
-                   base=c.path.parent if c.path else None, progress=progress)
-    finally:
-        if client is not None:
-            client.close()
-    if out_p.suffix == ".zarr":
-        write_zarr(ds, out_p)
-    else:
-        write_netcdf(ds, out_p)
-    if plot_dir:
-        from . import plots
+        u = urlsplit(scheduler)
+        ok = u.scheme in ("tcp", "tls", "ws", "wss", "inproc") and bool(u.hostname) and \
+            (u.port is None or 0 < u.port < 65536)
+    except ValueError:
+        ok = False
+    if not ok:
+        raise ParameterError(f"`--scheduler` = {scheduler!r} is not a scheduler address; "
+                             "use tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786")
 
-        plots.sweep_map(ds, Path(plot_dir) / "sweep_max_mass_displacement.png")
-    click.echo(f"{ds.attrs['n_cases']} cases, {ds.attrs['n_failed']} failed; wrote {out}",
-               err=True)
+
+class _client:
+    """A dask client for ``--scheduler`` (None: sweep starts its own local cluster)."""
+
+    def __init__(self, scheduler) -> None:
+        self.scheduler, self.client = scheduler, None
+
+    def __enter__(self):
+        if self.scheduler:
+            from dask.distributed import Client
+
+            try:
+                self.client = Client(self.scheduler, timeout=10)
+            except (OSError, ValueError, TypeError, TimeoutError) as err:
+                raise ParameterError(
+                    f"`--scheduler` = {self.scheduler!r} cannot be reached: {err}") from None
+        return self.client
+
+    def __exit__(self, *exc) -> None:
+        if self.client is not None:
+            self.client.close()

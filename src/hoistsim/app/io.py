@@ -15,14 +15,17 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["atomic_path", "write_csv", "write_netcdf", "write_table", "write_zarr"]
+__all__ = ["atomic_path", "write_csv", "write_netcdf", "write_table", "write_zarr", "CREATOR"]
+
+#: the ``Creator`` recorded in plots (set by the output transaction: "hoistsim <command>")
+CREATOR = {"value": "hoistsim"}
 
 
 def _temporary_beside(path: Path) -> Path:
     """Create an empty, new file beside ``path`` with the mode a plain ``open`` would give
     it (0666 less the umask; ``tempfile.mkstemp`` would make it 0600)."""
     for _ in range(100):
-        tmp = path.with_name(f".{path.name[:200]}.{secrets.token_hex(4)}{path.suffix[:16]}")
+        tmp = path.with_name(f".hs-{secrets.token_hex(4)}.tmp")  # short: fits any legal name
         try:
             os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
         except FileExistsError:
@@ -75,11 +78,19 @@ def write_zarr(dataset, path: str | Path) -> None:
     temporary sibling directory, then renamed into place."""
     import shutil
 
+    from .outputs import MARKER
+
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
+    tmp = path.with_name(f".hs-{secrets.token_hex(4)}.tmp")
+    old = path.with_name(f".hs-{secrets.token_hex(4)}.tmp")
     try:
         dataset.to_zarr(tmp, zarr_format=2, consolidated=True)
-        shutil.rmtree(path, ignore_errors=True)
+        (tmp / MARKER).write_text('{"zarr": []}\n')
+        if os.path.lexists(path):
+            if not (path / MARKER).exists():  # never remove what hoistsim did not write
+                raise FileExistsError(f"{path} exists and is not a store written by hoistsim")
+            os.rename(path, old)
         tmp.rename(path)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+        shutil.rmtree(old, ignore_errors=True)

@@ -143,7 +143,8 @@ class Outputs:
                 t.replace_ok = ours is not None
                 clash = [] if ours is not None else [p.name]
             else:
-                clash = [n for n in t.names if os.path.lexists(p / n)
+                names = t.names or [n for n in os.listdir(p) if n != MARKER]
+                clash = [n for n in names if os.path.lexists(p / n)
                          and (ours is None or n not in ours)]
             if clash and not _OVERWRITE["on"]:
                 raise ParameterError(
@@ -227,8 +228,8 @@ class Outputs:
         stage = self._staging[Path(os.path.realpath(t.path.parent))]
         staged = stage / t.path.name
         if t.kind == "folder" and t.path.is_dir():
-            for name in [*t.names, MARKER]:
-                if (staged / name).exists():
+            for name in os.listdir(staged):
+                if name != MARKER:
                     os.replace(staged / name, t.path / name)
             _merge_marker(t.path, staged)
             return
@@ -314,7 +315,7 @@ def _mark(staged: Path, t: _Target, command: str) -> None:
         with netCDF4.Dataset(staged, "a") as ds:
             ds.setncattr("hoistsim_command", command)
     elif t.kind in ("folder", "zarr"):
-        names = t.names or sorted(n for n in os.listdir(staged) if n != MARKER)
+        names = sorted(n for n in os.listdir(staged) if n != MARKER)
         (staged / MARKER).write_text(json.dumps({command: names}) + "\n")
 
 

@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .io import atomic_path  # noqa: E402
+from .io import CREATOR, atomic_path  # noqa: E402
 
 _OURS = "_hoistsim_owned"
 
@@ -54,7 +54,8 @@ def _save(fig, path):
     for p in (path if isinstance(path, list | tuple) else [path]):
         with atomic_path(p) as tmp:
             fmt = Path(p).suffix.lstrip(".") or "png"
-            fig.savefig(tmp, dpi=150, bbox_inches="tight", format=fmt)
+            fig.savefig(tmp, dpi=150, bbox_inches="tight", format=fmt,
+                        metadata={"Creator": CREATOR["value"]})
     if getattr(fig, _OURS, False):
         plt.close(fig)
     return fig

@@ -30,6 +30,10 @@ from .io import atomic_path, write_csv, write_netcdf, write_table
 __all__ = ["Claim", "paper_report", "case_report", "PAPER_CASE"]
 
 PAPER_CASE = Path(__file__).resolve().parent / "data" / "paper.toml"
+#: the files :func:`case_report` writes into its folder
+REPORT_FILES = ["report.html", "simulate.nc", "stability.nc", "stability.csv"] + [
+    f"{n}.{e}" for n in ("frequencies", "response", "envelope", "energy", "stability")
+    for e in ("png", "svg")]
 
 
 @dataclass(frozen=True)

@@ -28,31 +28,118 @@ def _fail(message: str, status: int) -> None:
     sys.exit(status)
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP: raised so that every ``finally`` (temporaries) runs."""
+
+
+def _on_signal(signum, frame) -> None:
+    raise Terminated(signum)
+
+
+def _install_signal_handlers() -> None:
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGTERM, signal.SIGHUP):
+            signal.signal(sig, _on_signal)
+
+
+def _user_path_error(err: OSError) -> str | None:
+    """The message of an OSError on a path the user gave (None: not a user path)."""
+    if err.filename is None and err.errno is None:
+        return None
+    import os
+
+    where = f" {str(err.filename)!r}" if err.filename else ""
+    return (f"cannot write{where}: {err.strerror or os.strerror(err.errno or 0)}; choose "
+            "another place or free some space")
+
+
+def _interrupted(err: KeyboardInterrupt) -> None:
+    from .outputs import STATE
+
+    status = 143 if isinstance(err, Terminated) else 130
+    done = ("the outputs were complete and are kept" if STATE["committed"]
+            else "no output file was written")
+    _fail(f"interrupted; {done}", status)
+
+
 def _guarded(fn):
-    """Turn hoistsim's own errors into a message and an exit status, never a traceback."""
+    """Turn every failure into one message and an exit status: 2 for what the user can fix,
+    1 for a solver failure or a bug of ours (its traceback only under ``--debug``)."""
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
+        debug = bool((click.get_current_context().find_root().obj or {}).get("debug"))
+        _install_signal_handlers()
         try:
             return fn(*args, **kwargs)
         except ParameterError as err:
             _fail(str(err), 2)
-        except SolverError as err:
+        except (SolverError, HoistsimError) as err:
             _fail(str(err), 1)
-        except HoistsimError as err:
-            _fail(str(err), 1)
-        except KeyboardInterrupt:
-            _fail("interrupted; no output file was written", 130)
+        except KeyboardInterrupt as err:
+            _interrupted(err)
+        except MemoryError:
+            _fail("out of memory; reduce the problem size (see --max-memory) or free memory", 2)
+        except OSError as err:
+            if debug:
+                raise
+            msg = _user_path_error(err)
+            _fail(msg or f"internal error: {err}; rerun with --debug", 2 if msg else 1)
+        except Exception as err:  # a bug of ours
+            if debug:
+                raise
+            _fail(f"internal error ({type(err).__name__}: {err}); this is a bug, rerun with "
+                  "--debug for the traceback", 1)
 
     return wrapper
 
 
+def _store_meta(name):
+    def callback(ctx, param, value):
+        ctx.meta[f"hoistsim.{name}"] = value
+        if name == "overwrite":
+            from .outputs import overwrite_allowed
+
+            overwrite_allowed(value)
+        return value
+
+    return callback
+
+
+def output_options(fn):
+    """``--overwrite`` and ``--max-memory`` (read through :func:`max_memory`)."""
+    fn = click.option("--overwrite", is_flag=True, expose_value=False,
+                      callback=_store_meta("overwrite"),
+                      help="Replace existing outputs that hoistsim did not write.")(fn)
+    fn = click.option("--max-memory", metavar="SIZE", default=None, expose_value=False,
+                      callback=_store_meta("max_memory"),
+                      help="Memory budget, e.g. 8G or 500M (default: 1/4 of the "
+                           "machine's memory); larger problems are refused.")(fn)
+    return fn
+
+
+def max_memory() -> str | None:
+    return click.get_current_context().meta.get("hoistsim.max_memory")
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="hoistsim")
-def main() -> None:
+@click.option("--debug", is_flag=True, help="Show the traceback of an internal error.")
+@click.pass_context
+def main(ctx, debug) -> None:
     """Lateral (sway) dynamics of cable-guided hoists with time-varying rope length.
 
     Every quantity is in SI units: lengths [m], times [s], frequencies [rad/s],
     masses [kg], forces [N]. A case file (TOML) describes the hoist; see
-    examples/paper.toml. Bad input exits with status 2 and a message naming the key.
+    examples/paper.toml.
+
+    Exit status: 0 success; 1 a solver failure or an internal error (rerun with --debug);
+    2 bad input, an unwritable or existing output, or a problem over the budget (one message
+    naming the key or path and the fix; nothing written); 3 a sweep where some cases failed;
+    130 interrupted (SIGINT), 143 terminated (SIGTERM/SIGHUP): the outputs are then complete
+    or absent, never partial.
     """
+    ctx.obj = {"debug": debug}

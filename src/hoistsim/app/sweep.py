@@ -28,7 +28,13 @@ from ..analysis.variables import SUMMARY_VARIABLES, attrs
 from ..errors import ParameterError
 from .casefile import SCHEMA, case_from_dict
 
-__all__ = ["parse_vary", "sweep", "run_case", "SUMMARY_VARIABLES"]
+__all__ = ["parse_vary", "sweep", "run_case", "locked", "SUMMARY_VARIABLES"]
+
+#: values one ``--vary`` may list (the product is checked by app.budget.check_sweep)
+MAX_VALUES = 1_000_000
+#: errors that say nothing about the case: never cached, retried by the next run
+TRANSIENT = ("KilledWorker", "CancelledError", "MemoryError", "OSError", "TimeoutError",
+             "CommClosedError", "FutureCancelledError")
 
 
 
@@ -56,12 +62,30 @@ def parse_vary(spec: str) -> tuple[str, list]:
             ) from None
         if len(parts) != 3 or num < 1 or not (math.isfinite(start) and math.isfinite(stop)):
             raise ParameterError(f"`--vary {key}` = {text!r} must be START:STOP:NUM, NUM >= 1")
+        if num > MAX_VALUES:
+            raise ParameterError(f"`--vary {key}` asks for {num} values; a sweep takes at most "
+                                 f"{MAX_VALUES} values of one key: use a smaller NUM")
         values = list(np.linspace(start, stop, num))
     else:
         values = [_literal(v.strip()) for v in text.split(",") if v.strip()]
         if not values:
             raise ParameterError(f"`--vary {key}` has no values")
+    values = _typed(key, kind, values)
+    return key, values
+
+
+def _typed(key: str, kind: str, values: list) -> list:
+    def num(v):
+        try:
+            x = float(v)
+        except (TypeError, ValueError):
+            raise ParameterError(f"`--vary {key}` takes numbers, got {v!r}") from None
+        if not math.isfinite(x):
+            raise ParameterError(f"`--vary {key}` takes finite numbers, got {v!r}")
+        return x
+
     if kind == "integer":
+        values = [num(v) for v in values]
         if any(float(v) != int(float(v)) for v in values):
             raise ParameterError(f"`--vary {key}` takes whole numbers, got {values}")
         values = [int(float(v)) for v in values]
@@ -69,7 +93,7 @@ def parse_vary(spec: str) -> tuple[str, list]:
         if any(isinstance(v, str) for v in values):
             raise ParameterError(f"`--vary {key}` takes numbers, got {values}")
         values = [float(v) for v in values]
-    return key, values
+    return values
 
 
 def _literal(text: str):
@@ -188,8 +212,9 @@ def sweep(
         data = _apply(case_data, over)
         key = _key(data, settings)
         part = store / f"{key}.json" if store else None
-        if part is not None and part.exists():
-            done[idx] = json.loads(part.read_text())
+        cached = _read_part(part)
+        if cached is not None:
+            done[idx] = cached
         else:
             jobs[idx] = (data, key, part)
     if jobs:
@@ -219,8 +244,7 @@ def sweep(
                     summary["error"] = f"{type(err).__name__}: {err}"
                 done[idx] = summary
                 part = jobs[idx][2]
-                if part is not None and not summary["error"].startswith(("KilledWorker",
-                                                                        "CancelledError")):
+                if part is not None and not summary["error"].startswith(TRANSIENT):
                     _write_part(part, summary)
                 if bar is not None:
                     bar.update()
@@ -231,6 +255,54 @@ def sweep(
                 client.close()
                 cluster.close()
     return _dataset(grid, names, done)
+
+
+def _read_part(part: Path | None) -> dict | None:
+    """A finished case, or None when it is missing or unreadable (then it is recomputed)."""
+    if part is None or not part.exists():
+        return None
+    try:
+        data = json.loads(part.read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(data, dict) or "error" not in data:
+        return None
+    return data
+
+
+class locked:
+    """Hold an exclusive lock on the sweep's parts folder (created if missing): a second
+    sweep on the same ``--out`` waits, then reuses the finished parts."""
+
+    def __init__(self, store: Path) -> None:
+        self.store, self.fd = Path(store), None
+
+    def acquire(self) -> Path:
+        return self.__enter__()
+
+    def release(self) -> None:
+        if self.fd is not None:
+            self.__exit__()
+
+    def __enter__(self) -> Path:
+        import fcntl
+        import os
+        import sys
+
+        self.store.mkdir(exist_ok=True)
+        self.fd = os.open(self.store, os.O_RDONLY)
+        try:
+            fcntl.flock(self.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            print(f"hoistsim: waiting for another sweep writing {self.store}", file=sys.stderr)
+            fcntl.flock(self.fd, fcntl.LOCK_EX)
+        return self.store
+
+    def __exit__(self, *exc) -> None:
+        import os
+
+        os.close(self.fd)
+        self.fd = None
 
 
 def _write_part(path: Path, summary: dict) -> None:

@@ -1,0 +1,237 @@
+"""Problem-size budgets: estimate before allocating, refuse what would not fit.
+
+Every estimate is a closed form in float arithmetic (never ``int(inf)``), computed from
+the validated case and the CLI overrides before any array exists:
+
+* the time grid: ``n_t = t_end/dt + 1``;
+* memory of a run: ``n_t`` times the bytes one time step holds (solver state and, for the
+  modal solver, M, C, K of ``modes``², the quadrature arrays, the stored field and rope
+  points, the excitation's sines) plus what the solver builds once (the direct solver's
+  banded matrices);
+* ``--lengths``: the number of lengths; ``frequencies``: lengths × modes, and the work of
+  the root search (∝ modes²) or of the Chebyshev eigen-solve (∝ degree³);
+* a sweep: the product of the value counts; ``--workers`` at most 4 × the CPU count.
+
+The memory budget is a quarter of what this process may use — the smallest of the
+physical memory, the head-room under ``RLIMIT_AS`` and a cgroup ``memory.max`` — unless
+``--max-memory`` sets it.  Over it, :class:`~hoistsim.errors.ParameterError` names the
+key or option that makes the problem large, the estimate and the fix (exit 2).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+from ..errors import ParameterError
+
+__all__ = ["memory_budget", "check_run", "check_grid", "count_lengths", "check_frequencies",
+           "check_sweep", "MAX_WORK", "MAX_SINES"]
+
+#: operations a single command may plan (about an hour at 3e8 useful operations per second)
+MAX_WORK = 1e12
+#: sines an excitation may sum
+MAX_SINES = 10_000
+#: bookkeeping bytes per sweep case (futures, summaries, parts)
+_CASE_BYTES = 4096.0
+_DEFAULTS = {"modes": 20, "elements": 16, "order": 6}
+
+
+def _fmt(n: float) -> str:
+    if not math.isfinite(n):
+        return "an unbounded amount"
+    for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if n >= size:
+            return f"{n / size:.3g} {unit}"
+    return f"{n:.0f} B"
+
+
+def _available() -> float:
+    avail = float("inf")
+    try:
+        avail = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):  # pragma: no cover
+        pass
+    try:
+        import resource
+
+        soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if soft != resource.RLIM_INFINITY:
+            with open("/proc/self/statm") as fh:
+                used = int(fh.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+            avail = min(avail, max(soft - used, 0))
+    except (OSError, ValueError, ImportError):  # pragma: no cover
+        pass
+    try:
+        with open("/sys/fs/cgroup/memory.max") as fh:
+            text = fh.read().strip()
+        if text.isdigit():
+            avail = min(avail, float(text))
+    except OSError:
+        pass
+    return float(avail)
+
+
+def memory_budget(text: str | None = None) -> float:
+    """The budget [bytes]: ``--max-memory`` (e.g. ``8G``, ``500M``, ``1e9``) or 1/4 of what
+    this process may use."""
+    if text is None:
+        return _available() / 4
+    units = {"": 1, "K": 1e3, "M": 1e6, "G": 1e9, "T": 1e12}
+    s = str(text).strip().upper().removesuffix("B")
+    unit = s[-1:] if s[-1:] in "KMGT" else ""
+    try:
+        value = float(s[:-1] if unit else s) * units[unit]
+    except ValueError:
+        value = float("nan")
+    if not (math.isfinite(value) and value > 0):
+        raise ParameterError(f"`--max-memory` = {text!r} must be a size such as 8G, 500M or "
+                             "2e9 (bytes)")
+    return value
+
+
+def _refuse(key: str, value, need: float, limit: float, fix: str, what: str) -> None:
+    raise ParameterError(
+        f"`{key}` = {value} makes this run need about {_fmt(need)} of memory ({what}), over "
+        f"the budget of {_fmt(limit)}; {fix}, or raise --max-memory")
+
+
+def steps(case, dt: float, names: dict) -> float:
+    """Number of time samples ``t_end/dt + 1`` (float; refuses a non-finite one)."""
+    t_end = float(case.t_end)
+    n = t_end / dt + 1.0
+    if not math.isfinite(n):
+        key = names.get("t_end", "solver.t_end") if case.solver.t_end is not None \
+            else names.get("dt", "solver.dt")
+        raise ParameterError(f"`{key}`: t_end = {t_end:g} s with dt = {dt:g} s gives an "
+                             "unbounded number of time steps; use a shorter t_end or a "
+                             "larger dt")
+    return n
+
+
+def _time_key(case, names: dict) -> tuple[str, str]:
+    if case.solver.t_end is not None and names.get("dt") != "--dt":
+        return "solver.t_end", f"{case.t_end:g} s"
+    return names.get("dt", "solver.dt"), f"{names.get('dt_value', case.solver.dt):g} s"
+
+
+def _per_step(case, settings, n_sines: float) -> dict[str, tuple[float, object]]:
+    """Bytes one time step holds, by the key that makes them (float)."""
+    out = case.output
+    terms: dict[str, tuple[float, object]] = {}
+    n = float(settings.modes)
+    if settings.method == "direct":
+        e = float(settings.elements or _DEFAULTS["elements"])
+        p = float(settings.order or _DEFAULTS["order"])
+        big = "elements" if e / _DEFAULTS["elements"] >= p / _DEFAULTS["order"] else "order"
+        terms[big] = (8 * 4 * (e * p + 1), int(e if big == "elements" else p))
+        terms["modes"] = (8 * 4 * n, settings.modes)
+    else:
+        q = float(settings.quadrature or (2 * n + 12))
+        terms["modes"] = (8 * (3 * n * n + 9 * n), settings.modes)
+        if settings.quadrature is not None:
+            terms["quadrature"] = (8 * 2 * q * n, settings.quadrature)
+        else:
+            terms["modes"] = (terms["modes"][0] + 8 * 2 * q * n, settings.modes)
+    pts = (float(len(out.above_mass)), float(len(out.depths)))
+    terms["output.above_mass"] = (8 * 2 * pts[0] * (n + 3), f"{len(out.above_mass)} points")
+    terms["output.depths"] = (8 * 2 * pts[1] * (n + 3), f"{len(out.depths)} points")
+    terms["output.field_points"] = (8 * 2 * float(out.field_points) * (n + 1),
+                                    out.field_points)
+    terms["excitation.frequencies"] = (8 * 4 * n_sines, f"{int(n_sines)} sines")
+    terms["(time step)"] = (8 * 40.0, None)
+    return terms
+
+
+def _sines(case) -> float:
+    n = float(len(getattr(case.excitation, "frequencies", ()) or ()))
+    if n > MAX_SINES:
+        raise ParameterError(f"`excitation.frequencies` has {int(n)} sines; hoistsim sums at "
+                             f"most {MAX_SINES}: merge close frequencies or use kind = "
+                             "\"table\"")
+    return n
+
+
+def _solver_build(settings) -> float:
+    if settings.method != "direct":
+        return 0.0
+    e = float(settings.elements or _DEFAULTS["elements"])
+    p = float(settings.order or _DEFAULTS["order"])
+    return 8 * 3 * (e * p + 1) * (2 * p + 1) * 2
+
+
+def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float:
+    """Refuse a ``simulate``/``stability`` run over the budget; returns the estimate."""
+    n_t = steps(case, settings.dt, names)
+    terms = _per_step(case, settings, _sines(case))
+    per = sum(b for b, _ in terms.values())
+    build = _solver_build(settings)
+    need = runs * (n_t * per + build)
+    if need <= limit:
+        return need
+    if n_t * 8 * 40 * runs > limit:
+        key, value = _time_key(case, names)
+        _refuse(key, value, need, limit, "use a larger time step or a shorter run",
+                f"{n_t:.3g} time steps × {_fmt(per)}")
+    name, (b, value) = max(((k, v) for k, v in terms.items() if v[1] is not None),
+                           key=lambda kv: kv[1][0])
+    if build > n_t * b:
+        big = "elements" if float(settings.elements or 16) / 16 >= \
+            float(settings.order or 6) / 6 else "order"
+        name, value = big, getattr(settings, big)
+    key = names.get(name, name if "." in name else f"solver.{name}")
+    _refuse(key, value, need, limit, f"reduce `{key}`",
+            f"{n_t:.3g} time steps × {_fmt(per)}, {_fmt(build)} to build")
+    return need  # pragma: no cover
+
+
+def check_grid(case, names: dict, limit: float, per_step: float = 8 * 60.0) -> float:
+    """Refuse a time grid (``profile``, ``frequencies`` along the motion) over the budget."""
+    n_t = steps(case, case.solver.dt, names)
+    need = n_t * per_step
+    if need > limit:
+        key, value = _time_key(case, names)
+        _refuse(key, value, need, limit, "use a larger time step or a shorter run",
+                f"{n_t:.3g} time steps × {_fmt(per_step)}")
+    return n_t
+
+
+def count_lengths(start: float, stop: float, step: float, limit: float) -> float:
+    """Number of lengths of ``--lengths START:STOP:STEP`` (refused if it would not fit)."""
+    n = math.floor((stop - start) / step + 1e-9) + 2.0
+    if n * 8 * 64 > limit or not math.isfinite(n):
+        raise ParameterError(
+            f"`--lengths` = {start:g}:{stop:g}:{step:g} gives {n:.3g} lengths (about "
+            f"{_fmt(n * 8 * 64)}), over the budget of {_fmt(limit)}; use a larger STEP, "
+            "or raise --max-memory")
+    return n
+
+
+def check_frequencies(n_points: float, modes: int, method: str, key_points: str,
+                      limit: float) -> None:
+    """Refuse ``frequencies`` whose arrays or root search would not fit."""
+    m = float(modes)
+    need = n_points * m * 8 * 12
+    work = n_points * (8 * (2 * m + 20) ** 3 if method == "numerical" else 200 * m * m)
+    if need <= limit and work <= MAX_WORK:
+        return
+    key = "--modes" if m * m > n_points else key_points
+    raise ParameterError(
+        f"`{key}`: {n_points:.3g} points × {modes} modes ({method}) need about {_fmt(need)} "
+        f"of memory and {work:.2g} operations (budget {_fmt(limit)}, {MAX_WORK:.0e} "
+        f"operations); ask for fewer modes or points, or raise --max-memory")
+
+
+def check_sweep(counts: dict[str, int], workers: int, limit: float) -> float:
+    """Refuse a sweep with too many cases or workers; returns the number of cases."""
+    cases = math.prod(float(c) for c in counts.values())
+    if cases * _CASE_BYTES > limit:
+        raise ParameterError(
+            f"`--vary` gives {cases:.3g} cases ({' × '.join(map(str, counts.values()))}), "
+            f"about {_fmt(cases * _CASE_BYTES)} of bookkeeping, over the budget of "
+            f"{_fmt(limit)}; vary fewer values, or raise --max-memory")
+    cap = 4 * (os.cpu_count() or 1)
+    if workers > cap:
+        raise ParameterError(f"`--workers` = {workers} is more than 4 × the {os.cpu_count()} "
+                             f"CPUs of this machine; use at most {cap}")
+    return cases
