@@ -10,12 +10,23 @@ from .errors import ParameterError
 
 __all__ = ["read_two_columns"]
 
+_MAX_TABLE = 50 << 20  # 50 MiB: a million rows
+
 
 def read_two_columns(base: Path | None, name: str, file: str) -> tuple[np.ndarray, np.ndarray]:
     """The two numeric columns of the CSV ``file`` (relative to ``base``); an optional
     text header line and ``#`` comments are skipped.  ``name`` is the case-file key."""
+    import stat
+
     p = ((base or Path(".")) / file).resolve()
     try:
+        st = p.stat()
+        if not stat.S_ISREG(st.st_mode):
+            raise ParameterError(f"`{name}` = {file!r} is not a regular file; give the path of "
+                                 "a CSV file")
+        if st.st_size > _MAX_TABLE:
+            raise ParameterError(f"`{name}` = {file!r} is {st.st_size} bytes; a table may "
+                                 f"have at most {_MAX_TABLE} bytes")
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ParameterError(f"`{name}` = {file!r}: no such file ({p})") from None
@@ -49,3 +60,20 @@ def _numeric(line: str) -> bool:
     except ValueError:
         return False
     return True
+
+
+def smoothing_spline(table: str, t, y, lam):
+    """``scipy.interpolate.make_smoothing_spline``; its failures name ``table.smoothing``."""
+    from scipy.interpolate import make_smoothing_spline
+
+    try:
+        spline = make_smoothing_spline(t, y, lam=lam)
+        ok = np.all(np.isfinite(spline(t)))
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
+        raise ParameterError(f"`{table}.smoothing` = {lam!r}: the smoothing spline of "
+                             f"`{table}.file` cannot be built ({err}); use a smaller smoothing "
+                             "or 0") from None
+    if not ok:
+        raise ParameterError(f"`{table}.smoothing` = {lam!r} gives a non-finite spline of "
+                             f"`{table}.file`; use a smaller smoothing or 0")
+    return spline

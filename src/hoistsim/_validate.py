@@ -53,6 +53,11 @@ def time_table(name: str, t, y, label: str) -> tuple:
         raise ParameterError(f"`{name}` must hold at least 5 rows of two columns t [s], {label}")
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(y))):
         raise ParameterError(f"`{name}` holds a non-finite value; remove it")
+    big = max(float(np.max(np.abs(t))), float(np.max(np.abs(y))))
+    if big > 1e9:
+        raise ParameterError(f"`{name}` holds the value {big:g}, beyond any hoist (times up "
+                             "to 1e9 s, lengths and displacements up to 1e9 m); check the "
+                             "columns and their units")
     if np.any(np.diff(t) <= 0):
         raise ParameterError(f"`{name}`: times must be strictly increasing")
     return t, y

@@ -69,7 +69,9 @@ BUDGETS = {
                                       "output.above_mass"),
     "motion.v_max=1e-9": ({"motion.v_max": 1e-9}, SIMULATE, "motion.v_max|solver.dt"),
     "motion.a_max=1e-12": ({"motion.a_max": 1e-12}, SIMULATE, "motion.a_max|solver.dt"),
-    "motion.j_max=1e-9": ({"motion": {**_SCURVE, "j_max": 1e-9}}, SIMULATE,
+    # 1e-9 gives a 7830 s motion (78 000 steps at dt = 0.1 s): legal and within the budget,
+    # so it runs; 1e-18 gives 3e6 s, beyond any budget
+    "motion.j_max=1e-18": ({"motion": {**_SCURVE, "j_max": 1e-18}}, SIMULATE,
                           "motion.j_max|solver.dt"),
     "motion.duration=1e12": ({"motion": {"profile": "stationary", "l_start": 5.0,
                                          "duration": 1e12}}, SIMULATE,

@@ -97,7 +97,10 @@ class Case:
     path: Path | None = None
 
     def __post_init__(self) -> None:
+        from .sanity import check_case
+
         self.output.check(self.hoist)
+        check_case(self)
         if self.solver.t_end is None and self.solver.dt > self.motion.duration:
             raise ParameterError(
                 f"`solver.dt` = {self.solver.dt:g} s is longer than the motion "

@@ -22,6 +22,7 @@ from ..solvers.base import Trajectory
 from .case import Case
 from .energy import EnergyHistory, energy_history
 from .resonance import Crossing, resonance_crossings
+from .sanity import check_finite
 from .variables import ENERGY_VARIABLES, dataset
 
 __all__ = ["SimulationResult", "simulate"]
@@ -92,6 +93,7 @@ class SimulationResult:
         for name in ("time", "omega", "q", "q_dot", "mode_at_mass", "mass_displacement",
                      "above_mass", "displacement_above_mass", "depths", "displacement_at_depth"):
             getattr(self, name).flags.writeable = False
+        check_finite(self)  # a non-finite response is an error naming its likely cause
 
     @property
     def mode_contribution(self) -> np.ndarray:

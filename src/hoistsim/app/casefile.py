@@ -56,6 +56,9 @@ def load_case(path: str | Path) -> Case:
     text = _read_text(path)
     try:
         data = tomllib.loads(text)
+    except RecursionError:
+        raise CaseFileError(f"case file {str(path)!r} nests tables or arrays too deeply to be a "
+                            "case file; see examples/paper.toml") from None
     except tomllib.TOMLDecodeError as err:
         raise CaseFileError(
             f"case file {str(path)!r} is not valid TOML ({err}); check the quoting and the "
@@ -91,6 +94,7 @@ def _read_text(path: Path) -> str:
 def case_from_dict(data: dict, *, base: Path | None = None, path: Path | None = None) -> Case:
     """Validate a parsed case (``dict`` of tables) and build a :class:`Case`."""
     check_schema(data)
+    _check_sines(data.get("excitation"))
     try:
         hoist = Hoist(**data["system"])
         motion = build_motion(data["motion"], hoist, base)
@@ -104,6 +108,16 @@ def case_from_dict(data: dict, *, base: Path | None = None, path: Path | None = 
         raise
     except ParameterError as err:
         raise CaseFileError(str(err)) from None
+
+
+def _check_sines(body) -> None:
+    from .budget import MAX_SINES
+
+    for k in ("amplitudes", "frequencies", "phases"):
+        if isinstance(body, dict) and len(body.get(k) or ()) > MAX_SINES:
+            raise CaseFileError(f"`excitation.{k}` has {len(body[k])} sines; hoistsim sums at "
+                                f"most {MAX_SINES}: merge close frequencies or use kind = "
+                                "\"table\"")
 
 
 def _tuples(body: dict) -> dict:

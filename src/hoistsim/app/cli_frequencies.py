@@ -90,9 +90,9 @@ def frequencies(case, lengths, modes, method, accel, rail, rail_stiffness, const
     _refuse_unused(lengths, method, accel, rail, rail_stiffness)
     with Outputs("frequencies") as plan:
         plan.file("--out", out, "csv", header="length,omega_1" if lengths else "time,length")
-        if crossings_out:
+        if crossings_out is not None:
             plan.file("--crossings", crossings_out, "csv", header="mode,frequency,time")
-        if plot:
+        if plot is not None:
             plan.file("--plot", plot, "plot")
         c = load(case, plan)
         plan.ready()
@@ -252,7 +252,7 @@ def profile(case, out, plot) -> None:
 
     with Outputs("profile") as plan:
         plan.file("--out", out, "csv", header="time,length,velocity,acceleration")
-        if plot:
+        if plot is not None:
             plan.file("--plot", plot, "plot")
         c = load(case, plan)
         plan.ready()

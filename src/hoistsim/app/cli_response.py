@@ -59,7 +59,7 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
         plan.file("--out", out, "nc")
         if csv:
             plan.file("--csv", Path(out).with_suffix(".csv"), "csv", header=CSV_HEADER)
-        if plot_dir:
+        if plot_dir is not None:
             plan.folder("--plot", plot_dir, ["fig5.png", "fig6.png", "fig7.png"])
         c = load(case, plan)
         plan.ready()
@@ -138,7 +138,7 @@ def stability(case, out, amplitude, method, modes, dt, plot_dir, progress) -> No
     with Outputs("stability") as plan:
         plan.file("--out", out, "csv", header=",".join(cols))
         plan.file("--out (its NetCDF sibling)", Path(out).with_suffix(".nc"), "nc")
-        if plot_dir:
+        if plot_dir is not None:
             plan.folder("--plot", plot_dir, ["fig8.png"])
         c = load(case, plan)
         if not (math.isfinite(amplitude) and amplitude != 0):

@@ -132,7 +132,7 @@ def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock):
             plan.file("--out", out, "nc")
         else:
             raise ParameterError(f"`--out` = {out!r} must end in .nc (NetCDF) or .zarr (Zarr)")
-        if plot_dir:
+        if plot_dir is not None:
             plan.folder("--plot", plot_dir, ["sweep_max_mass_displacement.png"])
         c = load(case, plan)
         grid = dict(parse_vary(v) for v in varies)
@@ -148,6 +148,7 @@ def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock):
                        base=c.path.parent if c.path else None, progress=progress)
         n, failed = ds.attrs["n_cases"], ds.attrs["n_failed"]
         if failed == n:
+            lock.discard()
             _all_failed(ds)
         if out_p.suffix == ".zarr":
             write_zarr(ds, plan["--out"])

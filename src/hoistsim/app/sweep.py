@@ -284,11 +284,19 @@ class locked:
         if self.fd is not None:
             self.__exit__()
 
+    def discard(self) -> None:
+        """Remove the parts folder if this run created it (a sweep that wrote nothing)."""
+        import shutil
+
+        if getattr(self, "created", False):
+            shutil.rmtree(self.store, ignore_errors=True)
+
     def __enter__(self) -> Path:
         import fcntl
         import os
         import sys
 
+        self.created = not self.store.exists()
         self.store.mkdir(exist_ok=True)
         self.fd = os.open(self.store, os.O_RDONLY)
         try:

@@ -123,11 +123,11 @@ class TableExcitation(Excitation):
         t, e = val.time_table("excitation.file", self.t, self.e, "e [m]")
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "e", e)
-        from scipy.interpolate import make_smoothing_spline
+        from .._tables import smoothing_spline
 
         if self.smoothing is not None:
             val.non_negative("excitation.smoothing", self.smoothing)
-        object.__setattr__(self, "_spline", make_smoothing_spline(t, e, lam=self.smoothing))
+        object.__setattr__(self, "_spline", smoothing_spline("excitation", t, e, self.smoothing))
 
     def evaluate(self, t):
         t = np.asarray(t, dtype=float)

@@ -205,7 +205,9 @@ class Hoist:
         arr = np.asarray(l, dtype=float)
         bad = ~np.isfinite(arr) | (arr <= 0.0) | (arr > self.L * (1 + 1e-12))
         if np.any(bad):
-            x = arr[bad].flat[0]
+            wrong = arr[bad]
+            x = (wrong[np.isnan(wrong)].flat[0] if np.isnan(wrong).any()
+                 else wrong.flat[np.argmax(np.abs(wrong - self.L / 2))])
             raise ParameterError(
                 f"`{name}` = {x:g} m puts the conveyance outside the guide ropes: "
                 f"it needs 0 < l <= L = {self.L:g} m"
@@ -215,7 +217,7 @@ class Hoist:
         """Raise if ``a >= g`` anywhere (the hoisting rope would go slack)."""
         arr = np.asarray(a, dtype=float)
         if np.any(~np.isfinite(arr)) or np.any(arr >= self.g):
-            x = float(np.nanmax(np.where(np.isfinite(arr), arr, np.inf)))
+            x = float("nan") if np.isnan(arr).any() else float(np.max(arr))
             raise ParameterError(
                 f"`{name}` = {x:g} m/s^2 would make the hoisting rope slack "
                 f"(needs a < g = {self.g:g} m/s^2)"

@@ -252,11 +252,11 @@ class TableProfile:
             raise ParameterError("`motion.file`: every rope length l must be positive [m]")
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "l", l)
-        from scipy.interpolate import make_smoothing_spline
+        from .._tables import smoothing_spline
 
         if self.smoothing is not None:
             val.non_negative("motion.smoothing", self.smoothing)
-        object.__setattr__(self, "_spline", make_smoothing_spline(t, l, lam=self.smoothing))
+        object.__setattr__(self, "_spline", smoothing_spline("motion", t, l, self.smoothing))
 
     @property
     def duration(self) -> float:

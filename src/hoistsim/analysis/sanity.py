@@ -1,0 +1,74 @@
+"""Checks of a whole case and of a result: inputs beyond any hoist, outputs never finite.
+
+``check_case`` refuses (``ParameterError``, naming the key) an excitation or initial
+amplitude larger than the shaft and a requested rope point that the motion never pays
+out.  ``check_finite`` runs at the end of a computation and turns a non-finite result into
+an error naming the input that most likely caused it, instead of a file of NaN.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ParameterError, SolverError
+
+__all__ = ["check_case", "check_finite"]
+
+
+def _amplitudes(case) -> list[tuple[str, float]]:
+    out = []
+    amps = getattr(case.excitation, "amplitudes", None)
+    if amps is not None:
+        key = "excitation.amplitude" if len(amps) == 1 else "excitation.amplitudes"
+        out += [(key, abs(float(a))) for a in amps]
+    values = getattr(case.excitation, "e", None)
+    if values is not None:
+        out.append(("excitation.file", float(np.max(np.abs(values)))))
+    if case.initial.amplitude is not None:
+        out.append(("initial.amplitude", abs(float(case.initial.amplitude))))
+    return out
+
+
+def check_case(case) -> None:
+    """Raise for amplitudes beyond the shaft and rope points that are never paid out."""
+    L = case.hoist.L
+    for key, a in _amplitudes(case):
+        if a > L:
+            raise ParameterError(
+                f"`{key}` = {a:g} m is larger than the shaft (L = {L:g} m): the sway would "
+                "not be small and the numbers overflow; use an amplitude of centimetres")
+    given = (case.source.get("output") or {}).get("above_mass") if isinstance(
+        case.source.get("output"), dict) else None
+    if given is None or not case.output.above_mass:
+        return
+    t = np.linspace(0.0, float(case.motion.duration), 2001)
+    l_max = float(np.max(case.motion(t).length))
+    for k, d in enumerate(case.output.above_mass):
+        if d >= l_max:
+            raise ParameterError(
+                f"`output.above_mass[{k}]` = {d:g} m is never paid out: the rope below the "
+                f"head sheave is at most {l_max:g} m long during the motion; use a distance "
+                f"< {l_max:g} m")
+
+
+def check_finite(result) -> None:
+    """Raise unless the response and its energy are finite everywhere."""
+    arrays = {"mass displacement": result.mass_displacement, "orders q": result.q}
+    if result.energy is not None:
+        arrays["energy"] = result.energy.energy
+    bad = [name for name, a in arrays.items() if not np.all(np.isfinite(np.asarray(a)))]
+    if not bad:
+        return
+    case = result.case
+    big = sorted(_amplitudes(case), key=lambda kv: -kv[1])
+    cause = (f"; the largest input amplitude is `{big[0][0]}` = {big[0][1]:g} m"
+             if big else "")
+    raise SolverError(
+        f"the {bad[0]} is not finite (it overflows){cause}; check the amplitudes and "
+        f"`system.T0` = {case.hoist.T0:g} N, or use a smaller `solver.dt`")
+
+
+def checked(result):
+    """``check_finite`` that returns the result (for a one-line call)."""
+    check_finite(result)
+    return result
