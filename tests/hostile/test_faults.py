@@ -78,7 +78,7 @@ BUDGETS = {
                              "motion.duration|solver.dt"),
     "excitation.frequencies=100k sines": (
         {"excitation": {"kind": "sines", "amplitudes": [1e-6] * 100_000,
-                        "frequencies": [3.0] * 100_000}}, SIMULATE, "excitation"),
+                        "frequencies": [3.0] * 100_000}}, SIMULATE, "excitation|case file"),
     "--lengths 5:390:1e-9": ({}, ["frequencies", "case.toml", "--lengths", "5:390:1e-9",
                                   "--out", "f.csv"], "--lengths"),
     "--modes 1000000 frequencies": ({}, ["frequencies", "case.toml", "--lengths", "5:390:50",

@@ -136,8 +136,10 @@ def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock):
             plan.folder("--plot", plot_dir, ["sweep_max_mass_displacement.png"])
         c = load(case, plan)
         grid = dict(parse_vary(v) for v in varies)
-        if len(grid) != len(varies):
-            raise ParameterError("`--vary` names the same key twice; give each key once")
+        last = [k.split(".")[-1] for k in grid]
+        if len(grid) != len(varies) or len(set(last)) != len(last):
+            raise ParameterError(f"`--vary` names the same key (or last name) twice: {list(grid)}"
+                                 "; vary each once")
         check_sweep({k: len(v) for k, v in grid.items()}, workers, limit())
         _check_scheduler(scheduler)
         plan.ready()

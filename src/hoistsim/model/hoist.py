@@ -209,7 +209,7 @@ class Hoist:
             x = (wrong[np.isnan(wrong)].flat[0] if np.isnan(wrong).any()
                  else wrong.flat[np.argmax(np.abs(wrong - self.L / 2))])
             raise ParameterError(
-                f"`{name}` = {x:g} m puts the conveyance outside the guide ropes: "
+                f"`{name}` = {x:g} m puts the conveyance outside the guide ropes (l = {x:g} m): "
                 f"it needs 0 < l <= L = {self.L:g} m"
             )
 
