@@ -122,10 +122,11 @@ def test_direct_hoisting_from_the_anchor_is_stable_and_agrees():
     d = hs.simulate(case, method="direct", elements=12, order=6, progress=False)
     assert d.mass_displacement[0] == 0.0 and np.all(np.isfinite(d.trajectory.state))
     S = np.abs(d.mass_displacement).max()
-    # no spurious growth: the refined peak is docs/verification.md's 35.929616 mm (16 × 6
-    # elements, the whole ascent; its peak is at 39.87 s) — measured 2.3e-6 off with 12
+    # no spurious growth: the peak at 39.87 s is 35.91153 mm by the error-controlled direct
+    # solver (12 × 6 elements), 35.91143 mm by the modal solver with 40 modes (the Newmark
+    # value 35.9296 mm of the previous docs carried its first-order error at the corners)
     Y, _ = peak(d.time, d.mass_displacement)
-    assert Y == pytest.approx(35.929616e-3, rel=2e-5)
+    assert Y == pytest.approx(35.91148e-3, rel=2e-5)  # measured 1.5e-6 either way
     assert np.abs(m.mass_displacement - d.mass_displacement).max() < 1e-3 * S  # meas. 1.9e-4
 
 

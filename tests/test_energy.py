@@ -82,11 +82,14 @@ def test_energy_jumps_at_the_corners_of_a_trapezoid(short_cases):
     ("modal", 3e-6, 5e-14),  # measured 5.6e-7 (the sine projected on 20 modes), 4.7e-15
     ("direct", 2e-12, 1e-12),  # measured 2.4e-13, 9.2e-14
 ])
-def test_stationary_free_energy_is_conserved(method, initial, drift):
+@pytest.mark.parametrize("integrator,loss", [("newmark", None), ("auto", 5e-6)])
+def test_stationary_free_energy_is_conserved(method, initial, drift, integrator, loss):
     """No motion, no excitation: E is its initial value for all time.
 
     Average-acceleration Newmark conserves the discrete energy of a constant (M, K) exactly,
-    so E drifts only by round-off.  (Its rate, every term of which carries v, a or a
+    so E drifts only by round-off; the L-stable Radau IIA of ``auto`` loses a little of the
+    unresolved high modes' energy, within its tolerance (measured 7.9e-7 modal, 2.6e-7
+    direct at rtol 1e-4).  (Its rate, every term of which carries v, a or a
     derivative of ke, is identically zero here and tests nothing.)  E(0) is the strain
     energy of y = A sin(πx/l): ½ g (Aπ/l)² (m1 l/2 + rho1 l²/4), with Y = 0 (no guide term).
     """
@@ -96,13 +99,13 @@ def test_stationary_free_energy_is_conserved(method, initial, drift):
         "system": dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4),
         "motion": dict(profile="stationary", l_start=150.0, duration=20.0),
         "initial": dict(kind="sine", amplitude=0.01),
-        "solver": dict(dt=0.01),
+        "solver": dict(dt=0.01, integrator=integrator),
     })
     h, l, A = case.hoist, 150.0, 0.01
     E0 = 0.5 * h.g * (A * np.pi / l) ** 2 * (h.m1 * l / 2 + h.rho1 * l**2 / 4)
     E = hs.simulate(case, method=method, progress=False).energy.energy
     assert E[0] == pytest.approx(E0, rel=initial)
-    assert np.abs(E / E[0] - 1).max() < drift
+    assert np.abs(E / E[0] - 1).max() < (drift if loss is None else loss)
 
 
 def test_paper_formulation_has_no_energy():
@@ -122,7 +125,10 @@ def test_stability_of_the_paper_case():
     low, up = s.directions
     assert (low.direction, up.direction) == ("lowering", "hoisting")
     assert up.verdict == "unstable" and up.energy_end > 5 * up.energy_start
-    assert low.verdict == "mixed" and low.energy_end < 0.5 * low.energy_start
+    # the 5 m rope's energy drains through the sheave (E(60 s) = 0.035 E(0), measured); the
+    # stiffening guides pump the conveyance mode late (its energy grows like its frequency)
+    E, t = low.history.energy, low.history.time
+    assert low.verdict == "mixed" and E[np.searchsorted(t, 60.0)] < 0.1 * low.energy_start
     assert low.work_top_flux < 0 and low.work_guide > 0.5 * abs(low.work_top_flux)
     t = low.history.time
     late = t > 60.0

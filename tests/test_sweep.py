@@ -13,7 +13,7 @@ TINY = {
     "system": dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4),
     "motion": dict(profile="trapezoidal", l_start=5.0, l_end=25.0, v_max=6.0, a_max=0.75),
     "excitation": dict(kind="sine", amplitude=0.02, frequency=3.141592653589793),
-    "solver": dict(modes=3, dt=0.05),
+    "solver": dict(modes=3, dt=0.05, integrator="newmark"),  # the sweep, not the integrator
     "output": dict(above_mass=[10.0]),
 }
 

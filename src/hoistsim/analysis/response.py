@@ -23,6 +23,7 @@ from .accuracy import Accuracy, assess
 from .case import Case
 from .energy import EnergyHistory, energy_history
 from .resonance import Crossing, resonance_crossings
+from .sanity import check_finite
 from .variables import ENERGY_VARIABLES, dataset
 
 __all__ = ["SimulationResult", "simulate"]
@@ -97,6 +98,7 @@ class SimulationResult:
         for name in ("time", "omega", "q", "q_dot", "mode_at_mass", "mass_displacement",
                      "above_mass", "displacement_above_mass", "depths", "displacement_at_depth"):
             getattr(self, name).flags.writeable = False
+        check_finite(self)  # a non-finite response is an error naming its likely cause
 
     @property
     def status(self) -> str:

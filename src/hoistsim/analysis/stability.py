@@ -16,6 +16,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..model.excitation import NoExcitation
 from ..model.initial import InitialState
+from .accuracy import judged
 from .case import Case
 from .energy import EnergyHistory
 from .response import SimulationResult, simulate
@@ -36,6 +37,9 @@ class DirectionResult:
     fraction_energy_rate_paper_negative : float
         The same with the printed Eq. (29).
     energy_start, energy_end, energy_max : float [J]
+        ``energy_end`` and every other figure here are read up to ``accuracy.END_WINDOW`` s
+        before the end of a descent to the guide anchors, as the self-check reads the run
+        (the conveyance mode's energy grows like its frequency, without bound, there).
     work_top_flux, work_jerk, work_guide : float [J]
         Time integrals of the three terms of dE/dt (the jerk's includes the jumps of E
         at the corners of the profile, where the jerk is an impulse).
@@ -148,15 +152,18 @@ def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
                 "equation, so its field carries no consistent energy and no stability verdict; "
                 "use the consistent formulation or the direct solver"
             )
-        t = r.time
-        neg = float(np.mean(E.energy_rate < 0))
-        neg_paper = float(np.mean(E.energy_rate_paper < 0))
+        # judged like the run's self-check: a descent ends at the anchors, where the guide
+        # spring (and with it the conveyance mode's energy, E ∝ ω) grows without bound
+        k = judged(r.time, r.kin.l, c.hoist.L)
+        t, rate = r.time[k], E.energy_rate[k]
+        neg = float(np.mean(rate < 0))
+        neg_paper = float(np.mean(E.energy_rate_paper[k] < 0))
         verdict = "stable" if neg >= 0.95 else "unstable" if neg <= 0.05 else "mixed"
         out.append(DirectionResult(
-            _direction(c), neg, neg_paper, float(E.energy[0]), float(E.energy[-1]),
-            float(E.energy.max()), float(np.trapezoid(E.top_flux, t)),
-            float(np.trapezoid(E.jerk_term, t) + E.corner_jump.sum()),
-            float(np.trapezoid(E.guide_term, t)),
+            _direction(c), neg, neg_paper, float(E.energy[0]), float(E.energy[k][-1]),
+            float(E.energy[k].max()), float(np.trapezoid(E.top_flux[k], t)),
+            float(np.trapezoid(E.jerk_term[k], t) + E.corner_jump[k].sum()),
+            float(np.trapezoid(E.guide_term[k], t)),
             verdict, r, E,
         ))
     return StabilityResult(tuple(out), amplitude)
