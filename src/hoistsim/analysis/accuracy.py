@@ -4,7 +4,10 @@ A run is judged by two independent measures, both relative:
 
 ``time_error``
     the integrator's estimate of the global error of the conveyance's displacement,
-    ``max|ΔY| / max|Y|`` (Newmark-β: Richardson from the same run on every other step);
+    ``max|ΔY| / max|Y|`` (Newmark-β: Richardson from the same run on every other step;
+    ``auto``: the same run on the bisected steps);
+``truncation_error``
+    the same for the truncation of the modal basis (the run on 2/3 of the modes);
 ``energy_balance``
     ``max |E(t) − E(0) − ∫ dE/dt − corner jumps| / max E`` — the energy balance of the
     PDE, which a resolved solution closes and an unresolved or unstable one does not.
@@ -48,6 +51,8 @@ class Accuracy:
         The requested relative accuracy of Y.
     time_error : float or None
         Estimated ``max|ΔY| / max|Y|`` of the time integration (None: not estimated).
+    truncation_error : float or None
+        Estimated ``max|ΔY| / max|Y|`` of the truncation in modes (None: not estimated).
     energy_balance : float or None
         ``max |residual| / max E`` of the energy balance (None: no energy).
     warnings : tuple of str
@@ -56,6 +61,7 @@ class Accuracy:
 
     rtol: float
     time_error: float | None
+    truncation_error: float | None
     energy_balance: float | None
     warnings: tuple[str, ...] = ()
 
@@ -68,6 +74,8 @@ class Accuracy:
         """NetCDF attributes (NaN where a measure is not available)."""
         return {"rtol": self.rtol,
                 "error_estimate": np.nan if self.time_error is None else self.time_error,
+                "truncation_error": (np.nan if self.truncation_error is None
+                                     else self.truncation_error),
                 "energy_balance_error": (np.nan if self.energy_balance is None
                                          else self.energy_balance),
                 "reliable": int(self.reliable),
@@ -91,40 +99,43 @@ def resolved(time: np.ndarray, length: np.ndarray, hoist) -> np.ndarray:
     return 2.0 * omega_c * dt <= 1.0
 
 
-def assess(time, length, hoist, Y, Y_error, energy, settings) -> Accuracy:
+def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings) -> Accuracy:
     """The self-check of a run (arrays ``(n_t,)``); raises SolverError on a blow-up.
 
     Parameters
     ----------
     time, length : [s], [m]; hoist : Hoist
-    Y, Y_error : [m] the conveyance's displacement and the estimated error of it (or None)
+    Y, Y_error, Y_truncation : [m] the conveyance's displacement and the estimated errors
+        of it from the time integration and the truncation (or None)
     energy : EnergyHistory or None
     settings : SolverSettings
     """
     keep = judged(time, length, hoist.L)
     scale = float(np.max(np.abs(Y[keep]))) or 1.0
     time_error = None if Y_error is None else float(np.max(np.abs(Y_error[keep]))) / scale
+    truncation = (None if Y_truncation is None
+                  else float(np.max(np.abs(Y_truncation[keep]))) / scale)
     keep &= resolved(time, length, hoist)
     balance = None if energy is None else float(np.max(np.abs(energy.balance_residual[keep])))
     rtol = settings.rtol
+    step = (f"reduce `solver.dt` (now {settings.dt:g} s) or use integrator = \"auto\""
+            if settings.integrator == "newmark" else
+            f"lower `solver.rtol` (now {rtol:g})")
     what = []
     if time_error is not None and time_error > rtol:
-        what.append(f"the estimated error of the conveyance's sway is {time_error:.2g} of its "
-                    f"largest value, over `solver.rtol` = {rtol:g}")
+        what.append(f"the estimated time-integration error of the conveyance's sway is "
+                    f"{time_error:.2g} of its largest value, over `solver.rtol` = {rtol:g}; "
+                    f"{step}")
+    if truncation is not None and truncation > rtol:
+        what.append(f"the estimated truncation error of the conveyance's sway is "
+                    f"{truncation:.2g} of its largest value, over `solver.rtol` = {rtol:g}; "
+                    f"raise `solver.modes` (now {settings.modes}) or use method = \"direct\"")
     if balance is not None and balance > ENERGY_FACTOR * rtol:
         what.append(f"the energy balance closes only to {balance:.2g} of the largest energy, "
-                    f"over {ENERGY_FACTOR:g} x `solver.rtol`")
-    fix = _fix(settings)
-    warnings = tuple(f"{w}; {fix}" for w in what)
-    worst = max([e for e in (time_error, balance) if e is not None], default=0.0)
+                    f"over {ENERGY_FACTOR:g} x `solver.rtol`; {step}")
+    worst = max([e for e in (time_error, truncation, balance) if e is not None], default=0.0)
     if not np.isfinite(worst) or worst > BLOW_UP:
-        raise SolverError(
-            "the run did not converge (a blow-up): " + "; ".join(what or ["non-finite"])
-            + f"; no result is given. {fix[0].upper() + fix[1:]}"
-        )
-    return Accuracy(rtol, time_error, balance, warnings)
-
-
-def _fix(settings) -> str:
-    return (f"reduce `solver.dt` (now {settings.dt:g} s) or raise `solver.modes` "
-            f"(now {settings.modes})")
+        raise SolverError("the run did not converge (a blow-up): "
+                          + "; ".join(what or ["its result is not finite"])
+                          + "; no result is given")
+    return Accuracy(rtol, time_error, truncation, balance, tuple(what))

@@ -274,7 +274,7 @@ def _result(case: Case, settings, name: str, kin: Kinematics, model, traj) -> Si
     if traj.error is not None:
         e = traj.error
         Y_error = np.abs(model.mass_displacement(Trajectory(e, e, e, traj.beta, traj.gamma)))
-    accuracy = assess(time, kin.l, case.hoist, Y, Y_error, energy, settings)
+    accuracy = assess(time, kin.l, case.hoist, Y, Y_error, traj.truncation, energy, settings)
     omega = modified_frequencies(case.hoist, kin.l, settings.modes, accel=kin.a)
     description = {"method": name, "modes": settings.modes, "dt": settings.dt,
                    "t_end": float(time[-1]), "beta": traj.beta, "gamma": traj.gamma,

@@ -42,6 +42,9 @@ class Trajectory:
         (None where the integrator gives none).
     integrator : dict
         What the integrator did (name, steps, ...), for the NetCDF attributes.
+    truncation : ndarray or None
+        Estimated error of the conveyance's displacement [m] from the truncation of the
+        discretisation, ``(n_t,)`` (None where the solver gives none).
     """
 
     state: np.ndarray
@@ -51,6 +54,7 @@ class Trajectory:
     gamma: float
     error: np.ndarray | None = None
     integrator: dict = field(default_factory=dict)
+    truncation: np.ndarray | None = None
 
 
 @dataclass(frozen=True)

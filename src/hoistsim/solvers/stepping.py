@@ -33,10 +33,11 @@ TOLERANCE_FRACTION = 0.1
 
 def collocation_trajectory(system, time: np.ndarray, q0: np.ndarray, qd0: np.ndarray,
                            settings, breakpoints, amplitude: float,
-                           progress=None) -> Trajectory:
+                           progress=None, estimate: bool = True) -> Trajectory:
     """Integrate ``system`` (``system(t (k,)) -> M, C, K (k, n, n), F (k, n)``) from
     ``q0, qd0`` over ``time`` with error control; the state on ``time`` with its estimated
-    error.  ``amplitude`` [units of q] sets what counts as zero (``atol``)."""
+    error (``estimate=False``: the coarse run alone, no estimate).  ``amplitude`` [units of
+    q] sets what counts as zero (``atol``)."""
     from .integrators.collocation import integrate
 
     rtol = TOLERANCE_FRACTION * settings.rtol
@@ -47,6 +48,9 @@ def collocation_trajectory(system, time: np.ndarray, q0: np.ndarray, qd0: np.nda
     coarse = integrate(system, (t0, t1), q0, qd0, rtol=rtol, atol=atol, t_eval=time,
                        breakpoints=breakpoints, h_min=H_MIN, method="radau4",
                        progress=report)
+    if not estimate:
+        return Trajectory(coarse.q, coarse.qd, coarse.qdd, 0.25, 0.5, None,
+                          {"integrator": "auto", "steps": coarse.n_steps})
     fine_mesh = np.sort(np.concatenate([coarse.t_steps,
                                         0.5 * (coarse.t_steps[1:] + coarse.t_steps[:-1])]))
     fine = integrate(system, (t0, t1), q0, qd0, rtol=rtol, atol=atol, t_eval=time,

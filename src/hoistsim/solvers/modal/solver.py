@@ -3,6 +3,8 @@ field its coordinates describe (for the outputs and the energy balance)."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ...errors import ParameterError
@@ -24,6 +26,9 @@ __all__ = ["ModalSolver", "ModalModel", "SOLVER", "make_basis", "galerkin_model"
 BASES = {"true": TrueModeBasis, "amm": AssumedModeBasis}
 #: points of the Gauss rule on which the energy of the field is integrated
 ENERGY_QUADRATURE = 64
+#: the algebraic rate n^-p of the truncation error of Y in the number of modes, as measured
+#: near the guide anchors (paper's case: 20 → 30 → 45 modes give 7.7e-3, 3.4e-3, 1.2e-3)
+TRUNCATION_RATE = 2.0
 
 
 def make_basis(hoist: Hoist, n: int, formulation: str | None, basis: str | None):
@@ -51,9 +56,9 @@ class ModalModel:
     """
 
     def __init__(self, hoist: Hoist, kin: Kinematics, settings, initial: InitialState,
-                 prescribed=None) -> None:
+                 prescribed=None, estimate: bool = True) -> None:
         self.hoist, self.kin, self.settings, self.initial = hoist, kin, settings, initial
-        self.prescribed = prescribed
+        self.prescribed, self.estimate = prescribed, estimate
         self.galerkin = galerkin_model(hoist, kin, settings.modes,
                                        formulation=settings.formulation, basis=settings.basis,
                                        quadrature=settings.quadrature)
@@ -70,7 +75,22 @@ class ModalModel:
     def integrate(self, progress=None) -> Trajectory:
         """March with the integrator the settings name (:mod:`hoistsim.solvers.stepping`)."""
         run = {"newmark": self._newmark, "auto": self._collocation}[self.settings.integrator]
-        return run(progress)
+        traj = run(progress)
+        if not self.estimate or self.printed or self.galerkin.n < 3:
+            return traj
+        return replace(traj, truncation=self._truncation(traj))
+
+    def _truncation(self, traj: Trajectory) -> np.ndarray:
+        """The truncation error of Y [m], ``(n_t,)``: from the same run on ``m = 2n/3``
+        modes, ``|Y_n − Y_m| / ((n/m)^p − 1)`` with the rate ``p`` = :data:`TRUNCATION_RATE`
+        measured where the truncation concentrates (the last metres before the anchors;
+        mid-shaft the frozen spectrum converges like n^-3: docs/verification.md §3.1)."""
+        n = self.galerkin.n
+        m = max(2, round(2 * n / 3))
+        smaller = ModalModel(self.hoist, self.kin, self.settings.replace(modes=m),
+                             self.initial, self.prescribed, estimate=False)
+        diff = self.mass_displacement(traj) - smaller.mass_displacement(smaller.integrate())
+        return np.abs(diff) / ((n / m) ** TRUNCATION_RATE - 1.0)
 
     def system(self, t: np.ndarray):
         """M, C, K ``(k, n, n)`` and F ``(k, n)`` at any times ``t (k,)`` [s]."""
@@ -89,7 +109,7 @@ class ModalModel:
         amplitude = max(np.abs(self.kin.e).max(), abs(self.initial.amplitude or 0.0))
         return collocation_trajectory(self.system, t, q0, qd0, self.settings,
                                       self.prescribed.breakpoints(t[0], t[-1]), amplitude,
-                                      progress)
+                                      progress, estimate=self.estimate)
 
     def _newmark(self, progress=None) -> Trajectory:
         """Assemble M, C, K, F on the grid and march with Newmark-β."""
@@ -99,6 +119,8 @@ class ModalModel:
         done = (lambda k: progress(nt + k)) if progress else None
         t, b, g = self.kin.time, self.settings.beta, self.settings.gamma
         res = newmark(t, M, C, K, F, q0, qd0, beta=b, gamma=g, progress=done)
+        if not self.estimate:
+            return Trajectory(res.q, res.q_dot, res.q_ddot, res.beta, res.gamma)
         # the same on every other step: the Richardson estimate of the time error
         half = slice(None, None, 2)
         coarse = newmark(t[half], M[half], C[half], K[half], F[half], q0, qd0, beta=b, gamma=g)

@@ -1,0 +1,126 @@
+"""Work–precision study (on demand, not a test): error of the conveyance's sway against wall
+time, Newmark-β against the error-controlled Radau IIA collocation, both solvers.
+
+    python benchmarks/work_precision.py [--quick]
+
+Writes docs/figures/work_precision.png and prints the table of docs/verification.md §7.
+The error is max|ΔY| / max|Y| on the 0.01 s output grid against a truth, leaving out the
+last 0.1 s of a run that ends at the guide anchors.  To separate the time error from the
+truncation in modes, every modal run of a case uses the same number of modes as its truth
+(the modal solver at rtol = 1e-9); that truth is cross-checked against the direct solver
+at tight tolerance (the difference is the modal truncation, reported beside) and against
+Newmark's Richardson extrapolation.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import hoistsim as hs
+from hoistsim.analysis.accuracy import judged
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def cases():
+    paper = hs.load_case(ROOT / "examples" / "paper.toml")
+    hoisting = hs.case_from_dict({
+        "system": dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4),
+        "motion": dict(profile="trapezoidal", l_start=395.0, l_end=5.0, v_max=6.0, a_max=0.75),
+        "excitation": dict(kind="sine", amplitude=0.02, frequency=np.pi),
+    })
+    free = paper.replace(excitation=hs.NoExcitation(),
+                         initial=hs.InitialState(kind="sine", amplitude=0.01))
+    deep = hs.case_from_dict({
+        "system": dict(rho1=6.0, rho2=4.0, m1=9000.0, L=1000.0, T0=1.2e5,
+                       guide_stiffness="exact"),
+        "motion": dict(profile="trapezoidal", l_start=980.0, l_end=20.0, v_max=12.0,
+                       a_max=1.0),
+        "excitation": dict(kind="sines", amplitudes=[0.01, 0.005], frequencies=[2.0, 5.0]),
+    })
+    return {"paper's case (lowering 5 → 395 m)": paper,
+            "paper's hoist hoisting 395 → 5 m": hoisting,
+            "free descent from 5 m": free,
+            "deep hoist hoisting 980 → 20 m": deep}
+
+
+def run(case, **settings):
+    t0 = time.perf_counter()
+    r = hs.simulate(case, progress=False, **settings)
+    return r, time.perf_counter() - t0
+
+
+def error(r, truth) -> float:
+    keep = judged(truth.time, truth.kin.l, truth.case.hoist.L)
+    Y0 = truth.mass_displacement[keep]
+    return float(np.max(np.abs(r.mass_displacement[keep] - Y0)) / np.max(np.abs(Y0)))
+
+
+def with_solver(case, **solver):
+    return case.replace(solver=case.solver.replace(**solver))
+
+
+def study(quick: bool):
+    rows, curves = [], {}
+    dts = (0.01, 0.005, 0.0025) if quick else (0.01, 0.005, 0.0025, 0.00125)
+    rtols = (1e-2, 1e-3, 1e-4, 1e-5) if quick else (1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7)
+    for name, case in cases().items():
+        case = with_solver(case, modes=20, dt=0.01)
+        truth, _ = run(with_solver(case, rtol=1e-9))
+        for method in ("modal", "direct"):
+            nm, au = [], []
+            for dt in dts:
+                r, w = run(with_solver(case, integrator="newmark", dt=dt), method=method)
+                nm.append((w, error(r, truth)))
+                rows.append((name, method, f"newmark dt = {dt:g} s", nm[-1][1], w))
+            for rtol in (rtols if method == "modal" else rtols[1:3]):
+                r, w = run(with_solver(case, rtol=rtol), method=method)
+                au.append((w, error(r, truth), r.accuracy.time_error))
+                rows.append((name, method, f"auto rtol = {rtol:g}", au[-1][1], w,
+                             au[-1][2]))
+            curves[(name, method)] = (nm, au)
+        direct, w = run(with_solver(case, rtol=1e-6), method="direct")
+        rows.append((name, "direct vs modal truth", "rtol = 1e-6", error(direct, truth), w))
+    return rows, curves
+
+
+def figure(curves, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = sorted({k[0] for k in curves}, key=list(cases()).index)
+    fig, axes = plt.subplots(2, 2, figsize=(10, 8))
+    for ax, name in zip(axes.ravel(), names, strict=True):
+        for method, colour in (("modal", "C0"), ("direct", "C3")):
+            nm, au = curves[(name, method)]
+            ax.loglog([w for w, _ in nm], [e for _, e in nm], "s--", color=colour,
+                      label=f"{method}, Newmark-β (dt halved)")
+            ax.loglog([w for w, *_ in au], [e for _, e, *_ in au], "o-", color=colour,
+                      label=f"{method}, auto (Radau IIA, rtol)")
+        ax.axhline(1e-4, color="0.5", lw=0.8, ls=":")
+        ax.set_title(name, fontsize=10)
+        ax.set_xlabel("wall time [s]")
+        ax.set_ylabel("max|ΔY| / max|Y|")
+        ax.grid(alpha=0.3, which="both")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle("Work–precision: error of the conveyance's sway against wall time "
+                 "(20 modes; 2 cores)", fontsize=11)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+
+
+if __name__ == "__main__":
+    rows, curves = study("--quick" in sys.argv)
+    print("| case | solver | integrator | error | wall [s] | self-estimate |")
+    print("|---|---|---|---|---|---|")
+    for row in rows:
+        est = f"{row[5]:.2g}" if len(row) > 5 and row[5] is not None else ""
+        print(f"| {row[0]} | {row[1]} | {row[2]} | {row[3]:.2g} | {row[4]:.2f} | {est} |")
+    figure(curves, ROOT / "docs" / "figures" / "work_precision.png")
+    print("wrote docs/figures/work_precision.png")
