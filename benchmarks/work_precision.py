@@ -9,7 +9,9 @@ last 0.1 s of a run that ends at the guide anchors.  To separate the time error 
 truncation in modes, every modal run of a case uses the same number of modes as its truth
 (the modal solver at rtol = 1e-9); that truth is cross-checked against the direct solver
 at tight tolerance (the difference is the modal truncation, reported beside) and against
-Newmark's Richardson extrapolation.
+Newmark's Richardson extrapolation.  Every wall time includes the run's own self-check
+(the Richardson or bisected-step run for the time error, the run on 2/3 of the modes for
+the truncation).
 """
 
 from __future__ import annotations
@@ -77,14 +79,14 @@ def study(quick: bool):
                 r, w = run(with_solver(case, integrator="newmark", dt=dt), method=method)
                 nm.append((w, error(r, truth)))
                 rows.append((name, method, f"newmark dt = {dt:g} s", nm[-1][1], w))
-            for rtol in (rtols if method == "modal" else rtols[1:3]):
+            for rtol in (rtols if method == "modal" else (1e-4,)):
                 r, w = run(with_solver(case, rtol=rtol), method=method)
                 au.append((w, error(r, truth), r.accuracy.time_error))
                 rows.append((name, method, f"auto rtol = {rtol:g}", au[-1][1], w,
                              au[-1][2]))
             curves[(name, method)] = (nm, au)
-        direct, w = run(with_solver(case, rtol=1e-6), method="direct")
-        rows.append((name, "direct vs modal truth", "rtol = 1e-6", error(direct, truth), w))
+        direct, w = run(with_solver(case, rtol=1e-5), method="direct")
+        rows.append((name, "direct vs modal truth", "rtol = 1e-5", error(direct, truth), w))
     return rows, curves
 
 

@@ -33,7 +33,9 @@ def paper(out, progress) -> None:
     for c in claims:
         mark = "reproduced" if c.reproduced else "DIFFERS   "
         click.echo(f"{mark}  {c.claim}")
-        click.echo(f"            hoistsim: {c.computed}")
+        click.echo(f"            hoistsim: {c.computed}"
+                   + ("" if c.reliable else "  (UNRELIABLE: the self-check is over tolerance)"))
+    warn(sorted({w for c in claims for w in c.warnings}))
     click.echo(f"wrote {out}/report.html and fig2…fig8 in {time.perf_counter() - t0:.1f} s",
                err=True)
 

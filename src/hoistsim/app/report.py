@@ -44,6 +44,11 @@ class Claim:
     computed: str
     reproduced: bool
     reason: str
+    warnings: tuple[str, ...] = ()  # the self-check of the run behind it, if over tolerance
+
+    @property
+    def reliable(self) -> bool:
+        return not self.warnings
 
 
 def _figure(name: str, out: Path, draw) -> list[Path]:
@@ -171,20 +176,24 @@ def _paper_claims(case, res, stab, lengths, om, cable, rail) -> list[Claim]:
               len(six) == 2, "ω6(l) has its minimum (2.81 rad/s at 382 m) below π."),
         Claim("The amplitudes of q1…q6 are of the same order of magnitude (Fig. 6).",
               "max|q_i| = " + ", ".join(f"{p * 1e3:.0f}" for p in peaks) + " mm",
-              bool(peaks.max() / peaks.min() < 10), "Each order is excited at its crossing."),
+              bool(peaks.max() / peaks.min() < 10), "Each order is excited at its crossing.",
+              res.warnings),
         Claim("The conveyance's displacement first increases, then decreases (Fig. 5a).",
               f"max|Y| = {Ymax * 1e3:.2f} mm at t = {tmax:.2f} s; Y = 0 at the anchors",
-              bool(10.0 < tmax < 70.0), "The guide stiffness is lowest mid-shaft."),
+              bool(10.0 < tmax < 70.0), "The guide stiffness is lowest mid-shaft.",
+              res.warnings),
         Claim("dE/dt is always negative during downward movement: stable (Fig. 8a).",
               f"dE/dt < 0 for {100 * low.fraction_energy_rate_negative:.0f} % of the descent; "
               f"E {low.energy_start:.3g} → {low.energy_end:.3g} J",
               low.verdict == "stable",
               "The printed Eq. (29) has no power of the time-varying guide stiffness: from "
-              f"t ≈ 40 s the stiffening guides pump {low.work_guide:.3f} J into the conveyance."),
+              f"t ≈ 40 s the stiffening guides pump {low.work_guide:.3f} J into the conveyance.",
+              low.warnings),
         Claim("dE/dt is always positive during upward movement: unstable (Fig. 8b).",
               f"dE/dt > 0 for {100 * (1 - up.fraction_energy_rate_negative):.0f} % of the "
               f"ascent; E {up.energy_start:.3g} → {up.energy_end:.3g} J",
-              up.verdict == "unstable", "Head-sheave flux and guide stiffness both feed it."),
+              up.verdict == "unstable", "Head-sheave flux and guide stiffness both feed it.",
+              up.warnings),
     ]
 
 
@@ -192,7 +201,9 @@ def _paper_sections(out, claims, res, printed, case) -> list[tuple[str, str]]:
     rows = "".join(
         f"<tr><td>{html.escape(c.claim)}</td><td>{html.escape(c.computed)}</td>"
         f"<td class='{'ok' if c.reproduced else 'no'}'>"
-        f"{'reproduced' if c.reproduced else 'differs'}</td><td>{html.escape(c.reason)}</td></tr>"
+        f"{'reproduced' if c.reproduced else 'differs'}"
+        f"{'' if c.reliable else ' (unreliable: ' + html.escape('; '.join(c.warnings)) + ')'}"
+        f"</td><td>{html.escape(c.reason)}</td></tr>"
         for c in claims)
     table = ("<table><tr><th>the paper says</th><th>hoistsim computed</th><th></th>"
              f"<th>why</th></tr>{rows}</table>")
