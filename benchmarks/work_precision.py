@@ -59,7 +59,8 @@ def run(case, **settings):
 def error(r, truth) -> float:
     keep = judged(truth.time, truth.kin.l, truth.case.hoist.L)
     Y0 = truth.mass_displacement[keep]
-    return float(np.max(np.abs(r.mass_displacement[keep] - Y0)) / np.max(np.abs(Y0)))
+    Y = np.interp(truth.time, r.time, r.mass_displacement)[keep]  # finer grids hold these times
+    return float(np.max(np.abs(Y - Y0)) / np.max(np.abs(Y0)))
 
 
 def with_solver(case, **solver):

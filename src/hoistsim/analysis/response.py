@@ -220,6 +220,8 @@ def simulate(
     dt: float | None = None,
     elements: int | None = None,
     order: int | None = None,
+    integrator: str | None = None,
+    rtol: float | None = None,
     progress: bool | None = None,
 ) -> SimulationResult:
     """Lateral response of the hoist in ``case`` along its motion.
@@ -240,11 +242,16 @@ def simulate(
         Overrides ``solver.dt`` [s].
     elements, order : int, optional
         Direct only: spectral elements and their polynomial order.
+    integrator : {"auto", "newmark"}, optional
+        Overrides ``solver.integrator`` (:mod:`hoistsim.solvers.stepping`).
+    rtol : float, optional
+        Overrides ``solver.rtol``, the requested accuracy relative to max|Y|.
     progress : bool or None
         Show a progress bar on stderr; None: only on a terminal.
     """
     settings = case.solver.replace(method=method, formulation=formulation, basis=basis,
-                                   modes=modes, dt=dt, elements=elements, order=order)
+                                   modes=modes, dt=dt, elements=elements, order=order,
+                                   integrator=integrator, rtol=rtol)
     case = case.replace(solver=settings) if settings is not case.solver else case
     solver = get_solver(settings.method)
     time = case.time_grid()

@@ -6,6 +6,7 @@ import click
 
 from ..errors import ParameterError
 from ..solvers import SOLVERS
+from ..solvers.integrators import INTEGRATORS
 from ..solvers.settings import BASES, FORMULATIONS
 from .shell import _guarded, _key_help, main, output_options, warn
 
@@ -33,6 +34,11 @@ from .shell import _guarded, _key_help, main, output_options, warn
               help=f"{_key_help('modes')} (overrides solver.modes).")
 @click.option("--dt", type=float, default=None,
               help=f"{_key_help('dt')} (overrides solver.dt).")
+@click.option("--integrator", type=click.Choice(list(INTEGRATORS)), default=None,
+              help="; ".join(f"{k}: {d}" for k, d in INTEGRATORS.items())
+                   + " (overrides solver.integrator).")
+@click.option("--rtol", type=float, default=None,
+              help=f"{_key_help('rtol')} (overrides solver.rtol).")
 @click.option("--plot", "plot_dir", type=str, default=None,
               help="Folder for Fig. 5 (conveyance and rope point), Fig. 6 (q1..q6) and "
                    "Fig. 7 (energy [J] and its rate [W]).")
@@ -42,7 +48,8 @@ from .shell import _guarded, _key_help, main, output_options, warn
               help="Progress bar on stderr (default: only on a terminal).")
 @output_options
 @_guarded
-def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, dt, plot_dir,
+def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, dt, integrator,
+                 rtol, plot_dir,
                  csv, progress) -> None:
     """Lateral response of the hoist in CASE along its motion (NetCDF, optional CSV, plots)."""
     from pathlib import Path
@@ -64,10 +71,12 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
         c = load(case, plan)
         plan.ready()
         settings, names = run_settings(c, method=method, formulation=formulation, basis=basis,
-                                       modes=modes, dt=dt, elements=elements, order=order)
+                                       modes=modes, dt=dt, elements=elements, order=order,
+                                       integrator=integrator, rtol=rtol)
         check_budget(c, settings, names)
         res = simulate(c, method=method, formulation=formulation, basis=basis, modes=modes,
-                       dt=dt, elements=elements, order=order, progress=progress)
+                       dt=dt, elements=elements, order=order, integrator=integrator,
+                       rtol=rtol, progress=progress)
         if plot_dir:
             _plots(res, plan["--plot"])
         if csv:
@@ -117,13 +126,19 @@ def _csv(res, path, write_csv) -> None:
 @click.option("--modes", type=click.IntRange(min=1), default=None,
               help=f"{_key_help('modes')}.")
 @click.option("--dt", type=float, default=None, help=f"{_key_help('dt')}.")
+@click.option("--integrator", type=click.Choice(list(INTEGRATORS)), default=None,
+              help="; ".join(f"{k}: {d}" for k, d in INTEGRATORS.items())
+                   + " (overrides solver.integrator).")
+@click.option("--rtol", type=float, default=None,
+              help=f"{_key_help('rtol')} (overrides solver.rtol).")
 @click.option("--plot", "plot_dir", type=str, default=None,
               help="Folder for Fig. 8 (dE/dt when lowering and hoisting, by term).")
 @click.option("--progress/--no-progress", default=None,
               help="Progress bar on stderr (default: only on a terminal).")
 @output_options
 @_guarded
-def stability(case, out, amplitude, method, modes, dt, plot_dir, progress) -> None:
+def stability(case, out, amplitude, method, modes, dt, integrator, rtol, plot_dir,
+              progress) -> None:
     """Free vibration along CASE's motion and its reverse: the sign of dE/dt [W]."""
     import math
     from pathlib import Path
@@ -147,9 +162,11 @@ def stability(case, out, amplitude, method, modes, dt, plot_dir, progress) -> No
             raise ParameterError(f"`--amplitude` = {amplitude:g} m is larger than the shaft "
                                  f"(L = {c.hoist.L:g} m); use a small amplitude, e.g. 0.01")
         plan.ready()
-        settings, names = run_settings(c, method=method, modes=modes, dt=dt)
+        settings, names = run_settings(c, method=method, modes=modes, dt=dt,
+                                       integrator=integrator, rtol=rtol)
         check_budget(c, settings, names, runs=2)
-        kw = {k: v for k, v in (("modes", modes), ("dt", dt)) if v is not None}
+        kw = {k: v for k, v in (("modes", modes), ("dt", dt), ("integrator", integrator),
+                                ("rtol", rtol)) if v is not None}
         res = run(c, amplitude=amplitude, method=method, progress=progress, **kw)
         cols, rows = res.table()
         if plot_dir:

@@ -48,6 +48,8 @@ class SolverSettings:
     rtol : float
         Requested accuracy of the sway relative to its largest value; every run checks
         itself against it (:mod:`hoistsim.analysis.accuracy`).
+    atol : float or None
+        [m] what counts as zero for the error control of ``integrator = "auto"``.
     beta, gamma : float
         Newmark parameters (average acceleration: 1/4, 1/2).
     quadrature : int or None
@@ -70,6 +72,9 @@ class SolverSettings:
                           choices=tuple(INTEGRATORS))
     rtol: float = key(1e-4, kind=NUMBER, help="requested accuracy of the sway, relative to "
                       "its largest value (the self-check warns beyond it)")
+    atol: float | None = key(None, kind=NUMBER, unit="m",
+                             help="what counts as zero in the sway (default: rtol/10 times "
+                                  "the excitation or initial amplitude)")
     beta: float = key(0.25, kind=NUMBER, help="Newmark beta")
     gamma: float = key(0.5, kind=NUMBER, help="Newmark gamma")
     quadrature: int | None = key(None, kind=INTEGER,
@@ -105,6 +110,8 @@ class SolverSettings:
             raise ParameterError(f"`solver.rtol` = {rtol:g} must be below 1 (it is relative to "
                                  "the largest sway); e.g. rtol = 1e-4")
         object.__setattr__(self, "rtol", rtol)
+        if self.atol is not None:
+            object.__setattr__(self, "atol", val.positive("solver.atol", self.atol, "m"))
         beta, gamma = val.finite("solver.beta", self.beta), val.finite("solver.gamma", self.gamma)
         if not 0.0 <= beta <= 0.5:
             raise ParameterError(f"`solver.beta` = {beta:g} must lie in [0, 0.5]; 0.25 is standard")

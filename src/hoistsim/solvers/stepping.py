@@ -41,7 +41,7 @@ def collocation_trajectory(system, time: np.ndarray, q0: np.ndarray, qd0: np.nda
     from .integrators.collocation import integrate
 
     rtol = TOLERANCE_FRACTION * settings.rtol
-    atol = rtol * max(amplitude, 1e-12)
+    atol = settings.atol if settings.atol is not None else rtol * max(amplitude, 1e-12)
     t0, t1 = float(time[0]), float(time[-1])
     total = t1 - t0
     report = (lambda t: progress(int(time.size * (t - t0) / total))) if progress else None
