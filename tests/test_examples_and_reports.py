@@ -37,7 +37,11 @@ def test_paper_command_reproduces_the_figures_and_claims(tmp_path):
     html = (out / "report.html").read_text()
     assert html.count("data:image/png;base64,") >= 8  # self-contained
     assert "Where hoistsim departs from the printed equations" in html
-    assert html.count(">reproduced<") == 8 and html.count(">differs<") == 1
+    assert html.count(">reproduced") == 8 and html.count(">differs") == 1
+    # the claims on the sway and the energy rest on 20 modes, whose truncation in the last
+    # metres before the anchors is over rtol: they are marked, and the warning printed
+    assert html.count("(unreliable: the estimated truncation error") == 4
+    assert "UNRELIABLE" in r.stdout and "hoistsim: warning:" in r.stderr
     # the claim's numbers against the trapezoid's closed form, not against its own text: from
     # rest at l0, l = l0 + a t²/2 until v_max, then l0 + v²/2a + v (t − v/a)
     toml = tomllib.loads(PAPER_CASE.read_text())  # the case the command runs
