@@ -76,18 +76,19 @@ def study(quick: bool):
         truth, _ = run(with_solver(case, rtol=1e-9))
         for method in ("modal", "direct"):
             nm, au = [], []
-            for dt in dts:
+            for dt in (dts if method == "modal" else dts[:2]):
                 r, w = run(with_solver(case, integrator="newmark", dt=dt), method=method)
                 nm.append((w, error(r, truth)))
                 rows.append((name, method, f"newmark dt = {dt:g} s", nm[-1][1], w))
+                print(*rows[-1], flush=True)
             for rtol in (rtols if method == "modal" else (1e-4,)):
                 r, w = run(with_solver(case, rtol=rtol), method=method)
                 au.append((w, error(r, truth), r.accuracy.time_error))
                 rows.append((name, method, f"auto rtol = {rtol:g}", au[-1][1], w,
                              au[-1][2]))
+                print(*rows[-1], flush=True)
             curves[(name, method)] = (nm, au)
-        direct, w = run(with_solver(case, rtol=1e-5), method="direct")
-        rows.append((name, "direct vs modal truth", "rtol = 1e-5", error(direct, truth), w))
+
     return rows, curves
 
 

@@ -23,7 +23,8 @@ class _Required:
 REQUIRED = _Required()
 
 __all__ = [
-    "REQUIRED", "KeySpec", "key", "keys_of", "NUMBER", "INTEGER", "STRING", "NUMBERS", "TABLE",
+    "kind_builder", "REQUIRED", "KeySpec", "key", "keys_of", "NUMBER", "INTEGER", "STRING",
+    "NUMBERS", "TABLE",
 ]
 
 NUMBER = "number"
@@ -105,3 +106,31 @@ def keys_of(cls) -> dict[str, KeySpec]:
         out[f.name] = KeySpec(f.name, meta["kind"], meta["unit"], meta["help"], default,
                               tuple(meta["choices"]))
     return out
+
+
+def kind_builder(table: str, selector: str, body: dict, kinds: dict, default=None):
+    """The builder of the kind a table names, after checking its keys against that kind.
+
+    ``kinds`` maps each kind to ``(keys it needs, keys it may take besides, builder)``;
+    ``selector`` is the key that names the kind (``profile``, ``kind``).  Raises a
+    ParameterError naming the key when the kind is unknown, lacks a key it needs or is given
+    one it does not use.
+    """
+    from .errors import ParameterError
+
+    kind = body.get(selector, default)
+    if kind not in kinds:
+        raise ParameterError(f"`{table}.{selector}` = {kind!r} is not known; use one of "
+                             + ", ".join(f'"{k}"' for k in kinds))
+    needs, may, build = kinds[kind]
+    for name in needs:
+        if name not in body:
+            raise ParameterError(f"`{table}.{name}` is missing; {selector} = \"{kind}\" "
+                                 "needs it")
+    for name in body:
+        if name != selector and name not in needs + may:
+            raise ParameterError(
+                f"`{table}.{name}` is not used by {selector} = \"{kind}\"; remove it"
+                + (f" (that {selector} takes {', '.join(needs + may)})" if needs + may else "")
+            )
+    return build

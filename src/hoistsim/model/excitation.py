@@ -13,7 +13,7 @@ from typing import ClassVar
 import numpy as np
 
 from .. import _validate as val
-from .._schema import NUMBER, NUMBERS, STRING, KeySpec
+from .._schema import NUMBER, NUMBERS, STRING, KeySpec, kind_builder
 from .._tables import read_two_columns
 from ..errors import ParameterError
 
@@ -178,20 +178,4 @@ EXCITATION_KEYS: dict[str, KeySpec] = {k.name: k for k in (
 
 def build_excitation(body: dict, base=None) -> Excitation:
     """The excitation an ``[excitation]`` table describes (keys already type-checked)."""
-    kind = body.get("kind", "none")
-    if kind not in EXCITATIONS:
-        raise ParameterError(
-            f"`excitation.kind` = {kind!r} is not known; use one of "
-            + ", ".join(f'"{k}"' for k in EXCITATIONS)
-        )
-    needs, may, build = EXCITATIONS[kind]
-    for name in needs:
-        if name not in body:
-            raise ParameterError(f"`excitation.{name}` is missing; kind = \"{kind}\" needs it")
-    for name in body:
-        if name != "kind" and name not in needs + may:
-            raise ParameterError(
-                f"`excitation.{name}` is not used by kind = \"{kind}\"; remove it"
-                + (f" (that kind takes {', '.join(needs + may)})" if needs + may else "")
-            )
-    return build(body, base)
+    return kind_builder("excitation", "kind", body, EXCITATIONS, "none")(body, base)

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._schema import NUMBER, STRING, KeySpec
+from .._schema import NUMBER, STRING, KeySpec, kind_builder
 from .._tables import read_two_columns
 from ..errors import ParameterError
 from .motion import TableProfile, s_curve, stationary, trapezoidal
@@ -89,20 +89,4 @@ def build_motion(body: dict, hoist, base=None):
         Naming the key when a profile lacks a key it needs, is given one it does not use,
         or describes an impossible motion for ``hoist``.
     """
-    profile = body["profile"]
-    if profile not in PROFILES:
-        raise ParameterError(
-            f"`motion.profile` = {profile!r} is not known; use one of "
-            + ", ".join(f'"{p}"' for p in PROFILES)
-        )
-    needs, may, build = PROFILES[profile]
-    for name in needs:
-        if name not in body:
-            raise ParameterError(f"`motion.{name}` is missing; profile = \"{profile}\" needs it")
-    for name in body:
-        if name != "profile" and name not in needs + may:
-            raise ParameterError(
-                f"`motion.{name}` is not used by profile = \"{profile}\"; remove it (that "
-                f"profile takes {', '.join(needs + may)})"
-            )
-    return build(body, hoist, base)
+    return kind_builder("motion", "profile", body, PROFILES)(body, hoist, base)
