@@ -195,7 +195,8 @@ def fig8_stability(stability_result, path=None, *, ax=None):
         a.axhline(0.0, color="0.5", lw=0.5)
         a.set_ylabel("dE/dt [W]")
         a.set_title(f"{d.direction}: dE/dt < 0 for {100 * d.fraction_energy_rate_negative:.0f} % "
-                    f"of the time, E {d.energy_start:.3g} → {d.energy_end:.3g} J ({d.verdict})",
+                    f"of the time, E {d.energy_start:.3g} → {d.energy_end:.3g} J "
+                    f"({d.stated_verdict})",
                     fontsize=9)
         a.grid(alpha=0.3)
         lim = np.nanpercentile(np.abs(h.energy_rate), 99.5)
