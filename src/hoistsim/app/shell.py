@@ -63,8 +63,14 @@ def _user_path_error(err: OSError) -> str | None:
 
 
 def _interrupted(err: KeyboardInterrupt) -> None:
+    import signal
+
     from .outputs import STATE
 
+    # one interrupt is enough: a second one during the shutdown must not end the process by
+    # the signal's default action instead of the documented status
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, signal.SIG_IGN)
     status = 143 if isinstance(err, Terminated) else 130
     done = ("the outputs were complete and are kept" if STATE["committed"]
             else "no output file was written")

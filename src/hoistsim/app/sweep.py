@@ -218,6 +218,11 @@ def sweep(
         else:
             jobs[idx] = (data, key, part)
     if jobs:
+        import os
+
+        # the workers inherit it: an interrupted sweep must not print their tracebacks of a
+        # scheduler that went away (the sweep says what happened, once)
+        os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "critical")
         from dask.distributed import Client, LocalCluster, as_completed
 
         own = client is None
