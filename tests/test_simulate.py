@@ -116,7 +116,7 @@ def test_initial_sine_shape_at_rest(method, atol):
 
 def test_to_xarray_contract(paper_result):
     ds = paper_result.to_xarray()
-    assert set(ds.dims) == {"time", "mode", "above_mass"}
+    assert set(ds.dims) == {"time", "mode", "above_mass", "axis"}  # axis: load_force (#13)
     for name, dims in {"length": ("time",), "velocity": ("time",), "acceleration": ("time",),
                        "excitation": ("time",), "omega": ("time", "mode"),
                        "q": ("time", "mode"), "mass_displacement": ("time",),

@@ -31,7 +31,7 @@ import numpy as np
 
 from ..errors import SolverError
 
-__all__ = ["Accuracy", "assess", "END_WINDOW", "ENERGY_FACTOR"]
+__all__ = ["Accuracy", "assess", "merge_accuracy", "END_WINDOW", "ENERGY_FACTOR"]
 
 #: seconds before the end of a descent to the anchors that the self-check leaves out [s]
 END_WINDOW = 0.1
@@ -139,3 +139,16 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings) -> A
                           + "; ".join(what or ["its result is not finite"])
                           + "; no result is given")
     return Accuracy(rtol, time_error, truncation, balance, tuple(what))
+
+
+def merge_accuracy(x: Accuracy, y: Accuracy) -> Accuracy:
+    """The self-check of a run on two axes: the worse of each measure, every warning (those
+    of axis y named so)."""
+    def worse(a, b):
+        known = [v for v in (a, b) if v is not None]
+        return max(known) if known else None
+
+    return Accuracy(x.rtol, worse(x.time_error, y.time_error),
+                    worse(x.truncation_error, y.truncation_error),
+                    worse(x.energy_balance, y.energy_balance),
+                    x.warnings + tuple(f"on axis y, {w}" for w in y.warnings))

@@ -15,6 +15,7 @@ from ..errors import ParameterError
 from ..model.excitation import Excitation, NoExcitation
 from ..model.hoist import Hoist
 from ..model.initial import InitialState
+from ..model.loads import Load
 from ..model.motion import time_grid
 from ..solvers.settings import SolverSettings
 
@@ -82,6 +83,8 @@ class Case:
     solver : SolverSettings
     output : OutputSettings
     initial : InitialState
+    loads : tuple of Load
+        The lateral loads (:mod:`hoistsim.model.loads`), each along axis "x" or "y".
     source : dict
         The parsed case file, as read (for provenance in output files).
     path : Path or None
@@ -93,6 +96,7 @@ class Case:
     solver: SolverSettings = dataclasses.field(default_factory=SolverSettings)
     output: OutputSettings = dataclasses.field(default_factory=OutputSettings)
     initial: InitialState = dataclasses.field(default_factory=InitialState)
+    loads: tuple = ()
     source: dict = dataclasses.field(default_factory=dict, compare=False)
     path: Path | None = None
 
@@ -100,6 +104,11 @@ class Case:
         from .sanity import check_case
 
         self.output.check(self.hoist)
+        object.__setattr__(self, "loads", tuple(self.loads))
+        for k, load in enumerate(self.loads):
+            if not isinstance(load, Load):
+                raise ParameterError(f"`loads[{k}]` = {load!r} is not a load of "
+                                     "hoistsim.model.loads")
         check_case(self)
         if self.solver.t_end is None and self.solver.dt > self.motion.duration:
             raise ParameterError(
@@ -124,6 +133,7 @@ class Case:
         """The case file as TOML-like text (for NetCDF attributes)."""
         lines = []
         for table, body in self.source.items():
-            lines.append(f"[{table}]")
-            lines += [f"{k} = {v!r}" for k, v in body.items()]
+            for item in body if isinstance(body, list) else [body]:
+                lines.append(f"[[{table}]]" if isinstance(body, list) else f"[{table}]")
+                lines += [f"{k} = {v!r}" for k, v in item.items()]
         return "\n".join(lines)

@@ -10,6 +10,7 @@ volume balance (docs/theory.md §9); with ``V0 = ė + v y_x(0)``:
     dE/dt = (ρ1 v/2) V0² − (v/2) T1(0) y_x(0)² − T1(0) y_x(0) ė        (top boundary)
             − (ȧ/2) ∫₀^l [m1 + ρ1 (l − x)] y_x² dx                      (jerk)
             + (dke/dt) Y²                                               (guide stiffness)
+            + ∫₀^l f Dy/Dt dx + F Ẏ                                     (lateral loads)
 
 The printed Eq. (29) adds ``v T1(l) y_x(l)²`` (the boundary x = l is a material point,
 where the conveyance equation cancels every flux), multiplies the jerk term by
@@ -23,6 +24,7 @@ head sheave); :func:`energy_history` combines them, once, inside the solve.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,7 +34,7 @@ from ..model.jet import Jet
 from ..model.kinematics import Kinematics
 from ..solvers.base import EnergyTerms
 
-__all__ = ["EnergyHistory", "energy_history"]
+__all__ = ["EnergyHistory", "energy_history", "add_energies"]
 
 
 @dataclass(frozen=True)
@@ -47,9 +49,9 @@ class EnergyHistory:
     kinetic_rope, strain_rope, kinetic_mass, guide_spring : [J]
         Its four parts.
     energy_rate : [W]
-        The corrected control-volume rate, ``top_flux + jerk_term + guide_term``.
-    top_flux, jerk_term, guide_term : [W]
-        Its three terms.
+        The corrected control-volume rate, ``top_flux + jerk_term + guide_term + load_term``.
+    top_flux, jerk_term, guide_term, load_term : [W]
+        Its four terms (``load_term``: the power of the lateral loads, docs/loads.md §4).
     energy_rate_numeric : [W]
         Fourth-order central differences of ``energy`` (second order next to the ends): on a
         short rope E oscillates at twice its mode frequencies, and a second-order difference
@@ -76,6 +78,11 @@ class EnergyHistory:
     energy_rate_numeric: np.ndarray
     energy_rate_paper: np.ndarray
     corner_jump: np.ndarray
+    load_term: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.load_term is None:
+            object.__setattr__(self, "load_term", np.zeros_like(self.energy))
 
     @property
     def balance_residual(self) -> np.ndarray:
@@ -116,6 +123,7 @@ class EnergyHistory:
             "energy_rate_top_flux": self.top_flux,
             "energy_rate_jerk": self.jerk_term,
             "energy_rate_guide": self.guide_term,
+            "energy_rate_loads": self.load_term,
             "energy_rate_numeric": self.energy_rate_numeric,
             "energy_rate_paper": self.energy_rate_paper,
             "energy_corner_jump": self.corner_jump,
@@ -147,7 +155,8 @@ def energy_history(hoist: Hoist, kin: Kinematics, terms: EnergyTerms) -> EnergyH
     top = 0.5 * h.rho1 * v * V0**2 - 0.5 * v * T0 * yx0**2 - T0 * yx0 * kin.ed
     jerk_term = -(jerk / (h.g - a)) * f.strain_rope  # −(ȧ/2)∫[m1 + ρ1(l − x)] y_x² dx
     guide_term = _ke_rate(h, kin) * f.Y**2
-    rate = top + jerk_term + guide_term
+    load_term = np.zeros_like(E) if f.load_power is None else f.load_power
+    rate = top + jerk_term + guide_term + load_term
     # as printed: the same top terms, + v T1(l) y_x(l)², and the jerk term with (g − a)
     # inside the integral, i.e. −(ȧ/2) ∫ T1 y_x² dx = −ȧ · strain_rope
     paper = top + v * Tl * f.slope_at_mass**2 - jerk * f.strain_rope
@@ -159,7 +168,7 @@ def energy_history(hoist: Hoist, kin: Kinematics, terms: EnergyTerms) -> EnergyH
     # T1 ∝ (g − a): ΔE = ½ ∫ ΔT1 y_x² = −Δa · strain / (g − a) with the state after the jump
     jump[1:][corner] = -(da[corner] / (h.g - a[1:][corner])) * f.strain_rope[1:][corner]
     return EnergyHistory(kin.time, E, f.kinetic_rope, f.strain_rope, kinetic_mass, guide_spring,
-                         rate, top, jerk_term, guide_term, numeric, paper, jump)
+                         rate, top, jerk_term, guide_term, numeric, paper, jump, load_term)
 
 
 def _derivative(y: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -177,3 +186,13 @@ def _ke_rate(h, kin) -> np.ndarray:
     w = h.guide_compliance(Jet(kin.l, kin.v, kin.a))
     w_f = np.maximum(w.f, PIN_COMPLIANCE)
     return -0.5 * w.f1 / w_f**2  # ke = 1/(2w)
+
+
+def add_energies(a: EnergyHistory | None, b: EnergyHistory | None) -> EnergyHistory | None:
+    """The energy of two independent axes, ``E = E¹ + E²`` term by term (docs/loads.md §4);
+    None when either has none."""
+    if a is None or b is None:
+        return None
+    parts = {f.name: getattr(a, f.name) + getattr(b, f.name)
+             for f in dataclasses.fields(EnergyHistory) if f.name != "time"}
+    return EnergyHistory(time=a.time, **parts)

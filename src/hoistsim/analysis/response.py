@@ -15,13 +15,17 @@ from typing import Any
 import numpy as np
 
 from .._version import __version__
+from ..errors import ParameterError
+from ..model.excitation import NoExcitation
+from ..model.initial import InitialState
 from ..model.kinematics import Kinematics, Prescribed
+from ..model.loads import Pulse, axis_loads, prepare_loads
 from ..model.spectrum import modified_frequencies
 from ..solvers import get_solver
 from ..solvers.base import Trajectory
-from .accuracy import Accuracy, assess
+from .accuracy import Accuracy, assess, merge_accuracy
 from .case import Case
-from .energy import EnergyHistory, energy_history
+from .energy import EnergyHistory, add_energies, energy_history
 from .resonance import Crossing, resonance_crossings
 from .sanity import check_finite
 from .variables import ENERGY_VARIABLES, dataset
@@ -51,7 +55,7 @@ class SimulationResult:
     mode_at_mass : (n_t, n)
         ``U_i(l(t), t)``: the weight of each order in the conveyance's displacement.
     mass_displacement : (n_t,) [m]
-        ``Y(t) = y(l(t), t)``.
+        ``Y(t) = y(l(t), t)`` along axis x, the plane of the head sheave (where e(t) acts).
     above_mass : (n_a,) [m]
     displacement_above_mass : (n_t, n_a) [m]
         ``y(l(t) − d, t)``; NaN while the point is not yet paid out (l < d).
@@ -72,6 +76,15 @@ class SimulationResult:
         The solver's model, which evaluates the field from ``trajectory``.
     trajectory : Trajectory
         The solver's own state and its rates.
+    mass_displacement_y : (n_t,) [m] or None
+        The conveyance's displacement along axis y (solved when a load acts on it).
+    load_force : (n_t, 2) [N]
+        The lateral force on the conveyance along axes x and y (zeros where none).
+    axis_y : (Kinematics, Model, Trajectory) or None
+        The solution of axis y (its kinematics carry its loads).
+
+    With loads on axis y, ``energy`` is the sum of the two axes' energies (each balances on
+    its own, docs/loads.md §4) and ``accuracy`` the worse of their self-checks.
     """
 
     case: Case
@@ -93,11 +106,18 @@ class SimulationResult:
     settings: dict
     model: Any = field(repr=False, compare=False)
     trajectory: Trajectory = field(repr=False, compare=False)
+    mass_displacement_y: np.ndarray | None = None
+    load_force: np.ndarray | None = None
+    axis_y: Any = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        if self.load_force is None:
+            object.__setattr__(self, "load_force", np.zeros((self.time.size, 2)))
         for name in ("time", "omega", "q", "q_dot", "mode_at_mass", "mass_displacement",
-                     "above_mass", "displacement_above_mass", "depths", "displacement_at_depth"):
-            getattr(self, name).flags.writeable = False
+                     "above_mass", "displacement_above_mass", "depths", "displacement_at_depth",
+                     "mass_displacement_y", "load_force"):
+            if getattr(self, name) is not None:
+                getattr(self, name).flags.writeable = False
         check_finite(self)  # a non-finite response is an error naming its likely cause
 
     @property
@@ -154,9 +174,12 @@ class SimulationResult:
             "mode_contribution": self.mode_contribution,
             "mass_displacement": self.mass_displacement,
             "displacement_above_mass": self.displacement_above_mass,
+            "load_force": self.load_force,
         }
+        if self.mass_displacement_y is not None:
+            data["mass_displacement_y"] = self.mass_displacement_y
         coords = {"time": self.time, "mode": np.arange(1, self.q.shape[1] + 1),
-                  "above_mass": self.above_mass}
+                  "above_mass": self.above_mass, "axis": np.array(["x", "y"])}
         if self.depths.size:
             coords["depth"] = self.depths
             data["displacement_at_depth"] = self.displacement_at_depth
@@ -255,25 +278,45 @@ def simulate(
     case = case.replace(solver=settings) if settings is not case.solver else case
     solver = get_solver(settings.method)
     time = case.time_grid()
-    prescribed = Prescribed(case.motion, case.excitation)
+    loads = prepare_loads(case.loads, case.hoist, case.motion)
+    _check_pulses(loads, settings)
+    x = _solve_axis(case, settings, solver, time,
+                    Prescribed(case.motion, case.excitation, axis_loads(loads, "x")),
+                    case.initial, progress)
+    y = None
+    if axis_loads(loads, "y"):  # the same problem, no excitation, at rest (docs/loads.md §7)
+        y = _solve_axis(case, settings, solver, time,
+                        Prescribed(case.motion, NoExcitation(), axis_loads(loads, "y")),
+                        InitialState(), progress, " (axis y)")
+    return _result(case, settings, solver.name, *x, y)
+
+
+def _check_pulses(loads, settings) -> None:
+    """Refuse a grid that cannot resolve a pulse (``dt <= duration/10``: docs/loads.md §8)."""
+    for load in loads:
+        if isinstance(load, Pulse) and load.times and settings.dt > load.duration / 10.0:
+            raise ParameterError(
+                f"`solver.dt` = {settings.dt:g} s cannot resolve a pulse of "
+                f"{load.duration:g} s; use dt <= {load.duration / 10.0:g} s (duration/10; "
+                "duration/40 for 0.05 % of its impulse)")
+
+
+def _solve_axis(case, settings, solver, time, prescribed, initial, progress, what=""):
+    """Build and integrate one horizontal axis: ``(kin, model, trajectory)``."""
     kin = prescribed(time)
     case.hoist.check_length("motion length", kin.l)
     case.hoist.check_acceleration("motion acceleration", kin.a)
-    model = solver.build(case.hoist, kin, settings, case.initial, prescribed)
-    update, close = _progress_bar(model.n_work, progress, f"hoistsim {solver.name}")
+    model = solver.build(case.hoist, kin, settings, initial, prescribed)
+    update, close = _progress_bar(model.n_work, progress, f"hoistsim {solver.name}{what}")
     try:
         traj = model.integrate(progress=update)
     finally:
         close()
-    return _result(case, settings, solver.name, kin, model, traj)
+    return kin, model, traj
 
 
-def _result(case: Case, settings, name: str, kin: Kinematics, model, traj) -> SimulationResult:
-    """The frozen result of a finished integration, with its energy and self-check."""
-    time = kin.time
-    q, q_dot, phi = model.orders(traj)
-    above = np.asarray(case.output.above_mass, dtype=float)
-    depths = np.asarray(case.output.depths, dtype=float)
+def _axis_answer(case, settings, kin, model, traj):
+    """Y, its time-error estimate, the energy and the self-check of one axis."""
     terms = model.energy_terms(traj)
     energy = energy_history(case.hoist, kin, terms) if terms is not None else None
     Y = model.mass_displacement(traj)
@@ -281,7 +324,25 @@ def _result(case: Case, settings, name: str, kin: Kinematics, model, traj) -> Si
     if traj.error is not None:
         e = traj.error
         Y_error = np.abs(model.mass_displacement(Trajectory(e, e, e, traj.beta, traj.gamma)))
-    accuracy = assess(time, kin.l, case.hoist, Y, Y_error, traj.truncation, energy, settings)
+    accuracy = assess(kin.time, kin.l, case.hoist, Y, Y_error, traj.truncation, energy,
+                      settings)
+    return Y, Y_error, energy, accuracy
+
+
+def _result(case: Case, settings, name: str, kin: Kinematics, model, traj,
+            y=None) -> SimulationResult:
+    """The frozen result of a finished integration, with its energy and self-check."""
+    time = kin.time
+    q, q_dot, phi = model.orders(traj)
+    above = np.asarray(case.output.above_mass, dtype=float)
+    depths = np.asarray(case.output.depths, dtype=float)
+    Y, Y_error, energy, accuracy = _axis_answer(case, settings, kin, model, traj)
+    Y_y, forces = None, np.stack([kin.F, np.zeros_like(kin.F)], axis=1)
+    if y is not None:
+        Y_y, _, energy_y, accuracy_y = _axis_answer(case, settings, *y)
+        forces[:, 1] = y[0].F
+        energy = add_energies(energy, energy_y)
+        accuracy = merge_accuracy(accuracy, accuracy_y)
     omega = modified_frequencies(case.hoist, kin.l, settings.modes, accel=kin.a)
     description = {"method": name, "modes": settings.modes, "dt": settings.dt,
                    "t_end": float(time[-1]), "beta": traj.beta, "gamma": traj.gamma,
@@ -292,7 +353,7 @@ def _result(case: Case, settings, name: str, kin: Kinematics, model, traj) -> Si
         _at(model, traj, 1.0 - above[None, :] / kin.l[:, None]), depths,
         _at(model, traj, depths[None, :] / kin.l[:, None]),
         resonance_crossings(time, kin.l, omega, case.excitation.frequencies),
-        energy, Y_error, accuracy, description, model, traj,
+        energy, Y_error, accuracy, description, model, traj, Y_y, forces, y,
     )
 
 

@@ -44,6 +44,8 @@ _ALL = (
     Variable("above_mass", ("above_mass",), "m", "distance above the conveyance"),
     Variable("depth", ("depth",), "m", "fixed depth x"),
     Variable("xi", ("xi",), "1", "relative position x/l"),
+    Variable("axis", ("axis",), "1", "horizontal axis: x the plane of the head sheave, y "
+             "normal to it"),
     # the motion and the excitation
     Variable("length", _T, "m", "hoisting rope length l(t)"),
     Variable("velocity", _T, "m/s", "rope velocity dl/dt"),
@@ -56,7 +58,12 @@ _ALL = (
     Variable("q_dot", _TM, "m/s", "rate of q_i"),
     Variable("mode_contribution", _TM, "m", "contribution U_i(l) q_i of each order to Y"),
     Variable("mass_displacement", _T, "m",
-             "lateral displacement of the conveyance Y(t) = y(l(t), t)"),
+             "lateral displacement of the conveyance Y(t) = y(l(t), t), axis x (the plane "
+             "of the head sheave)"),
+    Variable("mass_displacement_y", _T, "m",
+             "lateral displacement of the conveyance along axis y (normal to the plane of "
+             "the head sheave)"),
+    Variable("load_force", ("time", "axis"), "N", "lateral force on the conveyance"),
     Variable("displacement_above_mass", ("time", "above_mass"), "m",
              "rope displacement at x = l(t) - d"),
     Variable("displacement_at_depth", ("time", "depth"), "m", "rope displacement at a fixed depth"),
@@ -75,6 +82,7 @@ _ALL = (
     Variable("energy_rate_top_flux", _T, "W", "dE/dt: flux at the head sheave"),
     Variable("energy_rate_jerk", _T, "W", "dE/dt: jerk term"),
     Variable("energy_rate_guide", _T, "W", "dE/dt: power of the time-varying guide stiffness"),
+    Variable("energy_rate_loads", _T, "W", "dE/dt: power of the lateral loads"),
     Variable("energy_rate_numeric", _T, "W", "numerical derivative of E(t)"),
     Variable("energy_rate_paper", _T, "W", "dE/dt as printed, Eq. (29)"),
     Variable("energy_corner_jump", _T, "J",

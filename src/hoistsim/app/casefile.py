@@ -1,7 +1,8 @@
 """TOML case files: the contract between a hoist engineer and hoistsim.
 
 A case file has the tables ``[system]``, ``[motion]``, ``[excitation]``,
-``[solver]``, ``[output]`` and optionally ``[initial]`` (see ``examples/paper.toml``
+``[solver]``, ``[output]``, optionally ``[initial]`` and any number of ``[[loads]]``
+(an array of tables, one lateral load each; see ``examples/paper.toml``
 and docs/case-file.md, generated from :data:`SCHEMA`).  Every key is declared once,
 beside the class it configures (:class:`~hoistsim.model.hoist.Hoist`, the motion
 profiles, the excitations, :class:`~hoistsim.solvers.settings.SolverSettings`,
@@ -25,6 +26,7 @@ from ..errors import CaseFileError, ParameterError
 from ..model.excitation import EXCITATION_KEYS, build_excitation
 from ..model.hoist import Hoist
 from ..model.initial import InitialState
+from ..model.loads import LOAD_KEYS, build_loads
 from ..model.profiles import MOTION_KEYS, build_motion
 from ..solvers.settings import SolverSettings
 
@@ -38,7 +40,11 @@ SCHEMA: dict[str, dict[str, KeySpec]] = {
     "solver": keys_of(SolverSettings),
     "output": keys_of(OutputSettings),
     "initial": keys_of(InitialState),
+    "loads": LOAD_KEYS,
 }
+#: the tables a case file writes as an array of tables, ``[[name]]``
+_ARRAYS = ("loads",)
+_MAX_LOADS = 64
 _REQUIRED_TABLES = ("system", "motion")
 _MAX_CASE_FILE = 1 << 20  # 1 MiB: a case file is a few hundred bytes
 
@@ -102,8 +108,9 @@ def case_from_dict(data: dict, *, base: Path | None = None, path: Path | None = 
         solver = SolverSettings(**data.get("solver", {}))
         output = OutputSettings(**_tuples(data.get("output", {})))
         initial = InitialState(**data.get("initial", {}))
+        loads = build_loads(data.get("loads", ()), base)
         return Case(hoist=hoist, motion=motion, excitation=excitation, solver=solver,
-                    output=output, initial=initial, source=data, path=path)
+                    output=output, initial=initial, loads=loads, source=data, path=path)
     except CaseFileError:
         raise
     except ParameterError as err:
@@ -138,19 +145,37 @@ def check_schema(data: dict) -> None:
                 f"the case file has no [{table}] table; add it (see examples/paper.toml)"
             )
     for table, body in data.items():
+        if table in _ARRAYS:
+            _check_array(table, body)
+            continue
         if not isinstance(body, dict):
             raise CaseFileError(f"`{table}` must be a [table], not {type(body).__name__}")
-        schema = SCHEMA[table]
-        for name, value in body.items():
-            if name not in schema:
-                raise CaseFileError(
-                    f"unknown key `{table}.{name}` = {value!r}; known keys of [{table}] are "
-                    + ", ".join(schema)
-                )
-            check_type(f"{table}.{name}", value, schema[name])
-        for name, spec in schema.items():
-            if spec.required and name not in body:
-                raise CaseFileError(f"`{table}.{name}` is missing; add it to [{table}]")
+        _check_table(table, body, f"[{table}]")
+
+
+def _check_array(table: str, body) -> None:
+    """An array of tables ``[[table]]``: each item checked like a table, named ``table[k]``."""
+    if not isinstance(body, list) or not all(isinstance(b, dict) for b in body):
+        raise CaseFileError(f"`{table}` must be an array of tables, each headed [[{table}]]")
+    if len(body) > _MAX_LOADS:
+        raise CaseFileError(f"`{table}` has {len(body)} tables; hoistsim takes at most "
+                            f"{_MAX_LOADS}: add loads of one kind into one table")
+    for k, item in enumerate(body):
+        _check_table(f"{table}[{k}]", item, f"[[{table}]] number {k}", SCHEMA[table])
+
+
+def _check_table(table: str, body: dict, where: str, schema=None) -> None:
+    schema = SCHEMA[table] if schema is None else schema
+    for name, value in body.items():
+        if name not in schema:
+            raise CaseFileError(
+                f"unknown key `{table}.{name}` = {value!r}; known keys of {where} are "
+                + ", ".join(schema)
+            )
+        check_type(f"{table}.{name}", value, schema[name])
+    for name, spec in schema.items():
+        if spec.required and name not in body:
+            raise CaseFileError(f"`{table}.{name}` is missing; add it to {where}")
 
 
 def check_type(name: str, value, spec: KeySpec) -> None:
@@ -183,7 +208,8 @@ def schema_markdown() -> str:
     rows = ["| table | key | type | meaning [unit] |", "|---|---|---|---|"]
     for table, keys in SCHEMA.items():
         for k, (name, spec) in enumerate(keys.items()):
-            head = f"`[{table}]`" if k == 0 else ""
+            bracket = f"[[{table}]]" if table in _ARRAYS else f"[{table}]"
+            head = f"`{bracket}`" if k == 0 else ""
             rows.append(f"| {head} | `{name}` | {spec.kind} | {spec.describe()} |")
     return "\n".join(rows) + "\n"
 

@@ -20,8 +20,9 @@ def case_inputs(case) -> list[Path]:
     """The case file and the tables it reads (an output must never replace one)."""
     paths = [case.path] if case.path else []
     base = case.path.parent if case.path else Path(".")
-    for table in ("motion", "excitation"):
-        body = case.source.get(table)
+    bodies = [case.source.get(table) for table in ("motion", "excitation")]
+    bodies += list(case.source.get("loads") or ())
+    for body in bodies:
         if isinstance(body, dict) and isinstance(body.get("file"), str):
             paths.append(base / body["file"])
     return paths

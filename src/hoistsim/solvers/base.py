@@ -73,6 +73,9 @@ class EnergyTerms:
         ``T1(0) y_x(0)``, the rope's pull on the head sheave (variationally consistent).
     slope_at_mass : [-]
         ``y_x(l)``, for the printed Eq. (29).
+    load_power : [W] or None
+        ``∫ f Dy/Dt dx + F Ẏ``, the power of the lateral loads (docs/loads.md §4; None: no
+        loads).
     """
 
     kinetic_rope: np.ndarray
@@ -81,6 +84,7 @@ class EnergyTerms:
     Y_dot: np.ndarray
     top_pull: np.ndarray
     slope_at_mass: np.ndarray
+    load_power: np.ndarray | None = None
 
 
 class Model(Protocol):

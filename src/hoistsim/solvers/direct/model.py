@@ -49,6 +49,7 @@ class DirectModel:
         m = self.mesh.matrices()
         m["skew"] = m["P0"] + m["P1"] - m["P1"].T
         self.constant = m  # the constant matrices P0, P1, P2, D0, D1 and skew
+        self._p0_one = m["P0"].sum(axis=1)  # P0 𝟙 = ∫ N_k dξ: a uniform rope load's shares
         self.n_dof = self.mesh.n_dof
         p = self.mesh.order
         f = slice(1, None)  # free nodes; node 0 is driven by e(t)
@@ -81,6 +82,9 @@ class DirectModel:
                  + c["K_D1"] * top["D1"])
         F = -(c["mass_P0"] * top["P0"] * kin.edd[:, None] + c["damp"] * top["skew"]
               * kin.ed[:, None] + k_top * kin.e[:, None])
+        if kin.loaded:
+            F = F + (kin.l * kin.f)[:, None] * self._p0_one[None, f]
+            F[:, last] += kin.F
         return M, C, K, F
 
     def system(self, k: int):
@@ -98,6 +102,9 @@ class DirectModel:
         k_top = (c["K_P1"] * tp["P1"] + c["K_P2"] * tp["P2"] + c["K_D0"] * tp["D0"]
                  + c["K_D1"] * tp["D1"])
         F = -(m_top * kin.edd[k] + c_top * kin.ed[k] + k_top * kin.e[k])
+        if kin.f[k] != 0.0 or kin.F[k] != 0.0:  # docs/loads.md (3.2): l f P0 𝟙 + F at node N
+            F = F + (kin.l[k] * kin.f[k]) * self._p0_one[1:]
+            F[last] += kin.F[k]
         return M, C, K, F
 
     def top_force(self, u: np.ndarray, ud: np.ndarray, udd: np.ndarray) -> np.ndarray:
@@ -108,6 +115,7 @@ class DirectModel:
         The residual ``r0 = (𝓜ü + C u̇ + K u)_0`` is the reaction at the sheave, which carries
         the lateral momentum flux of the rope crossing it: ``−r0 = T1(0) y_x(0) − ρ1 v V0``
         with ``V0 = ė + v y_x(0)``, hence ``T1(0) y_x(0) = T0 (−r0 + ρ1 v ė)/(T0 − ρ1 v²)``.
+        A rope load enters the residual as ``r0 − g0``, ``g0 = l f (P0 𝟙)_0`` (docs/loads.md §3).
         """
         h, kin = self.hoist, self.kin
         m = self.constant
@@ -117,8 +125,16 @@ class DirectModel:
         r = (h.rho1 * l * (udd @ row["P0"][:, None]) + h.rho1 * v * (ud @ row["skew"][:, None])
              + h.rho1 * a * (u @ row["P1"][:, None]) - h.rho1 * v * v / l * (u @ row["P2"][:, None])
              + ga * h.m1 / l * (u @ row["D0"][:, None]) + ga * h.rho1 * (u @ row["D1"][:, None]))
+        r = r[:, 0] - kin.l * kin.f * self._p0_one[0]
         T0 = h.tension(0.0, kin.l, kin.a)
-        return T0 * (-r[:, 0] + h.rho1 * kin.v * kin.ed) / (T0 - h.rho1 * kin.v**2)
+        return T0 * (-r + h.rho1 * kin.v * kin.ed) / (T0 - h.rho1 * kin.v**2)
+
+    def load_power(self, u: np.ndarray, ud: np.ndarray) -> np.ndarray:
+        """``∫ f Dy/Dt dx + F Ẏ = l f 𝟙ᵀP0 u̇ + v f 𝟙ᵀP1 u + F u̇_N`` [W] (docs/loads.md §4),
+        exact for the uniform ``f``; nodal arguments ``(n_t, n_dof)``."""
+        kin, m = self.kin, self.constant
+        return (kin.l * kin.f * (ud @ self._p0_one) + kin.v * kin.f * (u @ m["P1"].sum(axis=0))
+                + kin.F * ud[:, -1])
 
     def full_state(self, u_free: np.ndarray) -> np.ndarray:
         """Nodal values ``(n_t, n_dof)`` with the driven head-sheave node prepended."""

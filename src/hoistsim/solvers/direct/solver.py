@@ -8,6 +8,7 @@ import numpy as np
 from ...model.hoist import Hoist
 from ...model.initial import InitialState
 from ...model.kinematics import Kinematics
+from ...model.loads import static_sway
 from ...model.modes import TrueModes
 from ..base import EnergyTerms, Trajectory
 from ..integrators import banded
@@ -49,7 +50,8 @@ class DirectRun:
         """Radau IIA with error control on the dense free-node system."""
         kin = self.kin
         u0, ud0 = self.model.initial_state(self.initial)
-        amplitude = max(np.abs(kin.e).max(), abs(self.initial.amplitude or 0.0))
+        amplitude = max(np.abs(kin.e).max(), abs(self.initial.amplitude or 0.0),
+                        static_sway(self.hoist, kin))
         tr = collocation_trajectory(lambda t: self.model.dense_system(self.prescribed(t)),
                                     kin.time, u0, ud0, self.settings,
                                     self.prescribed.breakpoints(kin.time[0], kin.time[-1]),
@@ -99,7 +101,8 @@ class DirectRun:
         dB = model.mesh.interpolation(nodes, derivative=True)
         slope_at_mass = (u @ dB.T)[:, 0] / kin.l
         pull = model.top_force(u, ud, traj.state_ddot)
-        return EnergyTerms(kinetic, strain, u[:, -1], ud[:, -1], pull, slope_at_mass)
+        return EnergyTerms(kinetic, strain, u[:, -1], ud[:, -1], pull, slope_at_mass,
+                           model.load_power(u, ud))
 
     def _energies(self, traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
         """Kinetic and strain energy of the rope [J] as quadratic forms of the nodal values.

@@ -15,7 +15,7 @@ from .values import BasisValues
 
 __all__ = [
     "weak_form_matrices", "rope_integral", "mass_matrix", "damping_matrix", "stiffness_matrix",
-    "load_vector",
+    "load_vector", "lateral_load_vector",
 ]
 
 
@@ -66,15 +66,25 @@ def load_vector(
     return -chi[:, None] * inertia + (e / l)[:, None] * boundary
 
 
+def lateral_load_vector(b: BasisValues, kin: Kinematics, length_w: np.ndarray) -> np.ndarray:
+    """docs/loads.md (2.2) [N]: ``∫₀ˡ f U_j dx + F U_j(l)`` for the uniform rope load ``f``
+    and the conveyance force ``F`` of ``kin`` (``length_w = l × Gauss weights``)."""
+    rope = np.einsum("cq,cqj->cj", length_w, b.U)
+    return kin.f[:, None] * rope + kin.F[:, None] * b.phi
+
+
 def weak_form_matrices(h: Hoist, b: BasisValues, kin: Kinematics, xi: np.ndarray,
                        weights: np.ndarray):
     """M, C, K (Eqs. 6.4a–c) and F (6.4d) on a chunk of times from the basis values ``b``."""
     l = kin.l[:, None]
     rho_w = h.rho1 * l * weights[None, :]
     tension_w = h.tension(l * xi[None, :], l, kin.a[:, None]) * l * weights[None, :]
+    F = load_vector(b, kin, xi, rho_w, tension_w)
+    if kin.loaded:
+        F = F + lateral_load_vector(b, kin, l * weights[None, :])
     return (
         mass_matrix(b, rho_w, h.end_mass),
         damping_matrix(b, rho_w, h.end_mass),
         stiffness_matrix(b, rho_w, tension_w, h.end_mass),
-        load_vector(b, kin, xi, rho_w, tension_w),
+        F,
     )

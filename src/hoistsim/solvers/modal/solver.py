@@ -12,6 +12,7 @@ from ...model.hoist import Hoist
 from ...model.initial import InitialState
 from ...model.jet import Jet
 from ...model.kinematics import Kinematics
+from ...model.loads import static_sway
 from ...model.modes import gauss_legendre
 from ..base import EnergyTerms, Trajectory
 from ..integrators.newmark import newmark, richardson_error
@@ -64,6 +65,10 @@ class ModalModel:
                                        quadrature=settings.quadrature)
         basis = self.galerkin.basis
         self.printed = isinstance(basis, PrintedModeBasis)
+        if self.printed and kin.loaded:
+            raise ParameterError("lateral loads need the consistent formulation (the printed "
+                                 "Eq. (23) has no conveyance equation to carry them); remove "
+                                 "`solver.formulation` = \"paper\" or the [[loads]]")
         self.n_work = (2 if settings.integrator == "newmark" else 1) * kin.time.size
         self.description = {
             "formulation": "paper" if self.printed else "consistent",
@@ -106,7 +111,8 @@ class ModalModel:
         t = self.kin.time
         M0 = self.system(t[:1])[0][0]
         q0, qd0 = self.initial_state(M0)
-        amplitude = max(np.abs(self.kin.e).max(), abs(self.initial.amplitude or 0.0))
+        amplitude = max(np.abs(self.kin.e).max(), abs(self.initial.amplitude or 0.0),
+                        static_sway(self.hoist, self.kin))
         return collocation_trajectory(self.system, t, q0, qd0, self.settings,
                                       self.prescribed.breakpoints(t[0], t[-1]), amplitude,
                                       progress, estimate=self.estimate)
@@ -191,7 +197,9 @@ class ModalModel:
         W = kin.l[:, None] * weights[None, :]
         kinetic = 0.5 * h.rho1 * np.sum(W * V**2, axis=1)
         strain = 0.5 * np.sum(W * T * yx**2, axis=1)
-        return EnergyTerms(kinetic, strain, Y, Ydot, F0, yxl)
+        # docs/loads.md (4.1): ∫ f Dy/Dt dx + F Ẏ, with the material rate of the rope particle
+        power = kin.f * np.sum(W * V, axis=1) + kin.F * Ydot
+        return EnergyTerms(kinetic, strain, Y, Ydot, F0, yxl, power)
 
 
 def _modal_field(model: ModalModel, traj: Trajectory, xi: np.ndarray, weights: np.ndarray):
@@ -223,8 +231,9 @@ def _modal_field(model: ModalModel, traj: Trajectory, xi: np.ndarray, weights: n
                + 2.0 * np.einsum("tqn,tn->tq", b.DU, qds) + np.einsum("tqn,tn->tq", b.DDU, qs))
         T = h.tension(k.l[:, None] * nodes[None, :], k.l[:, None], k.a[:, None])
         W = k.l[:, None] * w_all[None, :]
+        #   + ∫ f (1 − x/l) dx = f l/2 for the uniform rope load (docs/loads.md §3)
         F0[sl] = (-h.rho1 * np.sum(W * one_m * acc, axis=1)
-                  + np.sum(W * T * yx[sl], axis=1) / k.l)
+                  + np.sum(W * T * yx[sl], axis=1) / k.l + 0.5 * k.f * k.l)
     return V[:, 1:-1], yx[:, 1:-1], F0, yx[:, -1], Y, Ydot
 
 

@@ -1,0 +1,391 @@
+"""Lateral loads: a force F(t) [N] on the conveyance and a load f(t) [N/m] uniform along the
+hoisting rope, each along one horizontal axis (docs/loads.md §1, §8).
+
+Axis ``"x"`` is the plane of the head sheave, where the excitation e(t) acts; ``"y"`` the
+horizontal axis normal to it.  Every load gives, on the motion evaluated at some times
+(a :class:`~hoistsim.model.motion.MotionState`), ``force(st) -> (n_t,) [N]`` and
+``rope_load(st) -> (n_t,) [N/m]``.  A load that needs the hoist or the whole motion
+(Coriolis: the masses; a pulse: the times the conveyance passes its depth) is bound to them
+once by ``prepare(hoist, motion)``, which returns a ready copy.
+
+The model assumes what docs/loads.md §7 states: isotropic guides whose stiffness centre lies
+on the hoisting rope, so that the two axes are independent problems on the same motion.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _validate as val
+from .._schema import NUMBER, REQUIRED, STRING, KeySpec
+from .._tables import read_two_columns
+from ..errors import ParameterError
+
+__all__ = [
+    "Load", "Coriolis", "AirLoad", "Pulse", "TableLoad", "Ramp", "OMEGA_EARTH", "AXES", "LOADS",
+    "LOAD_KEYS", "build_loads", "prepare_loads", "axis_loads",
+]
+
+#: the Earth's rate of rotation [rad/s]
+OMEGA_EARTH = 7.2921e-5
+#: the horizontal axes: "x" the plane of the head sheave (the excitation's), "y" normal to it
+AXES = ("x", "y")
+
+
+def _check_axis(name: str, axis) -> None:
+    if axis not in AXES:
+        raise ParameterError(f"`{name}` = {axis!r} must be \"x\" (the plane of the head sheave) "
+                             "or \"y\"")
+
+
+class Load:
+    """Base class: a lateral load along ``axis``."""
+
+    kind = "load"
+    axis: str = "x"
+
+    def prepare(self, hoist, motion) -> Load:
+        """The load bound to the hoist and the whole motion (default: itself)."""
+        return self
+
+    def force(self, st) -> np.ndarray:
+        """F [N] on the conveyance at the times of ``st``."""
+        return np.zeros_like(np.asarray(st.time, dtype=float))
+
+    def rope_load(self, st) -> np.ndarray:
+        """f [N/m], uniform along the rope, at the times of ``st``."""
+        return np.zeros_like(np.asarray(st.time, dtype=float))
+
+    def breakpoints(self) -> tuple[float, ...]:
+        """Times [s] where the load has a corner (an adaptive integrator stops there)."""
+        return ()
+
+
+@dataclass(frozen=True, kw_only=True)
+class Coriolis(Load):
+    """The Coriolis force of the vertical motion: ``a_c = 2 Ω v cos(latitude)`` acts on the
+    conveyance (``F = m1 a_c``, not m1 + me: the guide ropes do not move vertically) and on
+    the rope (``f = ρ1 a_c``).  It points east while lowering (v > 0) in both hemispheres.
+
+    Parameters
+    ----------
+    latitude : float
+        [deg], in [-90, 90].
+    east : {"x", "y"}
+        The lateral axis that points east.
+    m1, rho1 : float or None
+        The masses, set by :meth:`prepare` from the hoist.
+    """
+
+    latitude: float
+    east: str
+    m1: float | None = None
+    rho1: float | None = None
+    kind = "coriolis"
+
+    def __post_init__(self) -> None:
+        val.finite("loads.latitude", self.latitude, "deg")
+        if abs(self.latitude) > 90.0:
+            raise ParameterError(f"`loads.latitude` = {self.latitude:g} deg must lie in "
+                                 "[-90, 90]")
+        _check_axis("loads.east", self.east)
+
+    @property
+    def axis(self) -> str:
+        return self.east
+
+    def prepare(self, hoist, motion) -> Coriolis:
+        return dataclasses.replace(self, m1=hoist.m1, rho1=hoist.rho1)
+
+    def acceleration(self, st) -> np.ndarray:
+        """``a_c = 2 Ω v cos φ`` [m/s²]."""
+        return 2.0 * OMEGA_EARTH * np.cos(np.radians(self.latitude)) * np.asarray(st.velocity)
+
+    def force(self, st) -> np.ndarray:
+        return self._mass("m1") * self.acceleration(st)
+
+    def rope_load(self, st) -> np.ndarray:
+        return self._mass("rho1") * self.acceleration(st)
+
+    def _mass(self, name: str) -> float:
+        m = getattr(self, name)
+        if m is None:
+            raise ParameterError("a Coriolis load must be prepared with the hoist "
+                                 "(Coriolis.prepare(hoist, motion)) before it is evaluated")
+        return m
+
+
+@dataclass(frozen=True, kw_only=True)
+class AirLoad(Load):
+    """A steady aerodynamic side force ``F = ½ ρ_air C A u|u|``, ``u = v − air_velocity``.
+
+    Parameters
+    ----------
+    coefficient : float
+        The lateral force coefficient C [-]; its sign sets the side.
+    area : float
+        The reference area A [m²], > 0.
+    air_velocity : float
+        The ventilation air velocity [m/s], positive downward like v.
+    rho_air : float
+        [kg/m³], > 0.
+    axis : {"x", "y"}
+    """
+
+    coefficient: float
+    area: float
+    air_velocity: float
+    rho_air: float = 1.2
+    axis: str = "x"
+    kind = "air"
+
+    def __post_init__(self) -> None:
+        val.finite("loads.coefficient", self.coefficient)
+        val.positive("loads.area", self.area, "m^2")
+        val.finite("loads.air_velocity", self.air_velocity, "m/s")
+        val.positive("loads.rho_air", self.rho_air, "kg/m^3")
+        _check_axis("loads.axis", self.axis)
+
+    def force(self, st) -> np.ndarray:
+        u = np.asarray(st.velocity, dtype=float) - self.air_velocity
+        return 0.5 * self.rho_air * self.coefficient * self.area * u * np.abs(u)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Pulse(Load):
+    """A half-sine force pulse ``peak sin(π (t − t_p + d/2)/d)`` for ``|t − t_p| ≤ d/2``,
+    centred at every time ``t_p`` the conveyance passes ``depth`` (``l(t_p) = depth``);
+    pulses of overlapping passages add.  Its impulse is ``2 peak d/π``.
+
+    Parameters
+    ----------
+    peak : float
+        [N] (its sign sets the side).
+    duration : float
+        d [s], > 0.
+    depth : float or None
+        [m]; the centre times are found from the motion by :meth:`prepare`.
+    times : tuple of float
+        The centre times t_p [s] (Python only: given instead of ``depth``, e.g. for a
+        stationary hoist, or set by :meth:`prepare`).
+    axis : {"x", "y"}
+    """
+
+    peak: float
+    duration: float
+    depth: float | None = None
+    times: tuple[float, ...] = ()
+    axis: str = "x"
+    kind = "pulse"
+
+    def __post_init__(self) -> None:
+        val.finite("loads.peak", self.peak, "N")
+        val.positive("loads.duration", self.duration, "s")
+        if self.depth is None and not self.times:
+            raise ParameterError("a pulse needs `loads.depth` (or, from Python, its times)")
+        if self.depth is not None:
+            val.non_negative("loads.depth", self.depth, "m")
+        object.__setattr__(self, "times", tuple(float(t) for t in self.times))
+        _check_axis("loads.axis", self.axis)
+
+    def prepare(self, hoist, motion) -> Pulse:
+        if self.depth is None:
+            return self
+        if self.depth > hoist.L:
+            raise ParameterError(f"`loads.depth` = {self.depth:g} m lies below the guide anchors "
+                                 f"(L = {hoist.L:g} m)")
+        return dataclasses.replace(self, times=passages(motion, self.depth, self.duration))
+
+    def force(self, st) -> np.ndarray:
+        t = np.asarray(st.time, dtype=float)
+        out = np.zeros_like(t)
+        d = self.duration
+        for tp in self.times:
+            s = (t - tp) / d + 0.5
+            inside = (s >= 0.0) & (s <= 1.0)
+            out += np.where(inside, self.peak * np.sin(np.pi * np.clip(s, 0.0, 1.0)), 0.0)
+        return out
+
+    def breakpoints(self) -> tuple[float, ...]:
+        d = self.duration
+        return tuple(sorted({t + s * d / 2 for t in self.times for s in (-1.0, 1.0)}))
+
+
+def passages(motion, depth: float, duration: float) -> tuple[float, ...]:
+    """The times [s] at which ``l(t) = depth`` is crossed: sign changes of ``l − depth`` on a
+    fine grid (step ``min(duration/20, 0.01 s)``), each refined by bisection to round-off.
+    A motion that only touches ``depth`` without crossing it (e.g. stops there) does not
+    count."""
+    from scipy.optimize import brentq
+
+    T = float(motion.duration)
+    n = int(min(max(np.ceil(T / min(duration / 20.0, 0.01)), 2), 2_000_000))
+    t = np.linspace(0.0, T, n + 1)
+    s = np.asarray(motion(t).length, dtype=float) - depth
+    above = s > 0.0
+    nz = s != 0.0
+    out = []
+    for k in np.flatnonzero(above[1:] != above[:-1]):
+        lo, hi = t[k], t[k + 1]
+        if nz[k] and nz[k + 1]:
+            out.append(brentq(lambda x: float(motion(np.array([x])).length[0]) - depth, lo, hi,
+                              xtol=1e-13, rtol=4 * np.finfo(float).eps))
+        elif not nz[k + 1] and k + 2 < s.size and nz[k] and (s[k] > 0) != (s[k + 2] > 0):
+            out.append(float(hi))  # crosses exactly on a grid point
+    return tuple(out)
+
+
+@dataclass(frozen=True, kw_only=True)
+class TableLoad(Load):
+    """A tabulated force history on the conveyance, ``t [s], F [N]``, linearly interpolated;
+    zero outside the table.
+
+    Parameters
+    ----------
+    t, F : (n,) arrays
+    axis : {"x", "y"}
+    """
+
+    t: np.ndarray
+    F: np.ndarray
+    axis: str = "x"
+    kind = "table"
+
+    def __post_init__(self) -> None:
+        t, F = val.time_table("loads.file", self.t, self.F, "F [N]")
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "F", F)
+        _check_axis("loads.axis", self.axis)
+
+    def force(self, st) -> np.ndarray:
+        t = np.asarray(st.time, dtype=float)
+        return np.interp(t, self.t, self.F, left=0.0, right=0.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Ramp(Load):
+    """Python only (quasi-static checks): constant loads ``F`` [N] and ``f`` [N/m] switched on
+    by the smooth ramp ``S(s) = s − sin(2πs)/(2π)``, ``s = t/ramp`` (its rate a raised
+    cosine; a frozen hoist then keeps a residual of ≈ 8π²/(ω₁ ramp)³ of its static sway,
+    docs/loads.md §5.5), constant after ``ramp`` [s]."""
+
+    force_value: float = 0.0
+    rope_value: float = 0.0
+    ramp: float = 1.0
+    axis: str = "x"
+    kind = "ramp"
+
+    def __post_init__(self) -> None:
+        val.finite("ramp force", self.force_value, "N")
+        val.finite("ramp rope load", self.rope_value, "N/m")
+        val.positive("ramp duration", self.ramp, "s")
+        _check_axis("ramp axis", self.axis)
+
+    def shape(self, t) -> np.ndarray:
+        s = np.clip(np.asarray(t, dtype=float) / self.ramp, 0.0, 1.0)
+        return s - np.sin(2.0 * np.pi * s) / (2.0 * np.pi)
+
+    def force(self, st) -> np.ndarray:
+        return self.force_value * self.shape(st.time)
+
+    def rope_load(self, st) -> np.ndarray:
+        return self.rope_value * self.shape(st.time)
+
+    def breakpoints(self) -> tuple[float, ...]:
+        return (self.ramp,)
+
+
+# ----------------------------------------------------------------------------
+# the [[loads]] array of tables of a case file: its keys and one builder per kind
+# ----------------------------------------------------------------------------
+
+
+def _build_table(body, base, name):
+    t, F = read_two_columns(base, f"{name}.file", body["file"])
+    return TableLoad(t=t, F=F, axis=body["axis"])
+
+
+#: kind -> (the keys it needs, the keys it may take besides, its builder)
+LOADS = {
+    "coriolis": (("latitude", "east"), (),
+                 lambda b, base, name: Coriolis(latitude=b["latitude"], east=b["east"])),
+    "air": (("coefficient", "area", "air_velocity", "axis"), ("rho_air",),
+            lambda b, base, name: AirLoad(coefficient=b["coefficient"], area=b["area"],
+                                          air_velocity=b["air_velocity"],
+                                          rho_air=b.get("rho_air", 1.2), axis=b["axis"])),
+    "pulse": (("peak", "duration", "depth", "axis"), (),
+              lambda b, base, name: Pulse(peak=b["peak"], duration=b["duration"],
+                                          depth=b["depth"], axis=b["axis"])),
+    "table": (("file", "axis"), (), _build_table),
+}
+
+LOAD_KEYS: dict[str, KeySpec] = {k.name: k for k in (
+    KeySpec("kind", STRING, help="a lateral load (one [[loads]] table each)",
+            default=REQUIRED, choices=tuple(LOADS)),
+    KeySpec("axis", STRING, help="air, pulse, table: the axis it acts along", default=None,
+            choices=AXES),
+    KeySpec("latitude", NUMBER, "deg", "coriolis: latitude of the shaft", None),
+    KeySpec("east", STRING, help="coriolis: the lateral axis that points east", default=None,
+            choices=AXES),
+    KeySpec("coefficient", NUMBER, help="air: lateral force coefficient C (sign: side)",
+            default=None),
+    KeySpec("area", NUMBER, "m^2", "air: reference area A", None),
+    KeySpec("air_velocity", NUMBER, "m/s", "air: ventilation velocity, positive downward",
+            None),
+    KeySpec("rho_air", NUMBER, "kg/m^3", "air: air density", 1.2),
+    KeySpec("peak", NUMBER, "N", "pulse: peak of the half-sine force", None),
+    KeySpec("duration", NUMBER, "s", "pulse: its duration", None),
+    KeySpec("depth", NUMBER, "m", "pulse: centred whenever l(t) = depth", None),
+    KeySpec("file", STRING, help="table: CSV of t [s], F [N] on the conveyance (0 outside)",
+            default=None),
+)}
+
+
+def build_load(body: dict, base=None, name: str = "loads[0]") -> Load:
+    """The load one ``[[loads]]`` table describes (keys already type-checked)."""
+    kind = body.get("kind")
+    if kind not in LOADS:
+        raise ParameterError(f"`{name}.kind` = {kind!r} is not known; use one of "
+                             + ", ".join(f'"{k}"' for k in LOADS))
+    needs, may, build = LOADS[kind]
+    for key in needs:
+        if key not in body:
+            raise ParameterError(f"`{name}.{key}` is missing; kind = \"{kind}\" needs it")
+    for key in body:
+        if key != "kind" and key not in needs + may:
+            raise ParameterError(f"`{name}.{key}` is not used by kind = \"{kind}\"; remove it "
+                                 f"(that kind takes {', '.join(needs + may)})")
+    try:
+        return build(body, base, name)
+    except ParameterError as err:
+        raise ParameterError(str(err).replace("`loads.", f"`{name}.")) from None
+
+
+def build_loads(tables, base=None) -> tuple[Load, ...]:
+    """The loads of a ``[[loads]]`` array of tables."""
+    return tuple(build_load(body, base, f"loads[{k}]") for k, body in enumerate(tables or ()))
+
+
+def prepare_loads(loads, hoist, motion) -> tuple[Load, ...]:
+    """Every load bound to the hoist and the motion (:meth:`Load.prepare`)."""
+    return tuple(load.prepare(hoist, motion) for load in loads)
+
+
+def axis_loads(loads, axis: str) -> tuple[Load, ...]:
+    """The loads acting along ``axis``."""
+    return tuple(load for load in loads if load.axis == axis)
+
+
+def static_sway(hoist, kin) -> float:
+    """A scale of the sway the loads of ``kin`` cause [m]: the largest quasi-static
+    ``(|F| + |f| l)/(k_g + k_r)`` along the grid (docs/loads.md §5; what counts as zero for
+    an error-controlled integrator)."""
+    if not kin.loaded:
+        return 0.0
+    l, a = np.asarray(kin.l, float), np.asarray(kin.a, float)
+    k_rope = hoist.rho1 * (hoist.g - a) / np.log1p(hoist.rho1 * l / hoist.m1)
+    k = 1.0 / hoist.pin_compliance(l) + k_rope
+    return float(np.max((np.abs(kin.F) + np.abs(kin.f) * l) / k))

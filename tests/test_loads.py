@@ -1,0 +1,227 @@
+"""Lateral loads (issue #13): the closed forms of docs/loads.md, in both solvers, on both axes,
+with their work in the energy balance."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import hoistsim as hs
+from hoistsim.app.casefile import case_from_dict
+from hoistsim.errors import CaseFileError, ParameterError
+from hoistsim.model.loads import OMEGA_EARTH, AirLoad, Coriolis, Pulse, Ramp, passages
+from hoistsim.model.spectrum import modified_frequencies
+
+PAPER = dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4)
+DEEP = dict(rho1=8.5, rho2=4.0, m1=12000.0, L=1200.0, T0=2.0e5, guide_stiffness="exact")
+
+
+def quasi_static(h: hs.Hoist, l: float, F: float, f: float) -> float:
+    """docs/loads.md (5.5): Y = (F + f l_eff)/(k_g + k_r) of a frozen hoist (a = 0)."""
+    k_g = 1.0 / h.pin_compliance(np.array([l]))[0]
+    lam = np.log1p(h.rho1 * l / h.m1)
+    k_r = h.rho1 * h.g / lam  # = 1/∫dx/T1
+    l_eff = l / lam - h.m1 / h.rho1
+    return (F + f * l_eff) / (k_g + k_r)
+
+
+@pytest.mark.parametrize("method", ["modal", "direct"])
+@pytest.mark.parametrize("system", ["paper", "deep"])
+@pytest.mark.parametrize("fraction", [0.13, 0.5, 0.985])
+def test_quasi_static_force_and_rope_load(method, system, fraction):
+    """A frozen hoist under slowly ramped constant loads: F = 100 N on the conveyance along x
+    and f = 1 N/m on the rope along y (the two axes in one run) against (5.3) and (5.5)."""
+    h = hs.Hoist(**(PAPER if system == "paper" else DEEP))
+    l = fraction * h.L
+    w1 = float(modified_frequencies(h, np.array([l]), 1)[0, 0])
+    ramp = 60.0 / w1  # residual ≈ 8π²/(ω₁T_r)³ = 3.7e-4 of the static share (§5.5)
+    loads = (Ramp(force_value=100.0, ramp=ramp, axis="x"),
+             Ramp(rope_value=1.0, ramp=ramp, axis="y"))
+    case = hs.Case(hoist=h, motion=hs.stationary(l, ramp), loads=loads,
+                   solver=hs.SolverSettings(dt=0.1, modes=40))
+    r = hs.simulate(case, method=method, progress=False)
+    err_F = r.mass_displacement[-1] / quasi_static(h, l, 100.0, 0.0) - 1.0
+    err_f = r.mass_displacement_y[-1] / quasi_static(h, l, 0.0, 1.0) - 1.0
+    print(f"{system} {method} l = {l:.1f} m: F {err_F:.2e}, f {err_f:.2e}, "
+          f"energy {r.accuracy.energy_balance:.1e}")
+    assert abs(err_F) < 1e-3 and abs(err_f) < 1e-3
+    assert r.accuracy.energy_balance < 10 * r.case.solver.rtol
+
+
+def _moving(loads, *, excitation=None, method="modal", **solver):
+    case = case_from_dict({
+        "system": PAPER,
+        "motion": dict(profile="trapezoidal", l_start=5.0, l_end=390.0, v_max=6.0, a_max=0.75),
+        "excitation": excitation or {"kind": "none"},
+        "solver": dict(modes=20, dt=0.01, method=method, **solver),
+        "loads": loads,
+    })
+    return hs.simulate(case, progress=False)
+
+
+@pytest.fixture(scope="module")
+def coriolis_run():
+    return _moving([dict(kind="coriolis", latitude=-26.2, east="y")])
+
+
+def test_coriolis_force_history(coriolis_run):
+    r = coriolis_run
+    a_c = 2.0 * OMEGA_EARTH * np.cos(np.radians(-26.2)) * r.kin.v
+    np.testing.assert_allclose(r.load_force[:, 1], 530.0 * a_c, rtol=1e-12, atol=0.0)
+    np.testing.assert_array_equal(r.load_force[:, 0], 0.0)
+    kin_y = r.axis_y[0]
+    np.testing.assert_allclose(kin_y.F, 530.0 * a_c, rtol=1e-12, atol=0.0)  # m1, not m1 + me
+    np.testing.assert_allclose(kin_y.f, 1.8 * a_c, rtol=1e-12, atol=0.0)
+    # east (+y) while lowering; nothing on x
+    assert np.all(r.load_force[r.kin.v > 0, 1] > 0)
+    assert np.max(np.abs(r.mass_displacement)) == 0.0
+    assert r.mass_displacement_y[np.argmax(r.kin.v)] > 0
+
+
+def test_coriolis_energy_balance(coriolis_run):
+    r = coriolis_run
+    assert r.accuracy.energy_balance is not None
+    assert r.accuracy.energy_balance < 10 * r.case.solver.rtol, r.accuracy
+    assert r.accuracy.reliable, r.warnings
+    assert np.max(np.abs(r.energy.load_term)) > 0
+
+
+@pytest.mark.parametrize("method", ["modal", "direct"])
+def test_pulse_energy_balance_and_timing(method):
+    r = _moving([dict(kind="pulse", peak=400.0, duration=0.6, depth=200.0, axis="x")],
+                method=method)
+    (tp,) = passages(r.case.motion, 200.0, 0.6)
+    assert float(r.case.motion(np.array([tp])).length[0]) == pytest.approx(200.0, abs=1e-9)
+    k = np.argmax(r.load_force[:, 0])
+    assert abs(r.time[k] - tp) <= 0.01 and r.load_force[k, 0] == pytest.approx(400.0, rel=1e-3)
+    ds = r.to_xarray()
+    assert ds["load_force"].dims == ("time", "axis") and ds["load_force"].attrs["units"] == "N"
+    assert "energy_rate_loads" in ds and "mass_displacement_y" not in ds
+    print(f"{method}: energy balance {r.accuracy.energy_balance:.1e}")
+    assert r.accuracy.energy_balance < 10 * r.case.solver.rtol, r.accuracy
+
+
+@pytest.mark.parametrize("method", ["modal", "direct"])
+def test_linearity_and_the_two_axes(method):
+    """Doubling every load doubles the sway; the same loads on y give on y what they give
+    on x (no excitation)."""
+    def run(peak, coefficient, axis):
+        return _moving([dict(kind="pulse", peak=peak, duration=0.6, depth=150.0, axis=axis),
+                        dict(kind="air", coefficient=coefficient, area=6.0, air_velocity=-8.0,
+                             axis=axis)], method=method, t_end=40.0)
+
+    one, two, on_y = run(400.0, 0.05, "x"), run(800.0, 0.1, "x"), run(400.0, 0.05, "y")
+    Y = one.mass_displacement
+    scale = np.max(np.abs(Y))
+    assert scale > 1e-4
+    assert np.max(np.abs(two.mass_displacement - 2.0 * Y)) < 1e-9 * scale
+    assert np.max(np.abs(on_y.mass_displacement_y - Y)) < 1e-12 * scale
+    assert np.max(np.abs(on_y.mass_displacement)) == 0.0
+    np.testing.assert_array_equal(on_y.load_force[:, ::-1], one.load_force)
+
+
+def _frozen_modes(h: hs.Hoist, l: float, n_el: int = 3000):
+    """Frequencies and modal masses at the conveyance (m_i = 1/V_N², docs/loads.md §9) of a
+    frozen hoist, by linear finite elements in x (numpy only, independent of hoistsim)."""
+    from scipy.linalg import eigh
+
+    x = np.linspace(0.0, l, n_el + 1)
+    dx = np.diff(x)
+    T = h.g * (h.m1 + h.rho1 * (l - 0.5 * (x[1:] + x[:-1])))
+    n = n_el + 1
+    K, M = np.zeros((n, n)), np.zeros((n, n))
+    for e in range(n_el):
+        i = slice(e, e + 2)
+        K[i, i] += T[e] / dx[e] * np.array([[1, -1], [-1, 1]])
+        M[i, i] += h.rho1 * dx[e] / 6.0 * np.array([[2, 1], [1, 2]])
+    K[-1, -1] += 1.0 / h.pin_compliance(np.array([l]))[0]
+    M[-1, -1] += h.end_mass
+    w2, V = eigh(K[1:, 1:], M[1:, 1:])
+    keep = np.abs(V[-1]) > 1e-12  # modes that do not move the conveyance carry no load
+    return np.sqrt(w2[keep]), 1.0 / V[-1, keep] ** 2
+
+
+@pytest.mark.parametrize("method", ["modal", "direct"])
+def test_short_pulse_on_a_frozen_hoist_against_the_modal_sum(method):
+    """A half-sine of d = T_c/50 on the conveyance of the paper's hoist frozen at 50 m,
+    against (9.2): Y = Σ I D(ω_i d)/(m_i ω_i) sin(ω_i (t − t_c)) after the pulse."""
+    h = hs.Hoist(**PAPER)
+    l, t_c = 50.0, 1.0
+    omega, m = _frozen_modes(h, l)
+    w_c = omega[np.argmax(1.0 / m)]
+    d = 2 * np.pi / w_c / 50.0
+    dt = d / 40.0
+    case = hs.Case(hoist=h, motion=hs.stationary(l, 8.0),
+                   loads=(Pulse(peak=400.0, duration=d, times=(t_c,), axis="x"),),
+                   solver=hs.SolverSettings(dt=dt, modes=20))
+    r = hs.simulate(case, method=method, progress=False)
+    after = r.time > t_c + d
+    tau = r.time[after] - t_c
+    impulse = 2.0 * 400.0 * d / np.pi
+    D = np.cos(omega * d / 2) / (1.0 - (omega * d / np.pi) ** 2)
+    ref = (impulse * D / (m * omega) * np.sin(omega * tau[:, None])).sum(axis=1)
+    err = np.max(np.abs(r.mass_displacement[after] - ref)) / np.max(np.abs(ref))
+    print(f"{method}: pulse vs modal sum {err:.1e}, energy {r.accuracy.energy_balance:.1e}")
+    assert err < 2e-3
+    assert r.accuracy.energy_balance < 10 * r.case.solver.rtol
+
+
+def test_case_file_loads_and_their_messages(tmp_path):
+    (tmp_path / "force.csv").write_text("t,F\n0,0\n1,10\n2,20\n3,10\n4,0\n")
+    data = {"system": PAPER,
+            "motion": dict(profile="trapezoidal", l_start=5.0, l_end=390.0, v_max=6.0,
+                           a_max=0.75),
+            "loads": [dict(kind="coriolis", latitude=-26.2, east="y"),
+                      dict(kind="air", coefficient=0.05, area=6.0, air_velocity=-8.0,
+                           rho_air=1.2, axis="x"),
+                      dict(kind="pulse", peak=400.0, duration=0.6, depth=300.0, axis="x"),
+                      dict(kind="table", file="force.csv", axis="y")]}
+    case = case_from_dict(data, base=tmp_path)
+    assert [type(x).__name__ for x in case.loads] == ["Coriolis", "AirLoad", "Pulse",
+                                                      "TableLoad"]
+    assert "[[loads]]" in case.source_text()
+    bad = [({"kind": "pulse", "peak": 1.0, "duration": 0.5, "axis": "x"}, "loads[0].depth"),
+           ({"kind": "air", "coefficient": 1.0, "area": 1.0, "air_velocity": 0.0,
+             "axis": "z"}, "loads[0].axis"),
+           ({"kind": "pulse", "peak": "big", "duration": 0.5, "depth": 1.0, "axis": "x"},
+            "loads[0].peak"),
+           ({"kind": "pulse", "peak": 1.0, "duration": -0.5, "depth": 1.0, "axis": "x"},
+            "loads[0].duration"),
+           ({"kind": "coriolis", "latitude": 10.0, "east": "y", "axis": "x"}, "loads[0].axis"),
+           ({"kind": "wind"}, "loads[0].kind"), ({"latitude": 1.0}, "loads[0].kind")]
+    for body, name in bad:
+        with pytest.raises(CaseFileError, match=re.escape(f"`{name}`")):
+            case_from_dict({**data, "loads": [body]}, base=tmp_path)
+    with pytest.raises(CaseFileError, match="array of tables"):
+        case_from_dict({**data, "loads": {"kind": "coriolis"}}, base=tmp_path)
+
+
+def test_no_loads_keeps_the_numbers():
+    """Zero loads add nothing: the same floats as a run without them."""
+    base = _moving([], excitation=dict(kind="sine", amplitude=0.02, frequency=np.pi),
+                   t_end=10.0)
+    zero = _moving([dict(kind="air", coefficient=0.0, area=6.0, air_velocity=0.0, axis="x")],
+                   excitation=dict(kind="sine", amplitude=0.02, frequency=np.pi), t_end=10.0)
+    np.testing.assert_array_equal(base.mass_displacement, zero.mass_displacement)
+    np.testing.assert_array_equal(base.energy.energy_rate, zero.energy.energy_rate)
+
+
+def test_load_validation():
+    with pytest.raises(ParameterError, match="latitude"):
+        Coriolis(latitude=95.0, east="x")
+    with pytest.raises(ParameterError, match="area"):
+        AirLoad(coefficient=0.1, area=0.0, air_velocity=1.0)
+    with pytest.raises(ParameterError, match="dt"):
+        case = hs.Case(hoist=hs.Hoist(**PAPER), motion=hs.stationary(50.0, 2.0),
+                       loads=(Pulse(peak=1.0, duration=0.05, times=(1.0,)),))
+        hs.simulate(case, progress=False)
+    printed = hs.Case(hoist=hs.Hoist(**PAPER), motion=hs.stationary(50.0, 2.0),
+                      loads=(Ramp(force_value=1.0),),
+                      solver=hs.SolverSettings(formulation="paper"))
+    with pytest.raises(ParameterError, match="consistent formulation"):
+        hs.simulate(printed, progress=False)
+    assert replace(printed, loads=()).loads == ()
+
