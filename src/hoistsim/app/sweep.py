@@ -227,9 +227,13 @@ def sweep(
 
         own = client is None
         if own:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=":0")
-            client = Client(cluster)
+            try:
+                cluster = LocalCluster(n_workers=workers, threads_per_worker=1,
+                                       processes=True, dashboard_address=":0")
+                client = Client(cluster)
+            except BaseException:  # interrupted while starting: close what was started
+                _close_started_clusters()
+                raise
         try:
             base_s = str(base) if base else None
             futures = {client.submit(run_case, data, base_s, settings, pure=False): idx
@@ -346,3 +350,16 @@ def _dataset(grid, names, done):
     ds.attrs["n_cases"] = int(np.prod(shape))
     ds.attrs["n_failed"] = int(sum(1 for e in errors.ravel() if e))
     return ds
+
+
+def _close_started_clusters() -> None:
+    """Close every local cluster this process started (one interrupted half-way through its
+    start is not bound to a name yet); otherwise dask closes it at exit and prints the
+    traceback of the interruption."""
+    from distributed.deploy.spec import SpecCluster
+
+    for cluster in list(getattr(SpecCluster, "_instances", ())):
+        try:
+            cluster.close(timeout=5)
+        except BaseException:  # noqa: BLE001 - best effort while interrupted
+            pass
