@@ -218,22 +218,11 @@ def sweep(
         else:
             jobs[idx] = (data, key, part)
     if jobs:
-        import os
-
-        # the workers inherit it: an interrupted sweep must not print their tracebacks of a
-        # scheduler that went away (the sweep says what happened, once)
-        os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "critical")
-        from dask.distributed import Client, LocalCluster, as_completed
+        from dask.distributed import as_completed
 
         own = client is None
         if own:
-            try:
-                cluster = LocalCluster(n_workers=workers, threads_per_worker=1,
-                                       processes=True, dashboard_address=":0")
-                client = Client(cluster)
-            except BaseException:  # interrupted while starting: close what was started
-                _close_started_clusters()
-                raise
+            client, cluster = _start_cluster(workers)
         try:
             base_s = str(base) if base else None
             futures = {client.submit(run_case, data, base_s, settings, pure=False): idx
@@ -350,6 +339,24 @@ def _dataset(grid, names, done):
     ds.attrs["n_cases"] = int(np.prod(shape))
     ds.attrs["n_failed"] = int(sum(1 for e in errors.ravel() if e))
     return ds
+
+
+def _start_cluster(workers: int):
+    """A local dask cluster of ``workers`` processes and its client."""
+    import os
+
+    # the workers inherit it: an interrupted sweep must not print their tracebacks of a
+    # scheduler that went away (the sweep says what happened, once)
+    os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "critical")
+    from dask.distributed import Client, LocalCluster
+
+    try:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=":0")
+        return Client(cluster), cluster
+    except BaseException:  # interrupted while starting: close what was started
+        _close_started_clusters()
+        raise
 
 
 def _close_started_clusters() -> None:
