@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate as val
-from .._schema import NUMBER, REQUIRED, STRING, KeySpec
+from .._schema import NUMBER, REQUIRED, STRING, KeySpec, kind_builder
 from .._tables import read_two_columns
 from ..errors import ParameterError
 
@@ -346,18 +346,7 @@ LOAD_KEYS: dict[str, KeySpec] = {k.name: k for k in (
 
 def build_load(body: dict, base=None, name: str = "loads[0]") -> Load:
     """The load one ``[[loads]]`` table describes (keys already type-checked)."""
-    kind = body.get("kind")
-    if kind not in LOADS:
-        raise ParameterError(f"`{name}.kind` = {kind!r} is not known; use one of "
-                             + ", ".join(f'"{k}"' for k in LOADS))
-    needs, may, build = LOADS[kind]
-    for key in needs:
-        if key not in body:
-            raise ParameterError(f"`{name}.{key}` is missing; kind = \"{kind}\" needs it")
-    for key in body:
-        if key != "kind" and key not in needs + may:
-            raise ParameterError(f"`{name}.{key}` is not used by kind = \"{kind}\"; remove it "
-                                 f"(that kind takes {', '.join(needs + may)})")
+    build = kind_builder(name, "kind", body, LOADS)
     try:
         return build(body, base, name)
     except ParameterError as err:
