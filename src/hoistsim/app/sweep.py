@@ -354,7 +354,11 @@ def _start_cluster(workers: int):
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                dashboard_address=":0")
         return Client(cluster), cluster
-    except BaseException:  # interrupted while starting: close what was started
+    except BaseException:  # interrupted while starting: close what was started, quietly
+        import logging
+
+        for name in ("asyncio", "distributed", "tornado"):
+            logging.getLogger(name).setLevel(logging.CRITICAL)
         _close_started_clusters()
         raise
 
