@@ -19,8 +19,9 @@ grid, is also left out where that grid cannot resolve the conveyance's own oscil
 (``2 ω_c Δt > 1``, ``ω_c = sqrt(2 ke/(m1 + me))``): there the energy exchanges at 2 ω_c
 and a quadrature on the samples is no measure of the solution.  Each is compared with
 the requested tolerance (``solver.rtol`` for Y, ten times it for the energy); an answer
-over it carries a warning that names the setting to change, and an answer wrong by more
-than its own size (a blow-up) is an error.
+over it carries a warning that names the setting to change, and an integration wrong by
+more than the answer's own size (a blow-up) is an error; a truncation error of any size is a
+warning (it is the model's size, which ``solver.modes`` answers).
 """
 
 from __future__ import annotations
@@ -133,8 +134,10 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings) -> A
     if balance is not None and balance > ENERGY_FACTOR * rtol:
         what.append(f"the energy balance closes only to {balance:.2g} of the largest energy, "
                     f"over {ENERGY_FACTOR:g} x `solver.rtol`; {step}")
-    worst = max([e for e in (time_error, truncation, balance) if e is not None], default=0.0)
-    if not np.isfinite(worst) or worst > BLOW_UP:
+    # a blow-up is the integration's (or a non-finite answer): a truncation error, however
+    # large, is a question of the model's size, which the warning answers
+    worst = max([e for e in (time_error, balance) if e is not None], default=0.0)
+    if not np.isfinite(worst) or worst > BLOW_UP or not np.isfinite(truncation or 0.0):
         raise SolverError("the run did not converge (a blow-up): "
                           + "; ".join(what or ["its result is not finite"])
                           + "; no result is given")
