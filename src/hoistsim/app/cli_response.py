@@ -11,6 +11,15 @@ from ..solvers.settings import BASES, FORMULATIONS
 from .shell import _guarded, _key_help, main, output_options, warn
 
 
+def _accuracy_options(fn):
+    """``--integrator`` and ``--rtol``, the time integration and the requested accuracy."""
+    fn = click.option("--rtol", type=float, default=None,
+                      help=f"{_key_help('rtol')} (overrides solver.rtol).")(fn)
+    return click.option("--integrator", type=click.Choice(list(INTEGRATORS)), default=None,
+                        help="; ".join(f"{k}: {d}" for k, d in INTEGRATORS.items())
+                        + " (overrides solver.integrator).")(fn)
+
+
 # ----------------------------------------------------------------------------
 @main.command(name="simulate")
 @click.argument("case", type=click.Path(dir_okay=False))
@@ -34,11 +43,7 @@ from .shell import _guarded, _key_help, main, output_options, warn
               help=f"{_key_help('modes')} (overrides solver.modes).")
 @click.option("--dt", type=float, default=None,
               help=f"{_key_help('dt')} (overrides solver.dt).")
-@click.option("--integrator", type=click.Choice(list(INTEGRATORS)), default=None,
-              help="; ".join(f"{k}: {d}" for k, d in INTEGRATORS.items())
-                   + " (overrides solver.integrator).")
-@click.option("--rtol", type=float, default=None,
-              help=f"{_key_help('rtol')} (overrides solver.rtol).")
+@_accuracy_options
 @click.option("--plot", "plot_dir", type=str, default=None,
               help="Folder for Fig. 5 (conveyance and rope point), Fig. 6 (q1..q6) and "
                    "Fig. 7 (energy [J] and its rate [W]).")
@@ -126,11 +131,7 @@ def _csv(res, path, write_csv) -> None:
 @click.option("--modes", type=click.IntRange(min=1), default=None,
               help=f"{_key_help('modes')}.")
 @click.option("--dt", type=float, default=None, help=f"{_key_help('dt')}.")
-@click.option("--integrator", type=click.Choice(list(INTEGRATORS)), default=None,
-              help="; ".join(f"{k}: {d}" for k, d in INTEGRATORS.items())
-                   + " (overrides solver.integrator).")
-@click.option("--rtol", type=float, default=None,
-              help=f"{_key_help('rtol')} (overrides solver.rtol).")
+@_accuracy_options
 @click.option("--plot", "plot_dir", type=str, default=None,
               help="Folder for Fig. 8 (dE/dt when lowering and hoisting, by term).")
 @click.option("--progress/--no-progress", default=None,
