@@ -95,7 +95,7 @@ def test_settings_are_frozen_and_keyword_only():
         s.dt = 1.0
     with pytest.raises(TypeError):
         hs.SolverSettings(20)  # keyword-only
-    assert s.replace(dt=0.02, modes=None).dt == 0.02 and s.replace(dt=0.02).modes == 20
+    assert s.replace(dt=0.02, modes=None).dt == 0.02 and s.replace(dt=0.02).modes == "auto"
 
 
 def test_documentation_tables_are_generated_from_the_schema():

@@ -26,13 +26,16 @@ warning (it is the model's size, which ``solver.modes`` answers).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import SolverError
+from ..solvers.settings import MAX_AUTO_MODES
 
-__all__ = ["Accuracy", "assess", "merge_accuracy", "END_WINDOW", "ENERGY_FACTOR"]
+__all__ = ["Accuracy", "assess", "auto_modes", "merge_accuracy", "relative_error", "END_WINDOW",
+           "ENERGY_FACTOR"]
 
 #: seconds before the end of a descent to the anchors that the self-check leaves out [s]
 END_WINDOW = 0.1
@@ -100,7 +103,15 @@ def resolved(time: np.ndarray, length: np.ndarray, hoist) -> np.ndarray:
     return 2.0 * omega_c * dt <= 1.0
 
 
-def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings) -> Accuracy:
+def relative_error(time, length, hoist, Y, error) -> float:
+    """``max|error| / max|Y|`` over the judged samples (:func:`judged`)."""
+    keep = judged(time, length, hoist.L)
+    scale = float(np.max(np.abs(Y[keep]))) or 1.0
+    return float(np.max(np.abs(error[keep]))) / scale
+
+
+def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
+           modes_note: str = "") -> Accuracy:
     """The self-check of a run (arrays ``(n_t,)``); raises SolverError on a blow-up.
 
     Parameters
@@ -110,6 +121,8 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings) -> A
         of it from the time integration and the truncation (or None)
     energy : EnergyHistory or None
     settings : SolverSettings
+    modes_note : str
+        What ``modes = "auto"`` did, for the truncation warning (empty: an explicit size).
     """
     keep = judged(time, length, hoist.L)
     scale = float(np.max(np.abs(Y[keep]))) or 1.0
@@ -130,7 +143,8 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings) -> A
     if truncation is not None and truncation > rtol:
         what.append(f"the estimated truncation error of the conveyance's sway is "
                     f"{truncation:.2g} of its largest value, over `solver.rtol` = {rtol:g}; "
-                    f"raise `solver.modes` (now {settings.modes}) or use method = \"direct\"")
+                    f"raise `solver.modes` (now {modes_note or settings.modes}) or use method = "
+                    "\"direct\"")
     if balance is not None and balance > ENERGY_FACTOR * rtol:
         what.append(f"the energy balance closes only to {balance:.2g} of the largest energy, "
                     f"over {ENERGY_FACTOR:g} x `solver.rtol`; {step}")
@@ -142,6 +156,41 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings) -> A
                           + "; ".join(what or ["its result is not finite"])
                           + "; no result is given")
     return Accuracy(rtol, time_error, truncation, balance, tuple(what))
+
+
+def auto_modes(hoist, settings, x, y) -> tuple[int | None, str]:
+    """``modes = "auto"`` (docs/theory.md §11.2): the basis size the truncation estimate of
+    the first run predicts for ``rtol / 2``, and the note for the warning.
+
+    Parameters
+    ----------
+    hoist : Hoist
+    settings : SolverSettings
+        The settings of the first run (``modes`` a whole number).
+    x, y : tuple (kin, model, trajectory)
+        The first run's axes (y None when nothing loads it).
+
+    Returns ``(n, note)``: ``n`` to run again on, or None to keep the first run (its
+    estimate is within ``rtol``, or the predicted size exceeds :data:`MAX_AUTO_MODES`, or
+    ``solver.quadrature - 2``).
+    """
+    n = settings.n_modes
+    worst, rate = 0.0, None
+    for kin, model, traj in (a for a in (x, y) if a is not None):
+        if traj.truncation is None or traj.truncation_rate is None:
+            return None, ""
+        Y = model.mass_displacement(traj)
+        worst = max(worst, relative_error(kin.time, kin.l, hoist, Y, traj.truncation))
+        rate = traj.truncation_rate
+    if worst <= settings.rtol:
+        return None, f'"auto": {n}'
+    needed = math.ceil(n * (worst / (0.5 * settings.rtol)) ** (1.0 / rate))
+    cap = MAX_AUTO_MODES if settings.quadrature is None else min(MAX_AUTO_MODES,
+                                                                 settings.quadrature - 2)
+    if needed > cap:
+        return None, (f'"auto", which stops at {cap}: about {needed} modes would be '
+                      f"needed at the measured rate n^-{rate:g}; {n} are used")
+    return needed, f'"auto": {needed}, after {n} gave {worst:.2g}'
 
 
 def merge_accuracy(x: Accuracy, y: Accuracy) -> Accuracy:

@@ -23,7 +23,7 @@ from ..model.loads import Pulse, axis_loads, prepare_loads
 from ..model.spectrum import modified_frequencies
 from ..solvers import get_solver
 from ..solvers.base import Trajectory
-from .accuracy import Accuracy, assess, merge_accuracy
+from .accuracy import Accuracy, assess, auto_modes, merge_accuracy
 from .case import Case
 from .energy import EnergyHistory, add_energies, energy_history
 from .resonance import Crossing, resonance_crossings
@@ -275,11 +275,26 @@ def simulate(
     settings = case.solver.replace(method=method, formulation=formulation, basis=basis,
                                    modes=modes, dt=dt, elements=elements, order=order,
                                    integrator=integrator, rtol=rtol)
-    case = case.replace(solver=settings) if settings is not case.solver else case
+    auto = settings.auto_modes
+    settings = settings.replace(modes=settings.n_modes)  # a whole number from here on
+    case = case.replace(solver=settings)
     solver = get_solver(settings.method)
     time = case.time_grid()
     loads = prepare_loads(case.loads, case.hoist, case.motion)
     _check_pulses(loads, settings)
+    x, y = _solve(case, settings, solver, time, loads, progress)
+    note = ""
+    if auto:
+        more, note = auto_modes(case.hoist, settings, x, y)
+        if more is not None:
+            settings = settings.replace(modes=more)
+            case = case.replace(solver=settings)
+            x, y = _solve(case, settings, solver, time, loads, progress)
+    return _result(case, settings, solver.name, *x, y, modes_note=note)
+
+
+def _solve(case, settings, solver, time, loads, progress):
+    """Both horizontal axes: ``(x, y)`` with y None when nothing loads it."""
     x = _solve_axis(case, settings, solver, time,
                     Prescribed(case.motion, case.excitation, axis_loads(loads, "x")),
                     case.initial, progress)
@@ -288,7 +303,7 @@ def simulate(
         y = _solve_axis(case, settings, solver, time,
                         Prescribed(case.motion, NoExcitation(), axis_loads(loads, "y")),
                         InitialState(), progress, " (axis y)")
-    return _result(case, settings, solver.name, *x, y)
+    return x, y
 
 
 def _check_pulses(loads, settings) -> None:
@@ -315,7 +330,7 @@ def _solve_axis(case, settings, solver, time, prescribed, initial, progress, wha
     return kin, model, traj
 
 
-def _axis_answer(case, settings, kin, model, traj):
+def _axis_answer(case, settings, kin, model, traj, modes_note=""):
     """Y, its time-error estimate, the energy and the self-check of one axis."""
     terms = model.energy_terms(traj)
     energy = energy_history(case.hoist, kin, terms) if terms is not None else None
@@ -325,28 +340,29 @@ def _axis_answer(case, settings, kin, model, traj):
         e = traj.error
         Y_error = np.abs(model.mass_displacement(Trajectory(e, e, e, traj.beta, traj.gamma)))
     accuracy = assess(kin.time, kin.l, case.hoist, Y, Y_error, traj.truncation, energy,
-                      settings)
+                      settings, modes_note)
     return Y, Y_error, energy, accuracy
 
 
 def _result(case: Case, settings, name: str, kin: Kinematics, model, traj,
-            y=None) -> SimulationResult:
+            y=None, modes_note: str = "") -> SimulationResult:
     """The frozen result of a finished integration, with its energy and self-check."""
     time = kin.time
     q, q_dot, phi = model.orders(traj)
     above = np.asarray(case.output.above_mass, dtype=float)
     depths = np.asarray(case.output.depths, dtype=float)
-    Y, Y_error, energy, accuracy = _axis_answer(case, settings, kin, model, traj)
+    Y, Y_error, energy, accuracy = _axis_answer(case, settings, kin, model, traj, modes_note)
     Y_y, forces = None, np.stack([kin.F, np.zeros_like(kin.F)], axis=1)
     if y is not None:
-        Y_y, _, energy_y, accuracy_y = _axis_answer(case, settings, *y)
+        Y_y, _, energy_y, accuracy_y = _axis_answer(case, settings, *y, modes_note)
         forces[:, 1] = y[0].F
         energy = add_energies(energy, energy_y)
         accuracy = merge_accuracy(accuracy, accuracy_y)
     omega = modified_frequencies(case.hoist, kin.l, settings.modes, accel=kin.a)
     description = {"method": name, "modes": settings.modes, "dt": settings.dt,
                    "t_end": float(time[-1]), "beta": traj.beta, "gamma": traj.gamma,
-                   "initial": case.initial.kind, "field_points": case.output.field_points,
+                   "modes_choice": modes_note or "given", "initial": case.initial.kind,
+                   "field_points": case.output.field_points,
                    **model.description, **traj.integrator}
     return SimulationResult(
         case, time, kin, omega, q, q_dot, phi, Y, above,

@@ -65,7 +65,8 @@ def check_finite(result) -> None:
              if big else "")
     raise SolverError(
         f"the {bad[0]} is not finite (it overflows){cause}; check the amplitudes and "
-        f"`system.T0` = {case.hoist.T0:g} N, or use a smaller `solver.dt`")
+        f"the guide preloads ({', '.join(f'{t:g}' for t in case.hoist.T0s)} N), or use a "
+        "smaller `solver.dt`")
 
 
 def checked(result):

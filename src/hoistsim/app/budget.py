@@ -119,7 +119,7 @@ def _per_step(case, settings, n_sines: float) -> dict[str, tuple[float, object]]
     """Bytes one time step holds, by the key that makes them (float)."""
     out = case.output
     terms: dict[str, tuple[float, object]] = {}
-    n = float(settings.modes)
+    n = float(settings.most_modes)
     if settings.method == "direct":
         e = float(settings.elements or _DEFAULTS["elements"])
         p = float(settings.order or _DEFAULTS["order"])

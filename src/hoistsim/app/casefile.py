@@ -20,10 +20,21 @@ import math
 import tomllib
 from pathlib import Path
 
-from .._schema import INTEGER, NUMBER, NUMBERS, STRING, KeySpec, keys_of
+from .._schema import (
+    INTEGER,
+    INTEGER_OR_AUTO,
+    NUMBER,
+    NUMBER_OR_LIST,
+    NUMBERS,
+    STRING,
+    TABLE,
+    KeySpec,
+    keys_of,
+)
 from ..analysis.case import Case, OutputSettings
 from ..errors import CaseFileError, ParameterError
 from ..model.excitation import EXCITATION_KEYS, build_excitation
+from ..model.guides import GuideLayout
 from ..model.hoist import Hoist
 from ..model.initial import InitialState
 from ..model.loads import LOAD_KEYS, build_loads
@@ -35,6 +46,7 @@ __all__ = ["SCHEMA", "load_case", "case_from_dict", "schema_markdown", "update_d
 #: table -> key -> its declaration; the case file's whole vocabulary
 SCHEMA: dict[str, dict[str, KeySpec]] = {
     "system": keys_of(Hoist),
+    "guides": keys_of(GuideLayout),
     "motion": MOTION_KEYS,
     "excitation": EXCITATION_KEYS,
     "solver": keys_of(SolverSettings),
@@ -102,7 +114,9 @@ def case_from_dict(data: dict, *, base: Path | None = None, path: Path | None = 
     check_schema(data)
     _check_sines(data.get("excitation"))
     try:
-        hoist = Hoist(**data["system"])
+        guides = data.get("guides")
+        hoist = Hoist(**data["system"],
+                      guides=None if guides is None else GuideLayout(**_tuples(guides)))
         motion = build_motion(data["motion"], hoist, base)
         excitation = build_excitation(data.get("excitation", {"kind": "none"}), base)
         solver = SolverSettings(**data.get("solver", {}))
@@ -187,8 +201,20 @@ def check_type(name: str, value, spec: KeySpec) -> None:
     elif spec.kind == INTEGER:
         if isinstance(value, bool) or not isinstance(value, int):
             raise CaseFileError(f"`{name}` = {value!r} must be a whole number")
+    elif spec.kind == INTEGER_OR_AUTO:
+        if value != "auto" and (isinstance(value, bool) or not isinstance(value, int)):
+            raise CaseFileError(f"`{name}` = {value!r} must be a whole number or \"auto\"")
     elif spec.kind == NUMBER:
         _check_number(name, value, u)
+    elif spec.kind == NUMBER_OR_LIST:
+        if isinstance(value, list):
+            for k, item in enumerate(value):
+                _check_number(f"{name}[{k}]", item, u)
+        else:
+            _check_number(name, value, u)
+    elif spec.kind == TABLE:
+        if not isinstance(value, str):
+            _check_number(name, value, u)
     elif spec.kind == NUMBERS:
         if not isinstance(value, list):
             raise CaseFileError(f"`{name}` = {value!r} must be a list of numbers{u}, e.g. [30.0]")

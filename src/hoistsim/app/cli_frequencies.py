@@ -97,7 +97,7 @@ def frequencies(case, lengths, modes, method, accel, rail, rail_stiffness, const
         c = load(case, plan)
         plan.ready()
         if modes is None:
-            modes = int(c.source.get("solver", {}).get("modes", 6))
+            modes = c.solver.n_modes if "modes" in c.source.get("solver", {}) else 6
         if lengths is not None:
             _at_lengths(c, lengths, modes, method, accel, rail, rail_stiffness,
                         constant_tension, plot, out, plan)

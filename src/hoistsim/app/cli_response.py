@@ -11,6 +11,26 @@ from ..solvers.settings import BASES, FORMULATIONS
 from .shell import _guarded, _key_help, main, output_options, warn
 
 
+class _Modes(click.ParamType):
+    """A whole number >= 1 or "auto" (``solver.modes``)."""
+
+    name = "N|auto"
+
+    def convert(self, value, param, ctx):
+        if value == "auto" or isinstance(value, int):
+            return value
+        try:
+            n = int(value)
+        except ValueError:
+            n = 0
+        if n < 1:
+            self.fail(f"{value!r} is not a whole number >= 1 or \"auto\"", param, ctx)
+        return n
+
+
+MODES = _Modes()
+
+
 def _accuracy_options(fn):
     """``--integrator`` and ``--rtol``, the time integration and the requested accuracy."""
     fn = click.option("--rtol", type=float, default=None,
@@ -39,7 +59,7 @@ def _accuracy_options(fn):
 @click.option("--basis", type=click.Choice(list(BASES)), default=None,
               help="; ".join(f"{k}: {d}" for k, d in BASES.items())
                    + " (modal, consistent formulation; overrides solver.basis).")
-@click.option("--modes", type=click.IntRange(min=1), default=None,
+@click.option("--modes", type=MODES, default=None,
               help=f"{_key_help('modes')} (overrides solver.modes).")
 @click.option("--dt", type=float, default=None,
               help=f"{_key_help('dt')} (overrides solver.dt).")
@@ -128,7 +148,7 @@ def _csv(res, path, write_csv) -> None:
               help="Initial amplitude A [m] of y(x,0) = A sin(pi x/l(0)), at rest, e = 0.")
 @click.option("--method", type=click.Choice(list(SOLVERS)), default=None,
               help="Solver (default: the case's, modal).")
-@click.option("--modes", type=click.IntRange(min=1), default=None,
+@click.option("--modes", type=MODES, default=None,
               help=f"{_key_help('modes')}.")
 @click.option("--dt", type=float, default=None, help=f"{_key_help('dt')}.")
 @_accuracy_options

@@ -64,7 +64,7 @@ def report(case, out, method, progress) -> None:
         settings, names = run_settings(c, method=method)
         check_budget(c, settings, names, runs=3)
         n_t = check_grid(c, {}, limit())
-        check_frequencies(4 * n_t, settings.modes, "exact", "solver.dt", limit())
+        check_frequencies(4 * n_t, settings.n_modes, "exact", "solver.dt", limit())
         summary = case_report(c, plan["--out"], method=method, progress=progress)
     click.echo(f"largest sway of the conveyance: {1e3 * summary['max_mass_displacement']:.2f} "
                f"mm at t = {summary['time_of_max']:.2f} s, "

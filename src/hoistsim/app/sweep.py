@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._schema import INTEGER_OR_AUTO
 from ..analysis.variables import SUMMARY_VARIABLES, attrs
 from ..errors import ParameterError
 from .casefile import SCHEMA, case_from_dict
@@ -84,7 +85,12 @@ def _typed(key: str, kind: str, values: list) -> list:
             raise ParameterError(f"`--vary {key}` takes finite numbers, got {v!r}")
         return x
 
-    if kind == "integer":
+    if kind == INTEGER_OR_AUTO and all(v == "auto" for v in values):
+        return values
+    if kind in ("integer", INTEGER_OR_AUTO):
+        if any(v == "auto" for v in values):
+            raise ParameterError(f"`--vary {key}` takes whole numbers or \"auto\" alone, "
+                                 f"got {values}")
         values = [num(v) for v in values]
         if any(float(v) != int(float(v)) for v in values):
             raise ParameterError(f"`--vary {key}` takes whole numbers, got {values}")

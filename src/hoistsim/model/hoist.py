@@ -7,7 +7,9 @@ anchor (``z = 0``) to their bottom anchor (``z = L``).  The rope translates with
 up or the ascent slows down.
 
 The two guide ropes hold the conveyance laterally like a spring of stiffness
-``2 ke(l)`` [N/m] with an equivalent mass ``me`` [kg].  Where ``ke`` is infinite
+``2 ke(l)`` [N/m] with an equivalent mass ``me`` [kg]; a ``[guides]`` layout
+(:class:`~hoistsim.model.guides.GuideLayout`) of any number of ropes is the sum of its
+ropes' springs and masses (docs/loads.md §6).  Where ``ke`` is infinite
 (the conveyance at the guide anchors, ``l = L``) the model works with the
 *compliance* ``w = 1/(2 ke)`` [m/N], which is finite (zero) there; every solver
 uses ``w`` so that the pinned limit is reached without overflow.
@@ -23,6 +25,7 @@ import numpy as np
 from .. import _validate as v
 from .._schema import NUMBER, STRING, key, keys_of
 from ..errors import ParameterError
+from .guides import GuideLayout, exact_compliance, paper_compliance, per_rope
 from .jet import Jet, as_jet
 
 __all__ = ["Hoist", "GuideStiffness", "GUIDE_STIFFNESS", "PIN_COMPLIANCE"]
@@ -45,14 +48,14 @@ class Hoist:
     ----------
     rho1 : float
         Linear density of the hoisting rope [kg/m].
-    rho2 : float
-        Linear density of each guide rope [kg/m].
+    rho2 : float or None
+        Linear density of each guide rope [kg/m] (None when ``guides`` gives it).
     m1 : float
         Mass of the conveyance (hoisting mass) [kg].
     L : float
         Length of the guide ropes, i.e. depth of their bottom anchor [m].
-    T0 : float
-        Preload of each guide rope at its bottom anchor [N].
+    T0 : float or None
+        Preload of each guide rope at its bottom anchor [N] (None when ``guides`` gives it).
     g : float, optional
         Gravitational acceleration [m/s²], default 9.81.
     guide_stiffness : {"paper", "exact"}, optional
@@ -67,26 +70,45 @@ class Hoist:
         A compliance [m/N] in series with the guides, 0 for the physical hoist.  The
         Galerkin basis uses the modes of such a softened hoist so that its conveyance
         mode never leaves the basis as ke → ∞ (docs/theory.md §6.4).
+    guides : GuideLayout or None, optional
+        The ``[guides]`` layout; None: two ropes of ``T0`` and ``rho2`` (the paper's).
+
+    Attributes
+    ----------
+    T0s, rho2s : tuple of float
+        Preload [N] and density [kg/m] of each guide rope.
     """
 
     rho1: float = key(kind=NUMBER, unit="kg/m", help="hoisting rope linear density")
-    rho2: float = key(kind=NUMBER, unit="kg/m", help="guide rope linear density (each)")
+    rho2: float | None = key(None, kind=NUMBER, unit="kg/m",
+                             help="guide rope linear density, each of two (or give guides.rho2)")
     m1: float = key(kind=NUMBER, unit="kg", help="conveyance mass")
     L: float = key(kind=NUMBER, unit="m", help="guide rope length = depth of the bottom anchor")
-    T0: float = key(kind=NUMBER, unit="N", help="preload of each guide rope")
+    T0: float | None = key(None, kind=NUMBER, unit="N",
+                           help="preload of each of two guide ropes (or give guides.T0)")
     g: float = key(9.81, kind=NUMBER, unit="m/s^2", help="gravity")
     guide_stiffness: GuideStiffness = key(
         "paper", kind=STRING, help="lateral stiffness law of the guide ropes",
         choices=("paper", "exact"))
     rail_stiffness: float | None = key(None, kind=NUMBER, unit="N/m", case=False)
     series_compliance: float = key(0.0, kind=NUMBER, unit="m/N", case=False)
+    guides: GuideLayout | None = key(None, kind="table", case=False)
 
     def __post_init__(self) -> None:
         for name, spec in keys_of(Hoist).items():
-            if spec.kind == NUMBER:
-                why = "a guide rope without preload is slack" if name == "T0" else ""
-                value = v.positive(f"system.{name}", getattr(self, name), spec.unit, why=why)
+            if spec.kind == NUMBER and name not in ("T0", "rho2"):
+                value = v.positive(f"system.{name}", getattr(self, name), spec.unit)
                 object.__setattr__(self, name, value)
+        if self.guides is not None and not isinstance(self.guides, GuideLayout):
+            raise ParameterError("`guides` must be a GuideLayout (the [guides] table)")
+        t0s = per_rope("T0", self.T0, self.guides, "N",
+                       why="a guide rope without preload is slack")
+        rho2s = per_rope("rho2", self.rho2, self.guides, "kg/m")
+        object.__setattr__(self, "T0s", t0s)
+        object.__setattr__(self, "rho2s", rho2s)
+        for name, values in (("T0", t0s), ("rho2", rho2s)):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, values[0])
         if self.guide_stiffness not in GUIDE_STIFFNESS:
             raise ParameterError(
                 f"`system.guide_stiffness` = {self.guide_stiffness!r} is not known; use "
@@ -103,9 +125,15 @@ class Hoist:
 
     # ------------------------------------------------------------------
     @property
+    def guide_count(self) -> int:
+        """The number of guide ropes."""
+        return len(self.T0s)
+
+    @property
     def me(self) -> float:
-        """Equivalent mass of the two guide ropes, Eq. (8): ``(2/3) rho2 L`` [kg] (0 if rail)."""
-        return 0.0 if self.rail else 2.0 / 3.0 * self.rho2 * self.L
+        """Equivalent mass of the guide ropes, Eq. (8) per rope: ``Σ_r rho2_r L / 3`` [kg]
+        (the paper's ``(2/3) rho2 L`` for two; 0 if rail; docs/loads.md (6.1))."""
+        return 0.0 if self.rail else sum(self.rho2s) * self.L / 3.0
 
     @property
     def rail(self) -> bool:
@@ -168,19 +196,8 @@ class Hoist:
                 zero = np.zeros_like(np.asarray(l.f, float))
                 return Jet(zero + w, zero, zero)
             return np.zeros_like(np.asarray(l, float)) + w
-        L, T0 = self.L, self.T0
-        if self.guide_stiffness == "paper":
-            # 1/(2ke) with ke = A/l + T0/(L-l), written without the pole at l = L
-            A = T0 + self.rho2 * self.g * L
-            return l * (L - l) / (2.0 * (A * (L - l) + T0 * l))
-        # exact heavy-rope stiffness: I = ∫ dz / T2 over each segment
-        q = self.rho2 * self.g  # tension gradient of a guide rope [N/m]
-        T2_at_l = T0 + q * (L - l)
-        i_up = (q * l / T2_at_l).log1p() if isinstance(l, Jet) else np.log1p(q * l / T2_at_l)
-        lo = q * (L - l) / T0
-        i_low = lo.log1p() if isinstance(lo, Jet) else np.log1p(lo)
-        # w = 1 / (2 (1/I_up + 1/I_low)) = I_up I_low / (2 (I_up + I_low)); the 1/q cancels once
-        return i_up * i_low / (2.0 * q * (i_up + i_low))
+        law = paper_compliance if self.guide_stiffness == "paper" else exact_compliance
+        return law(l, self.L, np.asarray(self.T0s), np.asarray(self.rho2s), self.g)
 
     def pin_compliance(self, l):
         """``max(w, PIN_COMPLIANCE)`` [m/N]: the compliance where ``2 ke`` must be a number."""

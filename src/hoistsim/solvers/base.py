@@ -45,6 +45,9 @@ class Trajectory:
     truncation : ndarray or None
         Estimated error of the conveyance's displacement [m] from the truncation of the
         discretisation, ``(n_t,)`` (None where the solver gives none).
+    truncation_rate : float or None
+        The algebraic rate ``p`` at which that error falls with the basis size, ``n^-p``
+        (what ``modes = "auto"`` predicts the size it needs from).
     """
 
     state: np.ndarray
@@ -55,6 +58,7 @@ class Trajectory:
     error: np.ndarray | None = None
     integrator: dict = field(default_factory=dict)
     truncation: np.ndarray | None = None
+    truncation_rate: float | None = None
 
 
 @dataclass(frozen=True)

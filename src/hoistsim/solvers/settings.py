@@ -7,12 +7,17 @@ import math
 from dataclasses import dataclass
 
 from .. import _validate as val
-from .._schema import INTEGER, NUMBER, STRING, key, keys_of
+from .._schema import INTEGER, INTEGER_OR_AUTO, NUMBER, STRING, key, keys_of
 from ..errors import ParameterError
 from . import SOLVERS, get_solver
 from .integrators import INTEGRATORS
 
-__all__ = ["SolverSettings", "FORMULATIONS", "BASES"]
+__all__ = ["SolverSettings", "FORMULATIONS", "BASES", "AUTO_MODES", "MAX_AUTO_MODES"]
+
+#: ``modes = "auto"``: the basis size a run starts from, and the most it grows to
+#: (docs/theory.md §11.2)
+AUTO_MODES = 20
+MAX_AUTO_MODES = 50
 
 #: modal formulations and bases: value -> what it means
 FORMULATIONS = {"consistent": "the weak form, default", "paper": "Eq. (23) as printed"}
@@ -29,9 +34,12 @@ class SolverSettings:
 
     Attributes
     ----------
-    modes : int
+    modes : int or "auto"
         Number of orders q_i(t): the modal solver's basis size, and the number of true
-        modes a direct solution is projected on.
+        modes a direct solution is projected on.  ``"auto"`` (default): the modal solver
+        starts from :data:`AUTO_MODES` and, when its truncation estimate exceeds ``rtol``,
+        runs again on the size that estimate predicts, up to :data:`MAX_AUTO_MODES`
+        (docs/theory.md §11.2); :attr:`n_modes` is the size a run starts from.
     dt : float
         The output interval [s] (``integrator = "auto"``), or the step of Newmark-β.
     integrator : {"auto", "newmark"}
@@ -58,7 +66,9 @@ class SolverSettings:
         Direct: number of spectral elements (16) and their polynomial order (6).
     """
 
-    modes: int = key(20, kind=INTEGER, help="number of modes (orders q_i)")
+    modes: int | str = key("auto", kind=INTEGER_OR_AUTO,
+                           help="number of modes (orders q_i), or \"auto\": chosen from "
+                                f"rtol, {AUTO_MODES} to {MAX_AUTO_MODES}")
     dt: float = key(0.01, kind=NUMBER, unit="s",
                     help="output interval (the step of integrator = \"newmark\")")
     t_end: float | None = key(None, kind=NUMBER, unit="s",
@@ -84,7 +94,12 @@ class SolverSettings:
                             help="direct: polynomial order of the elements (default 6)")
 
     def __post_init__(self) -> None:
-        _whole("modes", self.modes, 1)
+        if self.modes != "auto":
+            if isinstance(self.modes, str):
+                raise ParameterError(f"`solver.modes` = {self.modes!r} must be a whole number "
+                                     ">= 1 or \"auto\"")
+            _whole("modes", self.modes, 1)
+            object.__setattr__(self, "modes", int(self.modes))
         object.__setattr__(self, "dt", val.positive("solver.dt", self.dt, "s"))
         if self.t_end is not None:
             t_end = val.positive("solver.t_end", self.t_end, "s")
@@ -121,10 +136,11 @@ class SolverSettings:
         object.__setattr__(self, "gamma", gamma)
         if self.quadrature is not None:
             _whole("quadrature", self.quadrature, 1)
-            if self.quadrature < self.modes + 2:
+            n = self.n_modes
+            if self.quadrature < n + 2:
                 raise ParameterError(
-                    f"`solver.quadrature` = {self.quadrature} is too few points for {self.modes} "
-                    f"modes; use at least {self.modes + 2} (default {2 * self.modes + 12})")
+                    f"`solver.quadrature` = {self.quadrature} is too few points for {n} "
+                    f"modes; use at least {n + 2} (default {2 * n + 12})")
         for name in ("elements", "order"):
             if getattr(self, name) is not None:
                 _whole(name, getattr(self, name), 1)
@@ -136,6 +152,21 @@ class SolverSettings:
                     f"`solver.{name}` = {getattr(self, name)!r} is not used by method = "
                     f"\"{self.method}\"; remove it or use method = \"{users[0]}\""
                 )
+
+    @property
+    def auto_modes(self) -> bool:
+        """True when the basis size is chosen from ``rtol`` (``modes = "auto"``)."""
+        return self.modes == "auto"
+
+    @property
+    def n_modes(self) -> int:
+        """The basis size a run starts from (:data:`AUTO_MODES` for ``"auto"``)."""
+        return AUTO_MODES if self.modes == "auto" else int(self.modes)
+
+    @property
+    def most_modes(self) -> int:
+        """The largest basis a run may use (for the memory budget)."""
+        return MAX_AUTO_MODES if self.modes == "auto" else int(self.modes)
 
     def replace(self, **changes) -> SolverSettings:
         """A copy with ``changes`` (None values are ignored), validated again."""

@@ -88,7 +88,7 @@ class DirectRun:
 
     def orders(self, traj: Trajectory):
         """The projection of the field on the first ``modes`` true modes."""
-        modes = TrueModes(self.hoist, self.settings.modes)
+        modes = TrueModes(self.hoist, self.settings.n_modes)
         q, phi = modes.project(self.kin, lambda xi: self.displacement(traj, xi))
         return q, np.gradient(q, self.kin.time, axis=0), phi
 

@@ -60,7 +60,7 @@ class ModalModel:
                  prescribed=None, estimate: bool = True) -> None:
         self.hoist, self.kin, self.settings, self.initial = hoist, kin, settings, initial
         self.prescribed, self.estimate = prescribed, estimate
-        self.galerkin = galerkin_model(hoist, kin, settings.modes,
+        self.galerkin = galerkin_model(hoist, kin, settings.n_modes,
                                        formulation=settings.formulation, basis=settings.basis,
                                        quadrature=settings.quadrature)
         basis = self.galerkin.basis
@@ -83,7 +83,7 @@ class ModalModel:
         traj = run(progress)
         if not self.estimate or self.printed or self.galerkin.n < 3:
             return traj
-        return replace(traj, truncation=self._truncation(traj))
+        return replace(traj, truncation=self._truncation(traj), truncation_rate=TRUNCATION_RATE)
 
     def _truncation(self, traj: Trajectory) -> np.ndarray:
         """The truncation error of Y [m], ``(n_t,)``: from the same run on ``m = 2n/3``

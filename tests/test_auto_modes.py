@@ -1,0 +1,117 @@
+"""``[solver] modes = "auto"``: the basis size chosen from ``rtol`` (docs/theory.md §11.2).
+
+The first run on 20 modes estimates its truncation error from the run on 2/3 of them; when
+that exceeds ``rtol`` the size the n^-2 rate predicts for ``rtol/2`` is run instead, up to
+``MAX_AUTO_MODES``; beyond that the first run is kept and the warning says how many modes
+the tolerance would need.
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+import hoistsim as hs
+from hoistsim.app.cli import main
+from hoistsim.solvers.settings import AUTO_MODES, MAX_AUTO_MODES
+
+
+def _paper(**solver):
+    c = hs.load_case("examples/paper.toml")
+    return c.replace(solver=dataclasses.replace(c.solver, **solver))
+
+
+def test_auto_is_the_default_and_starts_from_twenty():
+    s = hs.SolverSettings()
+    assert s.modes == "auto" and s.auto_modes and s.n_modes == AUTO_MODES
+    assert hs.SolverSettings(modes=7).n_modes == 7 and not hs.SolverSettings(modes=7).auto_modes
+
+
+@pytest.mark.parametrize("bad", ["many", "Auto", 0, 2.5, True])
+def test_a_bad_modes_value_names_the_key_and_the_choices(bad):
+    with pytest.raises(hs.ParameterError, match=r"`solver.modes`"):
+        hs.SolverSettings(modes=bad)
+
+
+def test_auto_grows_the_basis_until_the_truncation_meets_rtol():
+    """The first 30 s of the paper's descent at rtol = 5e-6: 20 modes are off by 7.4e-6
+    against 64 modes (estimate 1.5e-5, over rtol); "auto" runs 50 modes, off by 2.4e-7."""
+    c = _paper(modes="auto", t_end=30.0, rtol=5e-6)
+    auto = hs.simulate(c, progress=False)
+    twenty = hs.simulate(c, modes=20, progress=False)
+    ref = hs.simulate(c, modes=64, rtol=1e-7, progress=False)
+    scale = np.abs(ref.mass_displacement).max()
+
+    def err(r):
+        return np.abs(r.mass_displacement - ref.mass_displacement).max() / scale
+
+    assert twenty.accuracy.truncation_error > c.solver.rtol and err(twenty) > c.solver.rtol
+    assert AUTO_MODES < auto.settings["modes"] <= MAX_AUTO_MODES
+    assert auto.settings["modes_choice"].startswith('"auto": ')
+    assert auto.accuracy.reliable and auto.accuracy.truncation_error <= c.solver.rtol
+    assert err(auto) <= c.solver.rtol
+    assert auto.q.shape[1] == auto.settings["modes"]
+
+
+def test_auto_keeps_twenty_modes_when_they_are_enough():
+    """The first 20 s of the paper's descent: estimate 4e-6 against rtol = 1e-4."""
+    r = hs.simulate(_paper(modes="auto", t_end=20.0), progress=False)
+    assert r.settings["modes"] == AUTO_MODES and r.accuracy.reliable
+    assert r.settings["modes_choice"] == f'"auto": {AUTO_MODES}'
+
+
+def test_auto_says_what_the_tolerance_would_need_beyond_its_cap(tmp_path):
+    """The last 65 m of a descent to the anchors: the truncation concentrates there and
+    falls as n^-2, so 1e-4 would need far more than MAX_AUTO_MODES modes; the run stays on
+    20 and the warning, on stderr and in the file, says so and names the key."""
+    case = tmp_path / "anchor.toml"
+    case.write_text("""
+[system]
+rho1 = 1.8
+rho2 = 1.0
+m1 = 530.0
+L = 395.0
+T0 = 3.0e4
+[motion]
+profile = "trapezoidal"
+l_start = 330.0
+l_end = 395.0
+v_max = 6.0
+a_max = 0.75
+[excitation]
+kind = "sine"
+amplitude = 0.02
+frequency = 3.141592653589793
+""")
+    out = tmp_path / "r.nc"
+    r = CliRunner().invoke(main, ["simulate", str(case), "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    assert f'now "auto", which stops at {MAX_AUTO_MODES}: about' in r.stderr
+    assert "use method = \"direct\"" in r.stderr
+    import xarray as xr
+
+    with xr.open_dataset(out) as ds:
+        assert ds.sizes["mode"] == AUTO_MODES
+        assert ds.attrs["reliable"] == 0
+        assert "stops at" in ds.attrs["solver_modes_choice"]
+        needed = int(ds.attrs["solver_modes_choice"].split("about ")[1].split()[0])
+        # the prediction follows the n^-2 rate from the run's own estimate
+        est = ds.attrs["truncation_error"]
+        assert needed == pytest.approx(AUTO_MODES * np.sqrt(est / 0.5e-4), rel=0.05)
+
+
+def test_cli_modes_takes_a_number_or_auto(tmp_path):
+    bad = CliRunner().invoke(main, ["simulate", "examples/paper.toml", "--out",
+                                    str(tmp_path / "r.nc"), "--modes", "lots"])
+    assert bad.exit_code == 2 and "is not a whole number >= 1 or \"auto\"" in bad.output
+    assert not (tmp_path / "r.nc").exists()
+
+
+def test_case_file_modes_must_be_a_number_or_auto(tmp_path):
+    text = open("examples/paper.toml").read().replace("modes = 20", 'modes = "lots"')
+    case = tmp_path / "c.toml"
+    case.write_text(text)
+    r = CliRunner().invoke(main, ["simulate", str(case), "--out", str(tmp_path / "r.nc")])
+    assert r.exit_code == 2
+    assert "`solver.modes` = 'lots' must be a whole number or \"auto\"" in r.output
