@@ -143,8 +143,8 @@ l_start = 200.0
 duration = 2.0
 """)
     out = tmp_path / "f.csv"
-    r = CliRunner().invoke(main, ["frequencies", str(case), "--lengths", "100:300:100", "--modes", "3",
-                                  "--out", str(out)])
+    r = CliRunner().invoke(main, ["frequencies", str(case), "--lengths", "100:300:100",
+                                  "--modes", "3", "--out", str(out)])
     assert r.exit_code == 0, r.output
     table = np.loadtxt(out, delimiter=",", skiprows=1)
     np.testing.assert_allclose(table[:, 0], [100.0, 200.0, 300.0])

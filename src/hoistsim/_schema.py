@@ -25,13 +25,14 @@ REQUIRED = _Required()
 __all__ = [
     "kind_builder", "REQUIRED", "KeySpec", "key", "keys_of", "NUMBER", "INTEGER", "STRING",
     "NUMBERS", "TABLE", "INTEGER_OR_AUTO",
-    "NUMBER_OR_LIST",
+    "NUMBER_OR_LIST", "BOOLEAN",
 ]
 
 NUMBER = "number"
 INTEGER = "integer"
 INTEGER_OR_AUTO = "integer or \"auto\""
 NUMBER_OR_LIST = "number or list of numbers"
+BOOLEAN = "boolean"
 STRING = "string"
 NUMBERS = "list of numbers"
 TABLE = "number or CSV file"  # a number, or the name of a CSV of depth, value

@@ -13,9 +13,11 @@ __all__ = ["read_two_columns"]
 _MAX_TABLE = 50 << 20  # 50 MiB: a million rows
 
 
-def read_two_columns(base: Path | None, name: str, file: str) -> tuple[np.ndarray, np.ndarray]:
+def read_two_columns(base: Path | None, name: str, file: str,
+                     columns: str = "t [s], value") -> tuple[np.ndarray, np.ndarray]:
     """The two numeric columns of the CSV ``file`` (relative to ``base``); an optional
-    text header line and ``#`` comments are skipped.  ``name`` is the case-file key."""
+    text header line and ``#`` comments are skipped.  ``name`` is the case-file key,
+    ``columns`` what the two columns are (for the messages)."""
     import stat
 
     p = ((base or Path(".")) / file).resolve()
@@ -36,14 +38,14 @@ def read_two_columns(base: Path | None, name: str, file: str) -> tuple[np.ndarra
     if lines and not _numeric(lines[0]):
         lines = lines[1:]  # a header
     if not lines:
-        raise ParameterError(f"`{name}` = {file!r} holds no rows; it needs two columns t [s], "
-                             "value")
+        raise ParameterError(f"`{name}` = {file!r} holds no rows; it needs two columns "
+                             f"{columns}")
     rows = []
     for k, ln in enumerate(lines):
         cells = [c.strip() for c in ln.split(",")]
         if len(cells) != 2:
             raise ParameterError(
-                f"`{name}` = {file!r} must have exactly two columns; row {k + 1} has "
+                f"`{name}` = {file!r} must have exactly two columns ({columns}); row {k + 1} has "
                 f"{len(cells)}: {ln[:60]!r}"
             )
         if not _numeric(ln):

@@ -61,6 +61,9 @@ class Accuracy:
         ``max |residual| / max E`` of the energy balance (None: no energy).
     warnings : tuple of str
         One sentence per measure over its tolerance, naming the setting to change.
+    energy_quadrature : float or None
+        The part of ``energy_balance`` the output grid's quadrature of dE/dt can explain
+        (:attr:`EnergyHistory.quadrature_error`).
     """
 
     rtol: float
@@ -68,6 +71,7 @@ class Accuracy:
     truncation_error: float | None
     energy_balance: float | None
     warnings: tuple[str, ...] = ()
+    energy_quadrature: float | None = None
 
     @property
     def reliable(self) -> bool:
@@ -82,6 +86,8 @@ class Accuracy:
                                      else self.truncation_error),
                 "energy_balance_error": (np.nan if self.energy_balance is None
                                          else self.energy_balance),
+                "energy_balance_quadrature_error": (np.nan if self.energy_quadrature is None
+                                                    else self.energy_quadrature),
                 "reliable": int(self.reliable),
                 "warnings": " | ".join(self.warnings)}
 
@@ -130,7 +136,11 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
     truncation = (None if Y_truncation is None
                   else float(np.max(np.abs(Y_truncation[keep]))) / scale)
     keep &= resolved(time, length, hoist)
-    balance = None if energy is None else float(np.max(np.abs(energy.balance_residual[keep])))
+    balance = quad = None
+    if energy is not None:
+        res = np.abs(energy.balance_residual[keep])
+        q = energy.quadrature_error[keep]
+        balance, quad = float(np.max(res)), float(np.max(q))
     rtol = settings.rtol
     step = (f"reduce `solver.dt` (now {settings.dt:g} s) or use integrator = \"auto\""
             if settings.integrator == "newmark" else
@@ -146,8 +156,14 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
                     f"raise `solver.modes` (now {modes_note or settings.modes}) or use method = "
                     "\"direct\"")
     if balance is not None and balance > ENERGY_FACTOR * rtol:
-        what.append(f"the energy balance closes only to {balance:.2g} of the largest energy, "
-                    f"over {ENERGY_FACTOR:g} x `solver.rtol`; {step}")
+        if quad >= 0.5 * balance:  # the output grid's quadrature explains most of it
+            what.append(f"the energy balance closes only to {balance:.2g} of the largest "
+                        f"energy, over {ENERGY_FACTOR:g} x `solver.rtol`, because the output "
+                        f"interval cannot integrate dE/dt closer (estimated {quad:.2g}); "
+                        f"reduce `solver.dt` (now {settings.dt:g} s) to check it")
+        else:
+            what.append(f"the energy balance closes only to {balance:.2g} of the largest "
+                        f"energy, over {ENERGY_FACTOR:g} x `solver.rtol`; {step}")
     # a blow-up is the integration's (or a non-finite answer): a truncation error, however
     # large, is a question of the model's size, which the warning answers
     worst = max([e for e in (time_error, balance) if e is not None], default=0.0)
@@ -155,7 +171,7 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
         raise SolverError("the run did not converge (a blow-up): "
                           + "; ".join(what or ["its result is not finite"])
                           + "; no result is given")
-    return Accuracy(rtol, time_error, truncation, balance, tuple(what))
+    return Accuracy(rtol, time_error, truncation, balance, tuple(what), quad)
 
 
 def auto_modes(hoist, settings, x, y) -> tuple[int | None, str]:
@@ -203,4 +219,5 @@ def merge_accuracy(x: Accuracy, y: Accuracy) -> Accuracy:
     return Accuracy(x.rtol, worse(x.time_error, y.time_error),
                     worse(x.truncation_error, y.truncation_error),
                     worse(x.energy_balance, y.energy_balance),
-                    x.warnings + tuple(f"on axis y, {w}" for w in y.warnings))
+                    x.warnings + tuple(f"on axis y, {w}" for w in y.warnings),
+                    worse(x.energy_quadrature, y.energy_quadrature))

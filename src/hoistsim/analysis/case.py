@@ -17,6 +17,7 @@ from ..model.hoist import Hoist
 from ..model.initial import InitialState
 from ..model.loads import Load
 from ..model.motion import time_grid
+from ..model.shaft import Shaft
 from ..solvers.settings import SolverSettings
 
 __all__ = ["Case", "OutputSettings"]
@@ -85,6 +86,8 @@ class Case:
     initial : InitialState
     loads : tuple of Load
         The lateral loads (:mod:`hoistsim.model.loads`), each along axis "x" or "y".
+    shaft : Shaft or None
+        The clearances the conveyance must keep (:mod:`hoistsim.model.shaft`).
     source : dict
         The parsed case file, as read (for provenance in output files).
     path : Path or None
@@ -97,6 +100,7 @@ class Case:
     output: OutputSettings = dataclasses.field(default_factory=OutputSettings)
     initial: InitialState = dataclasses.field(default_factory=InitialState)
     loads: tuple = ()
+    shaft: Shaft | None = None
     source: dict = dataclasses.field(default_factory=dict, compare=False)
     path: Path | None = None
 

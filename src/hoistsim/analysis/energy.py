@@ -92,15 +92,31 @@ class EnergyHistory:
         (fourth order on a uniform grid), so that a resolved solution closes to far below
         the tolerances it is judged by; an unresolved or unstable one does not.
         """
-        t, r = self.time, self.energy_rate
-        h = np.diff(t)
-        integral = np.concatenate([[0.0], np.cumsum(0.5 * h * (r[1:] + r[:-1]))])
-        if r.size >= 5 and np.allclose(h, h[0], rtol=1e-9, atol=0.0):
-            dr = _derivative(r, t)
-            integral -= h[0] ** 2 / 12.0 * (dr - dr[0])
         scale = np.max(np.abs(self.energy)) or 1.0
-        closed = self.energy[0] + integral + np.cumsum(self.corner_jump)
-        return (self.energy - closed) / scale
+        return _residual(self.time, self.energy, self.energy_rate,
+                         np.cumsum(self.corner_jump), scale)
+
+    @property
+    def quadrature_error(self) -> np.ndarray:
+        """The estimated error of :attr:`balance_residual` [-] that comes from integrating
+        dE/dt on the output grid, ``(n_t,)``: ``|R_h − R_2h| / 7``, the same balance on every
+        other sample (the rule is fourth order where dE/dt is resolved; /7 takes third, for
+        the partly resolved rate where the check is in doubt), carried to the odd samples.
+
+        Where it accounts for the residual, the output interval ``dt`` — not the solution —
+        limits the check (a pulse, or the high rope modes of a short rope in ``dE/dt``).
+        """
+        n = self.time.size
+        if n < 10:
+            return np.zeros(n)
+        scale = np.max(np.abs(self.energy)) or 1.0
+        cum = np.cumsum(self.corner_jump)
+        coarse = _residual(self.time[::2], self.energy[::2], self.energy_rate[::2], cum[::2],
+                           scale)
+        est = np.abs(self.balance_residual[::2] - coarse) / 7.0
+        out = np.repeat(est, 2)[:n]
+        out[1:-1:2] = np.maximum(est[:-1], est[1:])[: out[1:-1:2].size]
+        return out
 
     @property
     def smooth(self) -> np.ndarray:
@@ -169,6 +185,17 @@ def energy_history(hoist: Hoist, kin: Kinematics, terms: EnergyTerms) -> EnergyH
     jump[1:][corner] = -(da[corner] / (h.g - a[1:][corner])) * f.strain_rope[1:][corner]
     return EnergyHistory(kin.time, E, f.kinetic_rope, f.strain_rope, kinetic_mass, guide_spring,
                          rate, top, jerk_term, guide_term, numeric, paper, jump, load_term)
+
+
+def _residual(t, E, r, jumps, scale) -> np.ndarray:
+    """``(E − E(0) − ∫ r dt − jumps) / scale``: the trapezoidal rule with its Euler–Maclaurin
+    end correction (fourth order on a uniform grid); ``jumps`` cumulative [J]."""
+    h = np.diff(t)
+    integral = np.concatenate([[0.0], np.cumsum(0.5 * h * (r[1:] + r[:-1]))])
+    if r.size >= 5 and np.allclose(h, h[0], rtol=1e-9, atol=0.0):
+        dr = _derivative(r, t)
+        integral -= h[0] ** 2 / 12.0 * (dr - dr[0])
+    return (E - (E[0] + integral + jumps)) / scale
 
 
 def _derivative(y: np.ndarray, t: np.ndarray) -> np.ndarray:

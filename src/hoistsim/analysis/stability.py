@@ -142,7 +142,8 @@ def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
     """
     out = []
     for motion in (case.motion, case.motion.reversed()):
-        c = case.replace(motion=motion, excitation=NoExcitation(),
+        # free vibration: no excitation and no lateral loads (their work is not the hoist's)
+        c = case.replace(motion=motion, excitation=NoExcitation(), loads=(),
                          initial=InitialState(kind="sine", amplitude=amplitude))
         r = simulate(c, method=method, progress=progress, **solver)
         E = r.energy

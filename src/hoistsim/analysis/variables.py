@@ -102,6 +102,9 @@ _ALL = (
     Variable("first_crossing_length", (), "m", "rope length at the first resonance crossing"),
     Variable("stability_fraction_lowering", (), "1",
              "fraction of the descent with dE/dt < 0 (free)"),
+    Variable("min_clearance_margin", (), "m",
+             "least clearance margin clearance/safety_factor - sway over the depths ([shaft]; "
+             "NaN without one)"),
     Variable("stability_fraction_hoisting", (), "1",
              "fraction of the ascent with dE/dt < 0 (free)"),
 )
@@ -115,7 +118,7 @@ ENERGY_VARIABLES = tuple(n for n in VARIABLES if n.startswith("energy"))
 SUMMARY_VARIABLES = (
     "max_mass_displacement", "time_of_max", "length_at_max", "max_rope_displacement",
     "max_energy", "n_crossings", "first_crossing_time", "first_crossing_length",
-    "stability_fraction_lowering", "stability_fraction_hoisting",
+    "stability_fraction_lowering", "stability_fraction_hoisting", "min_clearance_margin",
 )
 
 

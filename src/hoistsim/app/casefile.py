@@ -1,7 +1,8 @@
 """TOML case files: the contract between a hoist engineer and hoistsim.
 
 A case file has the tables ``[system]``, ``[motion]``, ``[excitation]``,
-``[solver]``, ``[output]``, optionally ``[initial]`` and any number of ``[[loads]]``
+``[solver]``, ``[output]``, optionally ``[initial]``, ``[guides]`` (a layout of guide
+ropes), ``[shaft]`` (the clearances) and any number of ``[[loads]]``
 (an array of tables, one lateral load each; see ``examples/paper.toml``
 and docs/case-file.md, generated from :data:`SCHEMA`).  Every key is declared once,
 beside the class it configures (:class:`~hoistsim.model.hoist.Hoist`, the motion
@@ -21,6 +22,7 @@ import tomllib
 from pathlib import Path
 
 from .._schema import (
+    BOOLEAN,
     INTEGER,
     INTEGER_OR_AUTO,
     NUMBER,
@@ -39,6 +41,7 @@ from ..model.hoist import Hoist
 from ..model.initial import InitialState
 from ..model.loads import LOAD_KEYS, build_loads
 from ..model.profiles import MOTION_KEYS, build_motion
+from ..model.shaft import Shaft, build_shaft
 from ..solvers.settings import SolverSettings
 
 __all__ = ["SCHEMA", "load_case", "case_from_dict", "schema_markdown", "update_docs"]
@@ -53,6 +56,7 @@ SCHEMA: dict[str, dict[str, KeySpec]] = {
     "output": keys_of(OutputSettings),
     "initial": keys_of(InitialState),
     "loads": LOAD_KEYS,
+    "shaft": keys_of(Shaft),
 }
 #: the tables a case file writes as an array of tables, ``[[name]]``
 _ARRAYS = ("loads",)
@@ -123,8 +127,10 @@ def case_from_dict(data: dict, *, base: Path | None = None, path: Path | None = 
         output = OutputSettings(**_tuples(data.get("output", {})))
         initial = InitialState(**data.get("initial", {}))
         loads = build_loads(data.get("loads", ()), base)
+        shaft = build_shaft(data.get("shaft"), base)
         return Case(hoist=hoist, motion=motion, excitation=excitation, solver=solver,
-                    output=output, initial=initial, loads=loads, source=data, path=path)
+                    output=output, initial=initial, loads=loads, shaft=shaft, source=data,
+                    path=path)
     except CaseFileError:
         raise
     except ParameterError as err:
@@ -212,6 +218,9 @@ def check_type(name: str, value, spec: KeySpec) -> None:
                 _check_number(f"{name}[{k}]", item, u)
         else:
             _check_number(name, value, u)
+    elif spec.kind == BOOLEAN:
+        if not isinstance(value, bool):
+            raise CaseFileError(f"`{name}` = {value!r} must be true or false")
     elif spec.kind == TABLE:
         if not isinstance(value, str):
             _check_number(name, value, u)

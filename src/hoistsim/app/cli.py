@@ -7,7 +7,7 @@ interrupted (no half-written file is left).
 
 from __future__ import annotations
 
-from . import cli_frequencies, cli_response, cli_studies  # noqa: F401  (they register)
+from . import cli_clearance, cli_frequencies, cli_response, cli_studies  # noqa: F401  (register)
 from .shell import main
 
 if __name__ == "__main__":  # pragma: no cover

@@ -54,15 +54,15 @@ def report(case, out, method, progress) -> None:
     """An engineering report of the hoist in CASE: frequencies, sway, energy, stability."""
     from .budget import check_frequencies, check_grid
     from .outputs import Outputs
-    from .report import REPORT_FILES, case_report
+    from .report import CLEARANCE_FILES, REPORT_FILES, case_report
     from .runs import check_budget, limit, load, run_settings
 
     with Outputs("report") as plan:
-        plan.folder("--out", out, REPORT_FILES)
+        plan.folder("--out", out, REPORT_FILES + CLEARANCE_FILES)
         c = load(case, plan)
         plan.ready()
         settings, names = run_settings(c, method=method)
-        check_budget(c, settings, names, runs=3)
+        check_budget(c, settings, names, runs=4 if c.shaft is not None else 3)
         n_t = check_grid(c, {}, limit())
         check_frequencies(4 * n_t, settings.n_modes, "exact", "solver.dt", limit())
         summary = case_report(c, plan["--out"], method=method, progress=progress)
@@ -71,6 +71,8 @@ def report(case, out, method, progress) -> None:
                f"l = {summary['length_at_max']:.1f} m")
     for d, v, f in summary["stability"]:
         click.echo(f"{d}: {v} (dE/dt < 0 for {100 * f:.0f} % of the run)")
+    if "clearance_verdict" in summary:
+        click.echo(summary["clearance_verdict"])
     warn(summary["warnings"])
     click.echo(f"wrote {out}/report.html", err=True)
 

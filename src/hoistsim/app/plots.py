@@ -24,7 +24,7 @@ _OURS = "_hoistsim_owned"
 __all__ = [
     "fig2_profile", "fig3_frequencies", "fig4_rail", "fig5_response", "fig6_coordinates",
     "fig7_energy", "fig8_stability", "compare_response", "envelope", "frequency_diagram",
-    "sweep_map",
+    "sweep_map", "clearance_drawing",
 ]
 
 _METHOD_STYLE = {
@@ -275,4 +275,37 @@ def sweep_map(ds, path=None, variable: str = "max_mass_displacement", *, ax=None
         ax.set_xlabel(ds[dims[1]].attrs.get("long_name", dims[1]))
         ax.set_ylabel(ds[dims[0]].attrs.get("long_name", dims[0]))
     ax.set_title(f"{da.attrs.get('long_name', variable)}", fontsize=10)
+    return _save(fig, path)
+
+
+def clearance_drawing(check, path=None, *, ax=None):
+    """The designer's drawing of a clearance check: the sway envelope of each axis [m] against
+    depth [m] (downwards), with the clearance and the usable clearance/safety_factor."""
+    fig, axes = _axes(ax, 1, 2, figsize=(8, 6), sharey=True)
+    d = check.depth
+    for a, axis in zip(np.ravel(axes), ("x", "y"), strict=True):
+        sway, clear = getattr(check, f"sway_{axis}"), getattr(check, f"clearance_{axis}")
+        a.fill_betweenx(d, -sway, sway, color="C0", alpha=0.35, lw=0, label="sway envelope")
+        a.plot(sway, d, color="C0", lw=0.8)
+        a.plot(-sway, d, color="C0", lw=0.8)
+        if np.isfinite(clear).any():
+            for sign in (1.0, -1.0):
+                a.plot(sign * clear, d, color="k", lw=1.4,
+                       label="clearance" if sign > 0 else None)
+                if check.safety_factor != 1.0:
+                    a.plot(sign * clear / check.safety_factor, d, color="k", ls="--", lw=0.9,
+                           label=f"clearance / {check.safety_factor:g}" if sign > 0 else None)
+        bad = np.isfinite(clear) & (sway > clear / check.safety_factor)
+        if bad.any():
+            a.plot(sway[bad], d[bad], "r.", ms=3, label="violated")
+        w = check.worst
+        if w.axis == axis:
+            a.axhline(w.depth, color="r", ls=":", lw=0.8)
+        a.set_xlabel(f"lateral displacement on axis {axis} [m]")
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7, loc="lower left")
+    first = np.ravel(axes)[0]
+    first.set_ylabel("depth of the conveyance l [m]")
+    first.set_ylim(d.max(), d.min())
+    fig.suptitle(check.verdict, fontsize=8)
     return _save(fig, path)

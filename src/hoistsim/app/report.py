@@ -34,6 +34,8 @@ PAPER_CASE = Path(__file__).resolve().parent / "data" / "paper.toml"
 REPORT_FILES = ["report.html", "simulate.nc", "stability.nc", "stability.csv"] + [
     f"{n}.{e}" for n in ("frequencies", "response", "envelope", "energy", "stability")
     for e in ("png", "svg")]
+#: written besides when the case has a [shaft] table
+CLEARANCE_FILES = ["clearance.csv", "clearance.png", "clearance.svg"]
 
 
 @dataclass(frozen=True)
@@ -300,9 +302,40 @@ def case_report(case: Case, out: str | Path, *, method: str | None = None,
                  _img(out / "envelope.png")),
                 ("Vibration energy [J] and its rate [W]", _img(out / "energy.png")),
                 ("Stability: dE/dt [W] of the free vibration", _img(out / "stability.png"))]
+    if case.shaft is not None:
+        sections.append(_clearance_section(case, res, out, progress, summary, rows))
+        sections[0] = ("Summary", _table(rows))
     name = case.path.name if case.path else "case"
     _write_html(out / "report.html", f"hoistsim report — {name}", sections)
     return summary
+
+
+def _table(rows) -> str:
+    return "<table>" + "".join(f"<tr><th>{html.escape(a)}</th><td>{html.escape(b)}</td></tr>"
+                               for a, b in rows) + "</table>"
+
+
+def _clearance_section(case, res, out: Path, progress, summary: dict, rows: list):
+    """The clearance check (docs/loads.md §14): its drawing, its CSV and its verdict."""
+    from ..analysis.clearance import CSV_HEADER as CLEARANCE_HEADER
+    from ..analysis.clearance import clearance
+    from .io import write_csv
+
+    check = clearance(case.replace(solver=res.case.solver), progress=progress, first=res)
+    cols = check.columns()
+    write_csv(out / "clearance.csv", CLEARANCE_HEADER.split(","), list(cols.values()))
+    _figure("clearance", out, lambda p: plots.clearance_drawing(check, p))
+    summary["min_clearance_margin"] = check.worst.margin
+    summary["clearance_passed"] = check.passed
+    summary["clearance_verdict"] = check.verdict
+    summary["warnings"] += [f"clearance check, {w}" for w in check.warnings
+                            if f"clearance check, {w}" not in summary["warnings"]]
+    rows.insert(1, ("clearances (safety factor "
+                    f"{case.shaft.safety_factor:g})", check.verdict))
+    text = (f"<p>{html.escape(check.verdict)}.</p><p>Per metre of depth in clearance.csv "
+            f"({html.escape(CLEARANCE_HEADER)}, all in m); directions: "
+            f"{html.escape(', '.join(check.directions))}.</p>")
+    return ("Clearances: sway envelopes against depth [m]", text + _img(out / "clearance.png"))
 
 
 # ----------------------------------------------------------------------------

@@ -159,6 +159,11 @@ def run_case(data: dict, base: str | None = None, settings: dict | None = None) 
                        first_crossing_length=res.crossings[0].length)
         for d in stability(case, progress=False, **settings).directions:
             out[f"stability_fraction_{d.direction}"] = d.fraction_energy_rate_negative
+        if case.shaft is not None:
+            from ..analysis.clearance import clearance
+
+            used = case.replace(solver=case.solver.replace(**settings))
+            out["min_clearance_margin"] = clearance(used, progress=False, first=res).worst.margin
         out["error"] = ""
     except Exception as err:  # the boundary of a sweep: every failure becomes a row
         out = {k: math.nan for k in SUMMARY_VARIABLES}

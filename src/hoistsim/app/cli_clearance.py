@@ -1,0 +1,83 @@
+"""``hoistsim clearance``: does the conveyance keep its clearances at every depth?"""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from ..solvers import SOLVERS
+from .cli_response import MODES, _accuracy_options
+from .shell import _guarded, _key_help, main, output_options, warn
+
+#: the CSV columns, a contract with users' scripts (hoistsim.analysis.clearance.CSV_HEADER)
+CLEARANCE_HEADER = "depth,sway_x,sway_y,sway,clearance,margin"
+
+
+@main.command(name="clearance")
+@click.argument("case", type=click.Path(dir_okay=False))
+@click.option("--out", required=True, type=str,
+              help="Output per metre of depth: depth,sway_x,sway_y,sway,clearance,margin [m] "
+                   "(.csv), or the same variables on a depth coordinate (.nc).")
+@click.option("--plot", type=str, default=None,
+              help="The drawing: sway envelopes against depth with the clearance lines "
+                   "(.png, .pdf or .svg).")
+@click.option("--method", type=click.Choice(list(SOLVERS)), default=None,
+              help="Solver (default: the case's, modal).")
+@click.option("--modes", type=MODES, default=None, help=f"{_key_help('modes')}.")
+@click.option("--dt", type=float, default=None, help=f"{_key_help('dt')}.")
+@_accuracy_options
+@click.option("--progress/--no-progress", default=None,
+              help="Progress bar on stderr (default: only on a terminal).")
+@output_options
+@_guarded
+def clearance_cmd(case, out, plot, method, modes, dt, integrator, rtol, progress) -> None:
+    """Check CASE's [shaft] clearances against the conveyance's sway under all its loads.
+
+    Runs the case's motion (and its reverse when [shaft] both_directions = true, the
+    default) with every [[loads]] and the excitation, and writes per metre of depth the
+    largest sway on each axis, the resultant sway, the clearance of the worse axis and the
+    margin clearance/safety_factor - sway [m].
+
+    Exit status: 0 when every margin is >= 0; 1 when a clearance is violated (the outputs
+    are still written) or a solver fails; 2 on bad input.
+    """
+    from pathlib import Path
+
+    from ..analysis.clearance import clearance
+    from ..errors import ParameterError
+    from .io import write_csv, write_netcdf
+    from .outputs import Outputs
+    from .runs import check_budget, load, run_settings
+
+    kind = "nc" if Path(out).suffix.lower() == ".nc" else "csv"
+    with Outputs("clearance") as plan:
+        plan.file("--out", out, kind, header=CLEARANCE_HEADER if kind == "csv" else None)
+        if plot is not None:
+            plan.file("--plot", plot, "plot")
+        c = load(case, plan)
+        if c.shaft is None:
+            raise ParameterError(f"case {case!r} has no [shaft] table; add one with "
+                                 "`shaft.clearance_x` and/or `shaft.clearance_y` [m]")
+        plan.ready()
+        kw = {k: v for k, v in (("method", method), ("modes", modes), ("dt", dt),
+                                ("integrator", integrator), ("rtol", rtol)) if v is not None}
+        settings, names = run_settings(c, **kw)
+        check_budget(c, settings, names, runs=2 * (2 if c.shaft.both_directions else 1))
+        c = c.replace(solver=settings)
+        check = clearance(c, progress=progress)
+        if plot is not None:
+            from . import plots
+
+            plots.clearance_drawing(check, plan["--plot"])
+        if kind == "nc":
+            write_netcdf(check.to_dataset(), plan["--out"])
+        else:
+            cols = check.columns()
+            write_csv(plan["--out"], list(cols), list(cols.values()))
+    warn(check.warnings)
+    click.echo(f"wrote {out}: {check.depth.size} depths, {', '.join(check.directions)}",
+               err=True)
+    click.echo(check.verdict)
+    if not check.passed:
+        sys.exit(1)

@@ -1,0 +1,117 @@
+"""The shaft around the conveyance: its clearances on each lateral axis (``[shaft]``).
+
+A clearance is the distance [m] from the conveyance's rest position to the nearest
+obstacle on that axis (the shaft wall, a bunton, the other conveyance), a number or a
+CSV of depth [m], clearance [m] for a shaft whose clearances change with depth; depth is
+the conveyance's distance below the head sheave, ``l``.  The check itself is
+:func:`hoistsim.analysis.clearance.clearance` (docs/loads.md §14).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import _validate as v
+from .._schema import BOOLEAN, NUMBER, TABLE, key
+from .._tables import read_two_columns
+from ..errors import ParameterError
+
+__all__ = ["Shaft", "build_shaft", "AXES"]
+
+#: the lateral axes: x, the plane of the head sheave; y, across it
+AXES = ("x", "y")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Shaft:
+    """The ``[shaft]`` table.
+
+    Parameters
+    ----------
+    clearance_x, clearance_y : float or str or None
+        Clearance on axis x / y [m]: a number, or the name of a CSV of depth [m],
+        clearance [m] (relative to the case file).  None: that axis is not checked.
+    safety_factor : float
+        The sway may use ``clearance / safety_factor`` (default 1.0) [-].
+    both_directions : bool
+        Check the case's motion and its reverse (default True).
+    base : Path or None
+        The folder CSV names are relative to.
+    """
+
+    clearance_x: float | str | None = key(
+        None, kind=TABLE, unit="m", help="clearance on axis x from the rest position to the "
+        "nearest obstacle: a number, or a CSV of depth [m], clearance [m]")
+    clearance_y: float | str | None = key(
+        None, kind=TABLE, unit="m", help="clearance on axis y, likewise")
+    safety_factor: float = key(1.0, kind=NUMBER,
+                               help="the sway may use clearance / safety_factor")
+    both_directions: bool = key(True, kind=BOOLEAN, help="check the motion and its reverse "
+                                "(lowering and hoisting)")
+    base: Path | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.clearance_x is None and self.clearance_y is None:
+            raise ParameterError("[shaft] gives no clearance; add `shaft.clearance_x` and/or "
+                                 "`shaft.clearance_y` [m] (a number or a CSV of depth, "
+                                 "clearance)")
+        sf = v.positive("shaft.safety_factor", self.safety_factor)
+        if sf < 1.0:
+            raise ParameterError(f"`shaft.safety_factor` = {sf:g} is below 1, which would let "
+                                 "the sway use more than the clearance; use a value >= 1")
+        object.__setattr__(self, "safety_factor", sf)
+        if not isinstance(self.both_directions, bool):
+            raise ParameterError(f"`shaft.both_directions` = {self.both_directions!r} must be "
+                                 "true or false")
+        tables = {}
+        for axis in AXES:
+            name, value = f"shaft.clearance_{axis}", getattr(self, f"clearance_{axis}")
+            if value is None:
+                continue
+            if isinstance(value, str):
+                tables[axis] = _depth_table(name, self.base, value)
+            else:
+                object.__setattr__(self, f"clearance_{axis}", v.positive(name, value, "m"))
+        object.__setattr__(self, "_tables", tables)
+
+    @property
+    def axes(self) -> tuple[str, ...]:
+        """The axes with a clearance."""
+        return tuple(a for a in AXES if getattr(self, f"clearance_{a}") is not None)
+
+    def clearance(self, axis: str, depth: np.ndarray) -> np.ndarray:
+        """The clearance [m] on ``axis`` at depths ``depth`` [m] (linear in a table)."""
+        depth = np.asarray(depth, dtype=float)
+        if axis in self._tables:
+            d, c = self._tables[axis]
+            name = f"shaft.clearance_{axis}"
+            lo, hi = float(np.min(depth)), float(np.max(depth))
+            if lo < d[0] - 1e-9 or hi > d[-1] + 1e-9:
+                raise ParameterError(
+                    f"`{name}` = {getattr(self, f'clearance_{axis}')!r} covers depths "
+                    f"{d[0]:g} .. {d[-1]:g} m, but the conveyance travels {lo:g} .. {hi:g} m; "
+                    "extend the table to the whole travel")
+            return np.interp(depth, d, c)
+        return np.full(depth.shape, float(getattr(self, f"clearance_{axis}")))
+
+
+def _depth_table(name: str, base: Path | None, file: str) -> tuple[np.ndarray, np.ndarray]:
+    d, c = read_two_columns(base, name, file, columns="depth [m], clearance [m]")
+    if d.size < 2 or np.any(np.diff(d) <= 0):
+        raise ParameterError(f"`{name}` = {file!r}: the depths must increase from row to row "
+                             "(at least two rows)")
+    if np.any(~np.isfinite(c)) or np.any(c <= 0) or np.any(~np.isfinite(d)):
+        k = int(np.flatnonzero(~np.isfinite(c) | (c <= 0) | ~np.isfinite(d))[0])
+        raise ParameterError(f"`{name}` = {file!r}: row {k + 1} has clearance {c[k]:g} m at "
+                             f"depth {d[k]:g} m; clearances must be positive finite numbers")
+    return d, c
+
+
+def build_shaft(body: dict | None, base: Path | None = None) -> Shaft | None:
+    """The ``[shaft]`` table as a :class:`Shaft` (None when the case has none)."""
+    if body is None:
+        return None
+    return Shaft(**body, base=base)

@@ -1,0 +1,173 @@
+"""The clearance check (docs/loads.md §14): the depth envelope, the margins, the exit status,
+the outputs, and the sweep and report that carry it."""
+
+import numpy as np
+import pytest
+import xarray as xr
+from click.testing import CliRunner
+
+import hoistsim as hs
+from hoistsim.analysis.clearance import CSV_HEADER, clearance, depth_envelope
+from hoistsim.app.casefile import case_from_dict
+from hoistsim.app.cli import main
+from hoistsim.app.sweep import run_case
+
+SYSTEM = dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3.0e4)
+MOTION = dict(profile="trapezoidal", l_start=20.0, l_end=120.0, v_max=6.0, a_max=0.75)
+LOADS = [dict(kind="air", coefficient=0.05, area=6.0, air_velocity=-8.0, axis="x"),
+         dict(kind="coriolis", latitude=-26.2, east="y"),
+         dict(kind="pulse", peak=400.0, duration=0.6, depth=70.0, axis="x")]
+
+
+def _data(shaft=None, loads=LOADS, **motion):
+    d = {"system": dict(SYSTEM), "motion": dict(MOTION, **motion), "loads": list(loads)}
+    if shaft is not None:
+        d["shaft"] = shaft
+    return d
+
+
+@pytest.fixture(scope="module")
+def check():
+    return clearance(case_from_dict(_data(dict(clearance_x=0.05, clearance_y=0.04,
+                                               safety_factor=1.25))), progress=False)
+
+
+def test_the_envelope_counts_every_metre_a_step_crosses():
+    """Steps of 2.5 m: every metre a step sweeps ([d − ½, d + ½) touched) gets the larger
+    end of that step, none is left empty; a stay at one depth collects all of it."""
+    depth = np.arange(0.0, 11.0)
+    l = np.array([0.0, 2.5, 5.0, 7.5, 10.0, 10.0, 10.0])
+    v = np.array([1.0, 3.0, 2.0, 0.5, 0.1, 4.0, 0.2])
+    env, sample = depth_envelope(depth, l, v)
+    np.testing.assert_array_equal(env, [3, 3, 3, 3, 3, 3, 2, 2, 2, 0.5, 4.0])
+    assert sample[0] == 1 and sample[-1] == 5
+
+
+def test_sways_and_margins_follow_their_definitions(check):
+    """Independently of the envelope's bookkeeping: sway_x at a depth is at least every
+    sample's |Y| within ½ m of it; sway lies between the larger axis sway and their
+    root-sum-square; margin = min over axes of clearance/safety_factor − sway."""
+    assert check.directions == ("lowering", "hoisting")
+    for r in check.results:
+        yx, yy, l = np.abs(r.mass_displacement), np.abs(r.mass_displacement_y), r.kin.l
+        row = np.clip(np.floor(l - check.depth[0] + 0.5).astype(int), 0, check.depth.size - 1)
+        assert np.all(check.sway_x[row] >= yx - 1e-15)
+        assert np.all(check.sway_y[row] >= yy - 1e-15)
+    both = np.maximum(check.sway_x, check.sway_y)
+    assert np.all(check.sway >= both - 1e-15)
+    assert np.all(check.sway <= np.hypot(check.sway_x, check.sway_y) + 1e-15)
+    mx, my = 0.05 / 1.25 - check.sway_x, 0.04 / 1.25 - check.sway_y
+    np.testing.assert_allclose(check.margin, np.minimum(mx, my), rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(check.clearance, np.where(mx <= my, 0.05, 0.04))
+    np.testing.assert_array_equal(check.depth, np.arange(20.0, 121.0))
+    w = check.worst
+    assert w.margin == check.margin.min() and w.depth == check.depth[np.argmin(check.margin)]
+    r = check.results[check.directions.index(w.direction)]
+    Y = r.mass_displacement if w.axis == "x" else r.mass_displacement_y
+    k = np.searchsorted(r.time, w.time)
+    assert abs(Y[k]) == pytest.approx(getattr(check, f"sway_{w.axis}")[int(w.depth - 20)])
+
+
+def test_the_sway_is_linear_in_the_loads(check):
+    doubled = [dict(d) for d in LOADS]
+    doubled[0]["coefficient"] *= 2
+    doubled[2]["peak"] *= 2
+    twice = clearance(case_from_dict(_data(dict(clearance_x=0.05, clearance_y=0.04,
+                                                safety_factor=1.25),
+                                           loads=doubled + [LOADS[1]])), progress=False)
+    np.testing.assert_allclose(twice.sway_x, 2 * check.sway_x, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(twice.sway_y, 2 * check.sway_y, rtol=1e-9, atol=1e-12)
+
+
+def test_one_direction_and_a_clearance_that_changes_with_depth(tmp_path):
+    table = tmp_path / "cx.csv"
+    table.write_text("depth,clearance\n0,0.02\n200,0.06\n")
+    c = case_from_dict(_data(dict(clearance_x="cx.csv", both_directions=False)), base=tmp_path)
+    one = clearance(c, progress=False)
+    assert one.directions == ("lowering",)
+    np.testing.assert_allclose(one.clearance_x, np.interp(one.depth, [0, 200], [0.02, 0.06]))
+    assert np.all(np.isnan(one.clearance_y))
+    np.testing.assert_allclose(one.margin, one.clearance_x - one.sway_x)
+
+
+@pytest.mark.parametrize("shaft, message", [
+    (dict(safety_factor=1.5), "[shaft] gives no clearance"),
+    (dict(clearance_x=-0.1), "`shaft.clearance_x` = -0.1 m must be positive"),
+    (dict(clearance_x=0.1, safety_factor=0.5), "`shaft.safety_factor` = 0.5 is below 1"),
+    (dict(clearance_x=0.1, both_directions="yes"), "`shaft.both_directions` = 'yes' must be "
+     "true or false"),
+    (dict(clearance_y="missing.csv"), "`shaft.clearance_y` = 'missing.csv': no such file"),
+])
+def test_bad_shafts_name_the_key(shaft, message, tmp_path):
+    with pytest.raises(hs.CaseFileError) as err:
+        case_from_dict(_data(shaft), base=tmp_path)
+    assert message in str(err.value)
+
+
+def test_a_table_short_of_the_travel_is_refused(tmp_path):
+    (tmp_path / "cx.csv").write_text("0,0.1\n100,0.1\n")
+    c = case_from_dict(_data(dict(clearance_x="cx.csv")), base=tmp_path)
+    with pytest.raises(hs.ParameterError, match=r"covers depths 0 \.\. 100 m, but the "
+                       r"conveyance travels 20 \.\. 120 m"):
+        clearance(c, progress=False)
+
+
+def _toml(tmp_path, clearance_x):
+    text = "[system]\n" + "".join(f"{k} = {v!r}\n" for k, v in SYSTEM.items())
+    text += "[motion]\n" + "".join(f"{k} = {v!r}\n" for k, v in MOTION.items()).replace("'", '"')
+    for load in LOADS:
+        text += "[[loads]]\n" + "".join(f"{k} = {v!r}\n" for k, v in load.items()).replace(
+            "'", '"')
+    text += f"[shaft]\nclearance_x = {clearance_x}\nclearance_y = 1.0\n"
+    path = tmp_path / f"c{clearance_x}.toml"
+    path.write_text(text)
+    return path
+
+
+def test_cli_exit_status_says_kept_or_violated(tmp_path, check):
+    roomy = 2.0 * float(check.sway_x.max())
+    ok = CliRunner().invoke(main, ["clearance", str(_toml(tmp_path, roomy)), "--out",
+                                   str(tmp_path / "ok.csv"), "--plot", str(tmp_path / "ok.png")])
+    assert ok.exit_code == 0, ok.output
+    assert "clearances kept: least margin" in ok.stdout
+    assert (tmp_path / "ok.csv").read_text().splitlines()[0] == CSV_HEADER
+    assert (tmp_path / "ok.png").stat().st_size > 0
+    tight = 0.5 * float(check.sway_x.max())
+    bad = CliRunner().invoke(main, ["clearance", str(_toml(tmp_path, tight)), "--out",
+                                    str(tmp_path / "bad.nc")])
+    assert bad.exit_code == 1, bad.output
+    assert "CLEARANCE VIOLATED" in bad.stdout and "while" in bad.stdout
+    with xr.open_dataset(tmp_path / "bad.nc") as ds:  # the outputs are still written
+        assert ds.attrs["passed"] == 0 and ds["margin"].attrs["units"] == "m"
+        assert float(ds["margin"].min()) < 0
+    r = CliRunner().invoke(main, ["clearance", "--help"])
+    assert "1 when a clearance is violated" in r.output
+
+
+def test_cli_without_a_shaft_is_bad_input(tmp_path):
+    r = CliRunner().invoke(main, ["clearance", "examples/paper.toml", "--out",
+                                  str(tmp_path / "c.csv")])
+    assert r.exit_code == 2 and "has no [shaft] table" in r.output
+    assert not (tmp_path / "c.csv").exists()
+
+
+def test_the_sweep_variable_is_the_least_margin(check):
+    out = run_case(_data(dict(clearance_x=0.05, clearance_y=0.04, safety_factor=1.25)))
+    assert out["error"] == ""
+    assert out["min_clearance_margin"] == pytest.approx(check.worst.margin, rel=1e-12)
+    assert np.isnan(run_case(_data(None))["min_clearance_margin"])
+
+
+def test_the_report_has_a_clearance_section(tmp_path, check):
+    roomy = 2.0 * float(check.sway_x.max())
+    out = tmp_path / "rep"
+    r = CliRunner().invoke(main, ["report", str(_toml(tmp_path, roomy)), "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    assert "clearances kept: least margin" in r.stdout
+    html = (out / "report.html").read_text()
+    assert "Clearances: sway envelopes against depth [m]" in html
+    assert (out / "clearance.png").stat().st_size > 0 and "least margin" in html
+    assert (out / "clearance.csv").read_text().splitlines()[0] == CSV_HEADER
+    no_shaft = tmp_path / "rep2"
+    r = CliRunner().invoke(main, ["report", "examples/paper.toml", "--out", str(no_shaft)])
+    assert r.exit_code == 0 and not (no_shaft / "clearance.csv").exists()
