@@ -225,3 +225,27 @@ def test_load_validation():
         hs.simulate(printed, progress=False)
     assert replace(printed, loads=()).loads == ()
 
+
+
+def test_deep_shaft_coriolis_sway_follows_the_closed_form():
+    """examples/deep_shaft.toml under its Coriolis load alone (2000 m, 30 t at 15 m/s,
+    26.2° S, four 200 kN guide ropes, exact law), lowering: the force is 2 m1 Ω v cos φ to
+    round-off, and the sway on axis y follows the quasi-static (5.6) of docs/loads.md,
+    ``a_c ρ1 l / (k_g Λ_l + ρ1 (g − a))``, within the few per cent that the inertia along the
+    path and the start-up ring-down add (measured 1.044, 1.024, 0.996, 0.996 at 500, 1000,
+    1217, 1500 m); the largest sway 29.9 mm against the closed form's 29.1 mm at 1217 m."""
+    case = hs.load_case("examples/deep_shaft.toml")
+    case = case.replace(loads=(case.loads[0],), shaft=None)
+    r = hs.simulate(case, progress=False)
+    h, k = case.hoist, r.kin
+    phi = np.deg2rad(-26.2)
+    ac = 2.0 * OMEGA_EARTH * k.v * np.cos(phi)
+    np.testing.assert_allclose(r.load_force[:, 1], h.m1 * ac, rtol=1e-12, atol=1e-12)
+    k_g = 1.0 / h.guide_compliance(k.l)
+    closed = ac * h.rho1 * k.l / (k_g * np.log1p(h.rho1 * k.l / h.m1) + h.rho1 * (h.g - k.a))
+    Y = r.mass_displacement_y
+    for depth, tol in ((500.0, 0.06), (1000.0, 0.04), (1217.0, 0.02), (1500.0, 0.02)):
+        i = np.argmin(np.abs(k.l - depth))
+        assert Y[i] / closed[i] == pytest.approx(1.0, abs=tol), depth
+    assert np.abs(Y).max() == pytest.approx(closed.max(), rel=0.05)
+    assert k.l[np.argmax(closed)] == pytest.approx(1217.0, abs=2.0)  # below mid-shaft, §6

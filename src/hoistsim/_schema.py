@@ -83,6 +83,8 @@ class KeySpec:
 
 def toml_value(value) -> str:
     """``value`` as a case file writes it (``"text"``, ``[30.0]``, ``0.25``)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
     if isinstance(value, str):
         return f'"{value}"'
     if isinstance(value, tuple | list):

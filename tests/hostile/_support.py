@@ -221,7 +221,10 @@ def snapshot(root) -> dict:
             except FileNotFoundError:
                 continue
             if p.is_file() and not p.is_symlink():
-                h = hashlib.sha256(p.read_bytes()).hexdigest() if st.st_size < 2**22 else ""
+                try:  # a run being watched may remove its own temporaries meanwhile
+                    h = hashlib.sha256(p.read_bytes()).hexdigest() if st.st_size < 2**22 else ""
+                except FileNotFoundError:
+                    continue
                 snap[rel] = ("file", st.st_size, st.st_mode, h)
             else:
                 snap[rel] = ("dir" if p.is_dir() else "other", 0, st.st_mode, "")

@@ -157,12 +157,21 @@ def _sines(case) -> float:
     return n
 
 
-def _solver_build(settings) -> float:
+def _solver_build(settings) -> tuple[float, str | None, object]:
+    """What a run builds once, ``(bytes, key to blame, its value)``."""
     if settings.method != "direct":
-        return 0.0
+        if settings.integrator == "newmark":
+            return 0.0, None, None
+        # collocation: the basis on the quadrature points of one block of steps (64 steps
+        # × 5 evaluation times × U, U_x, DU, DDU)
+        n = float(settings.most_modes)
+        q = float(settings.quadrature or (2 * n + 12))
+        key = "quadrature" if settings.quadrature is not None else "modes"
+        return 8 * 4 * 320 * q * n, key, getattr(settings, key)
     e = float(settings.elements or _DEFAULTS["elements"])
     p = float(settings.order or _DEFAULTS["order"])
-    return 8 * 3 * (e * p + 1) * (2 * p + 1) * 2
+    big = "elements" if e / _DEFAULTS["elements"] >= p / _DEFAULTS["order"] else "order"
+    return 8 * 3 * (e * p + 1) * (2 * p + 1) * 2, big, getattr(settings, big)
 
 
 def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float:
@@ -170,7 +179,7 @@ def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float
     n_t = steps(case, settings.dt, names)
     terms = _per_step(case, settings, _sines(case))
     per = sum(b for b, _ in terms.values())
-    build = _solver_build(settings)
+    build, build_key, build_value = _solver_build(settings)
     need = runs * (n_t * per + build)
     if need <= limit:
         return need
@@ -181,9 +190,7 @@ def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float
     name, (b, value) = max(((k, v) for k, v in terms.items() if v[1] is not None),
                            key=lambda kv: kv[1][0])
     if build > n_t * b:
-        big = "elements" if float(settings.elements or 16) / 16 >= \
-            float(settings.order or 6) / 6 else "order"
-        name, value = big, getattr(settings, big)
+        name, value = build_key, build_value
     key = names.get(name, name if "." in name else f"solver.{name}")
     _refuse(key, value, need, limit, f"reduce `{key}`",
             f"{n_t:.3g} time steps × {_fmt(per)}, {_fmt(build)} to build")

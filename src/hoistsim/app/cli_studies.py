@@ -92,7 +92,8 @@ def report(case, out, method, progress) -> None:
 @click.option("--scheduler", default=None, metavar="tcp://HOST:8786",
               help="Use an existing dask.distributed scheduler instead of a local cluster.")
 @click.option("--plot", "plot_dir", type=str, default=None,
-              help="Folder for max|Y| [m] against the varied keys.")
+              help="Folder for max|Y| [m] against the varied keys (and, for a case with "
+                   "[shaft], min_clearance_margin [m] with its zero line).")
 @click.option("--progress/--no-progress", default=None,
               help="Progress bar on stderr (default: only on a terminal).")
 @output_options
@@ -138,7 +139,8 @@ def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock):
         else:
             raise ParameterError(f"`--out` = {out!r} must end in .nc (NetCDF) or .zarr (Zarr)")
         if plot_dir is not None:
-            plan.folder("--plot", plot_dir, ["sweep_max_mass_displacement.png"])
+            plan.folder("--plot", plot_dir, ["sweep_max_mass_displacement.png",
+                                             "sweep_min_clearance_margin.png"])
         c = load(case, plan)
         grid = dict(parse_vary(v) for v in varies)
         last = [k.split(".")[-1] for k in grid]
@@ -165,6 +167,9 @@ def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock):
             from . import plots
 
             plots.sweep_map(ds, plan["--plot"] / "sweep_max_mass_displacement.png")
+            if c.shaft is not None:  # the feasible region: margin >= 0
+                plots.sweep_map(ds, plan["--plot"] / "sweep_min_clearance_margin.png",
+                                "min_clearance_margin", contour=0.0)
     return n, failed
 
 

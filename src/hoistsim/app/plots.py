@@ -256,9 +256,11 @@ def frequency_diagram(history, excitation, path=None, *, ax=None):
     return _save(fig, path)
 
 
-def sweep_map(ds, path=None, variable: str = "max_mass_displacement", *, ax=None):
-    """max|Y| [m] against the varied parameters: lines for one, a heat map for two or more
-    (further keys at their first value)."""
+def sweep_map(ds, path=None, variable: str = "max_mass_displacement", *, ax=None,
+              contour: float | None = None):
+    """A summary variable (default max|Y| [m]) against the varied parameters: lines for one,
+    a heat map for two or more (further keys at their first value); ``contour`` draws that
+    level (e.g. 0 for ``min_clearance_margin``: the edge of the feasible region)."""
     da = ds[variable]
     dims = list(da.dims)
     fig, ax = _axes(ax, figsize=(7, 4.5))
@@ -267,11 +269,17 @@ def sweep_map(ds, path=None, variable: str = "max_mass_displacement", *, ax=None
         ax.set_xlabel(f"{ds[dims[0]].attrs.get('long_name', dims[0])}")
         ax.set_ylabel(f"{variable} [{da.attrs.get('units', '')}]")
         ax.grid(alpha=0.3)
+        if contour is not None:
+            ax.axhline(contour, color="r", lw=1.0)
     else:
         sub = da.isel({d: 0 for d in dims[2:]}) if len(dims) > 2 else da
         x, y = sub[dims[1]].values, sub[dims[0]].values
         mesh = ax.pcolormesh(x, y, sub.values, shading="nearest", cmap="viridis")
         fig.colorbar(mesh, ax=ax, label=f"{variable} [{da.attrs.get('units', '')}]")
+        z = np.asarray(sub.values, dtype=float)
+        if contour is not None and min(z.shape) > 1 and np.nanmin(z) < contour < np.nanmax(z):
+            line = ax.contour(x, y, z, levels=[contour], colors="r", linewidths=1.5)
+            ax.clabel(line, fmt=f"{variable} = {contour:g}", fontsize=7)
         ax.set_xlabel(ds[dims[1]].attrs.get("long_name", dims[1]))
         ax.set_ylabel(ds[dims[0]].attrs.get("long_name", dims[0]))
     ax.set_title(f"{da.attrs.get('long_name', variable)}", fontsize=10)

@@ -44,7 +44,7 @@ class Shaft:
 
     clearance_x: float | str | None = key(
         None, kind=TABLE, unit="m", help="clearance on axis x from the rest position to the "
-        "nearest obstacle: a number, or a CSV of depth [m], clearance [m]")
+        "nearest obstacle: a number, or a CSV of depth, clearance (both in m)")
     clearance_y: float | str | None = key(
         None, kind=TABLE, unit="m", help="clearance on axis y, likewise")
     safety_factor: float = key(1.0, kind=NUMBER,
