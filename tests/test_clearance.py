@@ -85,7 +85,9 @@ def test_one_direction_and_a_clearance_that_changes_with_depth(tmp_path):
     c = case_from_dict(_data(dict(clearance_x="cx.csv", both_directions=False)), base=tmp_path)
     one = clearance(c, progress=False)
     assert one.directions == ("lowering",)
-    np.testing.assert_allclose(one.clearance_x, np.interp(one.depth, [0, 200], [0.02, 0.06]))
+    # the least clearance over each metre (within the travel): its upper end here
+    top = np.maximum(one.depth - 0.5, 20.0)
+    np.testing.assert_allclose(one.clearance_x, np.interp(top, [0, 200], [0.02, 0.06]))
     assert np.all(np.isnan(one.clearance_y))
     np.testing.assert_allclose(one.margin, one.clearance_x - one.sway_x)
 
@@ -171,3 +173,64 @@ def test_the_report_has_a_clearance_section(tmp_path, check):
     no_shaft = tmp_path / "rep2"
     r = CliRunner().invoke(main, ["report", "examples/paper.toml", "--out", str(no_shaft)])
     assert r.exit_code == 0 and not (no_shaft / "clearance.csv").exists()
+
+
+def test_a_narrowing_between_whole_metres_is_seen(tmp_path, check):
+    """A bunton at 70.4–70.6 m (0.02 m) inside the row of 71 m: that row's clearance is the
+    narrowing, not the table's value at 71 m."""
+    (tmp_path / "b.csv").write_text("depth,clearance\n0,1.0\n70.3,1.0\n70.4,0.02\n70.6,0.02\n"
+                                    "70.7,1.0\n400,1.0\n")
+    c = case_from_dict(_data(dict(clearance_x="b.csv")), base=tmp_path)
+    r = clearance(c, first=check.results[0], progress=False)
+    k = int(np.flatnonzero(r.depth == 71.0)[0])
+    assert r.clearance_x[k] == 0.02 and r.clearance_x[k - 2] == 1.0
+    assert not r.passed and r.worst.depth in (70.0, 71.0)
+
+
+def test_a_table_that_covers_just_the_travel_is_enough(tmp_path):
+    (tmp_path / "t.csv").write_text("20.3,0.5\n119.7,0.5\n")
+    c = case_from_dict(_data(dict(clearance_x="t.csv", both_directions=False), l_start=20.3,
+                             l_end=119.7), base=tmp_path)
+    r = clearance(c, progress=False)
+    assert r.depth[0] == 20.0 and r.depth[-1] == 120.0 and np.all(r.clearance_x == 0.5)
+
+
+def test_metres_no_run_passes_are_not_reported():
+    """t_end = 5 s: the descent reaches 29 m, the ascent leaves 120 m for 111 m; the metres
+    between are in neither run and not in the result."""
+    data = _data(dict(clearance_x=0.5))
+    data["solver"] = {"t_end": 5.0}
+    r = clearance(case_from_dict(data), progress=False)
+    assert r.depth.max() == 120.0 and r.depth.min() == 20.0
+    assert not np.any((r.depth > 35.0) & (r.depth < 105.0))
+    assert np.all(r.sway_x > 0)
+
+
+def test_an_axis_nothing_moves_is_said(tmp_path):
+    r = clearance(case_from_dict(_data(dict(clearance_y=0.5), loads=[LOADS[0]])),
+                  progress=False)
+    assert any("nothing moves the conveyance on axis y" in w for w in r.warnings)
+    assert any("which [shaft] does not check; add `shaft.clearance_x`" in w for w in r.warnings)
+
+
+def test_sweep_varies_a_boolean():
+    from hoistsim.app.sweep import parse_vary
+
+    assert parse_vary("shaft.both_directions=true,false") == ("shaft.both_directions",
+                                                              [True, False])
+    with pytest.raises(hs.ParameterError, match="takes true or false"):
+        parse_vary("shaft.both_directions=yes")
+
+
+def test_a_round_trip_runs_both_ways_and_says_what_the_conveyance_was_doing(tmp_path):
+    t = np.linspace(0.0, 40.0, 401)
+    l = 70.0 - 50.0 * np.cos(2 * np.pi * t / 40.0)
+    rows = "".join(f"{a},{b}\n" for a, b in zip(t, l, strict=True))
+    (tmp_path / "m.csv").write_text("t,l\n" + rows)
+    data = _data(dict(clearance_x=0.5), loads=[LOADS[0]])
+    data["motion"] = dict(profile="table", file="m.csv")
+    r = clearance(case_from_dict(data, base=tmp_path), progress=False)
+    assert r.directions == ("round trip", "round trip")
+    run = r.results[0]
+    k = np.searchsorted(run.time, r.worst.time)
+    assert r.worst.direction == ("lowering" if run.kin.v[k] > 0 else "hoisting")

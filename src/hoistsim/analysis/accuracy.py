@@ -194,7 +194,8 @@ def auto_modes(hoist, settings, x, y) -> tuple[int | None, str]:
     worst, rate = 0.0, None
     for kin, model, traj in (a for a in (x, y) if a is not None):
         if traj.truncation is None or traj.truncation_rate is None:
-            return None, ""
+            return None, (f'"auto": {n} (this solver gives no truncation estimate to choose '
+                          "from)")
         Y = model.mass_displacement(traj)
         worst = max(worst, relative_error(kin.time, kin.l, hoist, Y, traj.truncation))
         rate = traj.truncation_rate

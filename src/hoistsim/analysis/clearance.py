@@ -50,20 +50,24 @@ class ClearanceResult:
     Attributes
     ----------
     depth, sway_x, sway_y, sway, clearance, margin : ndarray [m]
-        The CSV columns (``clearance`` and ``margin`` of the worse axis).
+        The CSV columns, for each whole metre the conveyance passes (``clearance`` is the
+        least over that metre, and with ``margin`` that of the worse axis).
     clearance_x, clearance_y : ndarray [m]
         Each axis's clearance (NaN where the shaft gives none).
     safety_factor : float
     worst : Worst
+        Its ``direction`` is what the conveyance was doing then: "lowering", "hoisting" or
+        "standing".
     results : tuple of SimulationResult
         The runs, one per direction of travel.
     directions : tuple of str
-        "lowering", "hoisting" or "stationary" for each run.
+        "lowering", "hoisting", "round trip" or "stationary" for each run.
     sway_error : float
         [m] the estimated error of the sways (time integration and truncation, from the
         runs' self-checks).
     warnings : tuple of str
-        The runs' accuracy warnings.
+        The runs' accuracy warnings, and a note for an axis that nothing moves or that
+        ``[shaft]`` does not check.
     """
 
     depth: np.ndarray
@@ -107,7 +111,7 @@ class ClearanceResult:
         """One line: kept or violated, where, and whether the numbers can be trusted."""
         w = self.worst
         head = "clearances kept" if self.passed else "CLEARANCE VIOLATED"
-        text = (f"{head}: least margin {1e3 * w.margin:.2f} mm on axis {w.axis} at depth "
+        text = (f"{head}: least margin {1e3 * w.margin:.4g} mm on axis {w.axis} at depth "
                 f"{w.depth:g} m, t = {w.time:.2f} s while {w.direction}")
         if not self.reliable:
             text += (" (UNRELIABLE: the sway's estimated error exceeds solver.rtol, see the "
@@ -148,9 +152,20 @@ class ClearanceResult:
 
 
 def direction_of(result: SimulationResult) -> str:
-    """"lowering", "hoisting" or "stationary": the net travel of a run."""
+    """"lowering", "hoisting", "round trip" (out and back) or "stationary": a run's travel."""
     l = result.kin.l
-    return "lowering" if l[-1] > l[0] else "hoisting" if l[-1] < l[0] else "stationary"
+    span = float(np.ptp(l))
+    if span == 0.0:
+        return "stationary"
+    net = float(l[-1] - l[0])
+    if abs(net) <= 1e-3 * span:  # back where it started (to a thousandth of the travel)
+        return "round trip"
+    return "lowering" if net > 0 else "hoisting"
+
+
+def _moving(v: float) -> str:
+    """What the conveyance does at an instant of velocity ``v`` [m/s]."""
+    return "lowering" if v > 0 else "hoisting" if v < 0 else "standing"
 
 
 def depth_envelope(depth_axis: np.ndarray, l: np.ndarray, values: np.ndarray):
@@ -211,9 +226,14 @@ def clearance(case: Case, progress: bool | None = None,
     if shaft is None:
         raise ParameterError("the case has no [shaft] table; add one with `shaft.clearance_x` "
                              "and/or `shaft.clearance_y` [m] to check clearances")
+    motions = [case.motion] + ([case.motion.reversed()] if shaft.both_directions else [])
+    t = np.linspace(0.0, case.t_end, 4001)
+    travel = np.concatenate([m(t).length for m in motions])
+    for axis in shaft.axes:  # a table that misses part of the travel: refused before running
+        shaft.clearance(axis, np.array([travel.min(), travel.max()]))
     runs = [first if first is not None else simulate(case, progress=progress)]
-    if shaft.both_directions and direction_of(runs[0]) != "stationary":
-        runs.append(simulate(case.replace(motion=case.motion.reversed()), progress=progress))
+    if len(motions) > 1 and direction_of(runs[0]) != "stationary":
+        runs.append(simulate(case.replace(motion=motions[1]), progress=progress))
     lo = min(float(np.min(r.kin.l)) for r in runs)
     hi = max(float(np.max(r.kin.l)) for r in runs)
     depth = np.arange(np.floor(lo + 0.5), np.floor(hi + 0.5) + 1.0)
@@ -226,25 +246,45 @@ def clearance(case: Case, progress: bool | None = None,
         per_axis["x"][k], samples["x"][k] = depth_envelope(depth, r.kin.l, yx)
         per_axis["y"][k], samples["y"][k] = depth_envelope(depth, r.kin.l, yy)
         per_axis["r"][k], _ = depth_envelope(depth, r.kin.l, np.hypot(yx, yy))
+    reached = np.any(samples["x"] >= 0, axis=0)  # a metre no run passes is not reported
+    depth = depth[reached]
+    per_axis = {a: v[:, reached] for a, v in per_axis.items()}
+    samples = {a: v[:, reached] for a, v in samples.items()}
     sway = {a: v.max(axis=0) for a, v in per_axis.items()}
     sf = shaft.safety_factor
-    cl = {a: (shaft.clearance(a, depth) if a in shaft.axes else np.full(depth.size, np.nan))
-          for a in ("x", "y")}
-    margins = {a: cl[a] / sf - sway[a] for a in shaft.axes}
-    stack = np.stack([margins[a] for a in shaft.axes])
+    top, bottom = np.maximum(depth - 0.5, lo), np.minimum(depth + 0.5, hi)
+    cl = {a: (shaft.least_clearance(a, top, bottom) if a in shaft.axes
+              else np.full(depth.size, np.nan)) for a in ("x", "y")}
+    stack = np.stack([cl[a] / sf - sway[a] for a in shaft.axes])
     worse = np.argmin(stack, axis=0)
     margin = stack[worse, np.arange(depth.size)]
     clear = np.stack([cl[a] for a in shaft.axes])[worse, np.arange(depth.size)]
     row = int(np.argmin(margin))
     axis = shaft.axes[worse[row]]
     run = int(np.argmax(per_axis[axis][:, row]))
-    at = runs[run].time[max(samples[axis][run, row], 0)]
-    worst = Worst(float(depth[row]), float(at), direction_of(runs[run]), axis,
-                  float(margin[row]))
+    at = max(samples[axis][run, row], 0)
+    worst = Worst(float(depth[row]), float(runs[run].time[at]), _moving(runs[run].kin.v[at]),
+                  axis, float(margin[row]))
+    notes = tuple(f"{direction_of(r)}: {w}" for r in runs for w in r.warnings)
     return ClearanceResult(
         depth, sway["x"], sway["y"], sway["r"], clear, margin, cl["x"], cl["y"], sf, worst,
         tuple(runs), tuple(direction_of(r) for r in runs), _sway_error(runs),
-        tuple(f"{direction_of(r)}: {w}" for r in runs for w in r.warnings))
+        notes + _unloaded(case, sway))
+
+
+def _unloaded(case: Case, sway: dict) -> tuple[str, ...]:
+    """Notes for an axis whose check means nothing (it never sways) or that is not checked."""
+    out = []
+    for a in ("x", "y"):
+        checked = a in case.shaft.axes
+        if checked and not np.any(sway[a] > 0):
+            causes = "no [[loads]] on it" + (" and no excitation" if a == "x" else "")
+            out.append(f"nothing moves the conveyance on axis {a} ({causes}): its check is "
+                       "kept trivially")
+        elif not checked and np.any(sway[a] > 0):
+            out.append(f"the conveyance sways up to {1e3 * float(sway[a].max()):.3g} mm on "
+                       f"axis {a}, which [shaft] does not check; add `shaft.clearance_{a}`")
+    return tuple(out)
 
 
 def _sway_error(runs) -> float:

@@ -6,6 +6,7 @@ import sys
 
 import click
 
+from ..errors import ParameterError
 from ..solvers import SOLVERS
 from .cli_response import MODES, _accuracy_options
 from .shell import _guarded, _key_help, main, output_options, warn
@@ -45,12 +46,14 @@ def clearance_cmd(case, out, plot, method, modes, dt, integrator, rtol, progress
     from pathlib import Path
 
     from ..analysis.clearance import clearance
-    from ..errors import ParameterError
     from .io import write_csv, write_netcdf
     from .outputs import Outputs
     from .runs import check_budget, load, run_settings
 
-    kind = "nc" if Path(out).suffix.lower() == ".nc" else "csv"
+    kind = {".nc": "nc", ".csv": "csv"}.get(Path(out).suffix.lower())
+    if kind is None:
+        raise ParameterError(f"`--out` = {out!r} must end in .csv or .nc (the format follows "
+                             f"the extension); got {Path(out).suffix or 'no suffix'!r}")
     with Outputs("clearance") as plan:
         plan.file("--out", out, kind, header=CLEARANCE_HEADER if kind == "csv" else None)
         if plot is not None:

@@ -114,7 +114,7 @@ def sweep_cmd(case, varies, out, workers, scheduler, plot_dir, progress) -> None
         n, failed = _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock)
     finally:
         lock.release()
-    click.echo(f"{n} cases, {failed} failed; wrote {out}", err=True)
+    click.echo(f"{n} case{'s' * (n != 1)}, {failed} failed; wrote {out}", err=True)
     if failed:
         click.echo(f"hoistsim: {failed} of {n} cases failed (see the `error` variable); "
                    "exit status 3", err=True)
@@ -176,8 +176,8 @@ def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock):
 def _all_failed(ds) -> None:
     errors = [str(e) for e in ds["error"].values.ravel()]
     invalid = all(e.startswith(("ParameterError", "CaseFileError")) for e in errors)
-    msg = (f"every one of the {len(errors)} cases failed, e.g. {errors[0][:300]}; nothing "
-           "was written")
+    which = "the only case" if len(errors) == 1 else f"every one of the {len(errors)} cases"
+    msg = f"{which} failed, e.g. {errors[0][:300]}; nothing was written"
     if invalid:
         raise ParameterError(f"`--vary`: {msg}")
     from ..errors import SolverError

@@ -291,8 +291,15 @@ def clearance_drawing(check, path=None, *, ax=None):
     depth [m] (downwards), with the clearance and the usable clearance/safety_factor."""
     fig, axes = _axes(ax, 1, 2, figsize=(8, 6), sharey=True)
     d = check.depth
+    if d.size == 1:  # a hoist standing at one depth: its metre as a band
+        d = np.array([d[0] - 0.5, d[0] + 0.5])
+        check_rows = {n: np.repeat(getattr(check, n), 2) for n in
+                      ("sway_x", "sway_y", "clearance_x", "clearance_y")}
+    else:
+        check_rows = {n: getattr(check, n) for n in
+                      ("sway_x", "sway_y", "clearance_x", "clearance_y")}
     for a, axis in zip(np.ravel(axes), ("x", "y"), strict=True):
-        sway, clear = getattr(check, f"sway_{axis}"), getattr(check, f"clearance_{axis}")
+        sway, clear = check_rows[f"sway_{axis}"], check_rows[f"clearance_{axis}"]
         a.fill_betweenx(d, -sway, sway, color="C0", alpha=0.35, lw=0, label="sway envelope")
         a.plot(sway, d, color="C0", lw=0.8)
         a.plot(-sway, d, color="C0", lw=0.8)
@@ -303,7 +310,8 @@ def clearance_drawing(check, path=None, *, ax=None):
                 if check.safety_factor != 1.0:
                     a.plot(sign * clear / check.safety_factor, d, color="k", ls="--", lw=0.9,
                            label=f"clearance / {check.safety_factor:g}" if sign > 0 else None)
-        bad = np.isfinite(clear) & (sway > clear / check.safety_factor)
+        with np.errstate(invalid="ignore"):
+            bad = np.isfinite(clear) & (sway > clear / check.safety_factor)
         if bad.any():
             a.plot(sway[bad], d[bad], "r.", ms=3, label="violated")
         w = check.worst

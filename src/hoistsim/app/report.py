@@ -321,7 +321,8 @@ def _clearance_section(case, res, out: Path, progress, summary: dict, rows: list
     from ..analysis.clearance import clearance
     from .io import write_csv
 
-    check = clearance(case.replace(solver=res.case.solver), progress=progress, first=res)
+    used = case.replace(solver=case.solver.replace(method=res.case.solver.method))
+    check = clearance(used, progress=progress, first=res)
     cols = check.columns()
     write_csv(out / "clearance.csv", CLEARANCE_HEADER.split(","), list(cols.values()))
     _figure("clearance", out, lambda p: plots.clearance_drawing(check, p))

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._schema import INTEGER_OR_AUTO
+from .._schema import BOOLEAN, INTEGER_OR_AUTO
 from ..analysis.variables import SUMMARY_VARIABLES, attrs
 from ..errors import ParameterError
 from .casefile import SCHEMA, case_from_dict
@@ -85,6 +85,12 @@ def _typed(key: str, kind: str, values: list) -> list:
             raise ParameterError(f"`--vary {key}` takes finite numbers, got {v!r}")
         return x
 
+    if kind == BOOLEAN:
+        flags = {"true": True, "false": False, True: True, False: False}
+        if any(v not in flags for v in values if isinstance(v, str | bool)) or any(
+                not isinstance(v, str | bool) for v in values):
+            raise ParameterError(f"`--vary {key}` takes true or false, got {values}")
+        return [flags[v] for v in values]
     if kind == INTEGER_OR_AUTO and all(v == "auto" for v in values):
         return values
     if kind in ("integer", INTEGER_OR_AUTO):

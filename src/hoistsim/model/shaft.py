@@ -98,6 +98,20 @@ class Shaft:
         return np.full(depth.shape, float(getattr(self, f"clearance_{axis}")))
 
 
+    def least_clearance(self, axis: str, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """The least clearance [m] on ``axis`` over each depth interval ``[lo_k, hi_k]`` [m]
+        (sorted, contiguous intervals): a table's value at both ends and at every row of
+        the table inside, so that a narrowing between whole metres is not missed."""
+        lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+        out = np.minimum(self.clearance(axis, lo), self.clearance(axis, hi))
+        if axis in self._tables:
+            d, c = self._tables[axis]
+            k = np.searchsorted(hi, d)  # the interval whose upper end is the first >= d_j
+            inside = (k < hi.size) & (d >= lo[np.minimum(k, hi.size - 1)])
+            np.minimum.at(out, k[inside], c[inside])
+        return out
+
+
 def _depth_table(name: str, base: Path | None, file: str) -> tuple[np.ndarray, np.ndarray]:
     d, c = read_two_columns(base, name, file, columns="depth [m], clearance [m]")
     if d.size < 2 or np.any(np.diff(d) <= 0):

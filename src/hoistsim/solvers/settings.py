@@ -138,9 +138,11 @@ class SolverSettings:
             _whole("quadrature", self.quadrature, 1)
             n = self.n_modes
             if self.quadrature < n + 2:
+                starts = (f' (solver.modes = "auto" starts from {n})' if self.auto_modes
+                          else "")
                 raise ParameterError(
                     f"`solver.quadrature` = {self.quadrature} is too few points for {n} "
-                    f"modes; use at least {n + 2} (default {2 * n + 12})")
+                    f"modes{starts}; use at least {n + 2} (default {2 * n + 12})")
         for name in ("elements", "order"):
             if getattr(self, name) is not None:
                 _whole(name, getattr(self, name), 1)
