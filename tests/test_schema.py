@@ -48,7 +48,7 @@ CASES = [  # (what Python builds, the same as a case-file table)
      ("solver", {"method": "direct", "basis": "amm"})),
     (lambda: hs.SolverSettings(formulation="paper", basis="amm"),
      ("solver", {"formulation": "paper", "basis": "amm"})),
-    (lambda: hs.SolverSettings(modes=20, quadrature=5), ("solver", {"quadrature": 5})),
+    (lambda: hs.SolverSettings(quadrature=5), ("solver", {"quadrature": 5})),
     (lambda: hs.OutputSettings(field_points=1), ("output", {"field_points": 1})),
     (lambda: hs.OutputSettings(above_mass=(-3.0,)), ("output", {"above_mass": [-3.0]})),
 ]
