@@ -256,6 +256,12 @@ def frequency_diagram(history, excitation, path=None, *, ax=None):
     return _save(fig, path)
 
 
+def _coordinate_label(coord, name: str) -> str:
+    """``long name [unit]`` of a sweep coordinate."""
+    units = coord.attrs.get("units", "")
+    return f"{coord.attrs.get('long_name', name)}" + (f" [{units}]" if units else "")
+
+
 def sweep_map(ds, path=None, variable: str = "max_mass_displacement", *, ax=None,
               contour: float | None = None):
     """A summary variable (default max|Y| [m]) against the varied parameters: lines for one,
@@ -266,7 +272,7 @@ def sweep_map(ds, path=None, variable: str = "max_mass_displacement", *, ax=None
     fig, ax = _axes(ax, figsize=(7, 4.5))
     if len(dims) == 1:
         ax.plot(da[dims[0]].values, da.values, "ko-")
-        ax.set_xlabel(f"{ds[dims[0]].attrs.get('long_name', dims[0])}")
+        ax.set_xlabel(_coordinate_label(ds[dims[0]], dims[0]))
         ax.set_ylabel(f"{variable} [{da.attrs.get('units', '')}]")
         ax.grid(alpha=0.3)
         if contour is not None:
@@ -280,8 +286,8 @@ def sweep_map(ds, path=None, variable: str = "max_mass_displacement", *, ax=None
         if contour is not None and min(z.shape) > 1 and np.nanmin(z) < contour < np.nanmax(z):
             line = ax.contour(x, y, z, levels=[contour], colors="r", linewidths=1.5)
             ax.clabel(line, fmt=f"{variable} = {contour:g}", fontsize=7)
-        ax.set_xlabel(ds[dims[1]].attrs.get("long_name", dims[1]))
-        ax.set_ylabel(ds[dims[0]].attrs.get("long_name", dims[0]))
+        ax.set_xlabel(_coordinate_label(ds[dims[1]], dims[1]))
+        ax.set_ylabel(_coordinate_label(ds[dims[0]], dims[0]))
     ax.set_title(f"{da.attrs.get('long_name', variable)}", fontsize=10)
     return _save(fig, path)
 

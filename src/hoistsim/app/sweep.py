@@ -108,6 +108,13 @@ def _typed(key: str, kind: str, values: list) -> list:
     return values
 
 
+def _unit(key: str) -> str:
+    """The SI unit of a case-file key ``table.name`` ("1" when dimensionless or text)."""
+    table, _, name = key.partition(".")
+    spec = SCHEMA.get(table, {}).get(name)
+    return (spec.unit if spec is not None else "") or "1"
+
+
 def _literal(text: str):
     try:
         return float(text)
@@ -348,7 +355,7 @@ def _dataset(grid, names, done):
     dims = tuple(names)
     ds = xr.Dataset(
         {k: (dims, v, attrs(k)) for k, v in data.items()},
-        coords={n: (n, np.asarray(vals), {"long_name": key})
+        coords={n: (n, np.asarray(vals), {"long_name": key, "units": _unit(key)})
                 for n, (key, vals) in zip(names, grid.items(), strict=True)},
     )
     ds["error"] = (dims, errors.astype(str), {"long_name": "error message (empty: the case ran)"})

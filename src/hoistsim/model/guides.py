@@ -37,6 +37,12 @@ class GuideLayout:
         (detuned tensions separate the ropes' own frequencies).  None: ``system.T0``.
     rho2 : float or tuple of float or None
         Linear density of each rope [kg/m], likewise.  None: ``system.rho2``.
+
+    Notes
+    -----
+    The layout declares no rope positions: the two horizontal axes are solved as
+    independent problems, which holds when the guides' stiffness centre lies on the
+    hoisting rope (for detuned ropes: diagonally opposite ropes equal; docs/theory.md §12).
     """
 
     count: int = key(2, kind=INTEGER, help="number of guide ropes")
