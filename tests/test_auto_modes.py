@@ -36,7 +36,8 @@ def test_a_bad_modes_value_names_the_key_and_the_choices(bad):
 
 def test_auto_grows_the_basis_until_the_truncation_meets_rtol():
     """The first 30 s of the paper's descent at rtol = 5e-6: 20 modes are off by 7.4e-6
-    against 64 modes (estimate 1.5e-5, over rtol); "auto" runs 50 modes, off by 2.4e-7."""
+    against 64 modes (estimate 1.5e-5 at the slow rate, over rtol); "auto" runs a second
+    basis, measures the rate from the two, and meets rtol against the reference."""
     c = _paper(modes="auto", t_end=30.0, rtol=5e-6)
     auto = hs.simulate(c, progress=False)
     twenty = hs.simulate(c, modes=20, progress=False)
@@ -87,7 +88,7 @@ frequency = 3.141592653589793
     out = tmp_path / "r.nc"
     r = CliRunner().invoke(main, ["simulate", str(case), "--out", str(out)])
     assert r.exit_code == 0, r.output
-    assert f'now "auto", which stops at {MAX_AUTO_MODES}: about' in r.stderr
+    assert f'now "auto", which stops at {MAX_AUTO_MODES}: ' in r.stderr
     assert "use method = \"direct\"" in r.stderr
     import xarray as xr
 
@@ -95,10 +96,16 @@ frequency = 3.141592653589793
         assert ds.sizes["mode"] == AUTO_MODES
         assert ds.attrs["reliable"] == 0
         assert "stops at" in ds.attrs["solver_modes_choice"]
-        needed = int(ds.attrs["solver_modes_choice"].split("about ")[1].split()[0])
-        # the prediction follows the n^-2 rate from the run's own estimate
-        est = ds.attrs["truncation_error"]
-        assert needed == pytest.approx(AUTO_MODES * np.sqrt(est / 0.5e-4), rel=0.05)
+        words = ds.attrs["solver_modes_choice"].split(": ")[1].split()
+        fewest, slowest = int(words[0]), int(words[2])
+        # the range follows the fast and the slow rate from the run's own difference to
+        # 13 modes: even n^-4 would need more than the cap, so no second run is spent
+        est = ds.attrs["truncation_error"]  # at the slow rate n^-2
+        d = est * ((20 / 13) ** 2 - 1)
+        assert slowest == pytest.approx(AUTO_MODES * np.sqrt(est / 0.5e-4), rel=0.05)
+        fast = d / ((20 / 13) ** 4 - 1)
+        assert fewest == pytest.approx(AUTO_MODES * (fast / 0.5e-4) ** 0.25, rel=0.05)
+        assert MAX_AUTO_MODES < fewest < slowest
 
 
 def test_cli_modes_takes_a_number_or_auto(tmp_path):

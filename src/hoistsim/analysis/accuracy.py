@@ -26,15 +26,13 @@ warning (it is the model's size, which ``solver.modes`` answers).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import SolverError
-from ..solvers.settings import MAX_AUTO_MODES
 
-__all__ = ["Accuracy", "assess", "auto_modes", "merge_accuracy", "relative_error", "END_WINDOW",
+__all__ = ["Accuracy", "assess", "merge_accuracy", "relative_error", "END_WINDOW",
            "ENERGY_FACTOR"]
 
 #: seconds before the end of a descent to the anchors that the self-check leaves out [s]
@@ -172,42 +170,6 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
                           + "; ".join(what or ["its result is not finite"])
                           + "; no result is given")
     return Accuracy(rtol, time_error, truncation, balance, tuple(what), quad)
-
-
-def auto_modes(hoist, settings, x, y) -> tuple[int | None, str]:
-    """``modes = "auto"`` (docs/theory.md §11.2): the basis size the truncation estimate of
-    the first run predicts for ``rtol / 2``, and the note for the warning.
-
-    Parameters
-    ----------
-    hoist : Hoist
-    settings : SolverSettings
-        The settings of the first run (``modes`` a whole number).
-    x, y : tuple (kin, model, trajectory)
-        The first run's axes (y None when nothing loads it).
-
-    Returns ``(n, note)``: ``n`` to run again on, or None to keep the first run (its
-    estimate is within ``rtol``, or the predicted size exceeds :data:`MAX_AUTO_MODES`, or
-    ``solver.quadrature - 2``).
-    """
-    n = settings.n_modes
-    worst, rate = 0.0, None
-    for kin, model, traj in (a for a in (x, y) if a is not None):
-        if traj.truncation is None or traj.truncation_rate is None:
-            return None, (f'"auto": {n} (this solver gives no truncation estimate to choose '
-                          "from)")
-        Y = model.mass_displacement(traj)
-        worst = max(worst, relative_error(kin.time, kin.l, hoist, Y, traj.truncation))
-        rate = traj.truncation_rate
-    if worst <= settings.rtol:
-        return None, f'"auto": {n}'
-    needed = math.ceil(n * (worst / (0.5 * settings.rtol)) ** (1.0 / rate))
-    cap = MAX_AUTO_MODES if settings.quadrature is None else min(MAX_AUTO_MODES,
-                                                                 settings.quadrature - 2)
-    if needed > cap:
-        return None, (f'"auto", which stops at {cap}: about {needed} modes would be '
-                      f"needed at the measured rate n^-{rate:g}; {n} are used")
-    return needed, f'"auto": {needed}, after {n} gave {worst:.2g}'
 
 
 def merge_accuracy(x: Accuracy, y: Accuracy) -> Accuracy:

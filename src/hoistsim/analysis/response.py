@@ -23,7 +23,8 @@ from ..model.loads import Pulse, axis_loads, prepare_loads
 from ..model.spectrum import modified_frequencies
 from ..solvers import get_solver
 from ..solvers.base import Trajectory
-from .accuracy import Accuracy, assess, auto_modes, merge_accuracy
+from .accuracy import Accuracy, assess, merge_accuracy
+from .auto_modes import choose_modes
 from .case import Case
 from .energy import EnergyHistory, add_energies, energy_history
 from .resonance import Crossing, resonance_crossings
@@ -284,12 +285,12 @@ def simulate(
     _check_pulses(loads, settings)
     x, y = _solve(case, settings, solver, time, loads, progress)
     note = ""
-    if auto:
-        more, note = auto_modes(case.hoist, settings, x, y)
-        if more is not None:
-            settings = settings.replace(modes=more)
-            case = case.replace(solver=settings)
-            x, y = _solve(case, settings, solver, time, loads, progress)
+    if auto:  # docs/theory.md §11.2
+        def again(s):
+            return _solve(case.replace(solver=s), s, solver, time, loads, progress)
+
+        (x, y), settings, note = choose_modes(case.hoist, settings, (x, y), again)
+        case = case.replace(solver=settings)
     return _result(case, settings, solver.name, *x, y, modes_note=note)
 
 

@@ -48,6 +48,8 @@ class Trajectory:
     truncation_rate : float or None
         The algebraic rate ``p`` at which that error falls with the basis size, ``n^-p``
         (what ``modes = "auto"`` predicts the size it needs from).
+    truncation_sizes : tuple of int or None
+        ``(n, m)``: the basis of the run and of the run its truncation is estimated from.
     """
 
     state: np.ndarray
@@ -59,6 +61,7 @@ class Trajectory:
     integrator: dict = field(default_factory=dict)
     truncation: np.ndarray | None = None
     truncation_rate: float | None = None
+    truncation_sizes: tuple[int, int] | None = None
 
 
 @dataclass(frozen=True)

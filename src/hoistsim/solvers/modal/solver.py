@@ -83,7 +83,9 @@ class ModalModel:
         traj = run(progress)
         if not self.estimate or self.printed or self.galerkin.n < 3:
             return traj
-        return replace(traj, truncation=self._truncation(traj), truncation_rate=TRUNCATION_RATE)
+        n = self.galerkin.n
+        return replace(traj, truncation=self._truncation(traj), truncation_rate=TRUNCATION_RATE,
+                       truncation_sizes=(n, max(2, round(2 * n / 3))))
 
     def _truncation(self, traj: Trajectory) -> np.ndarray:
         """The truncation error of Y [m], ``(n_t,)``: from the same run on ``m = 2n/3``
