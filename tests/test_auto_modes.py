@@ -122,3 +122,33 @@ def test_case_file_modes_must_be_a_number_or_auto(tmp_path):
     r = CliRunner().invoke(main, ["simulate", str(case), "--out", str(tmp_path / "r.nc")])
     assert r.exit_code == 2
     assert "`solver.modes` = 'lots' must be a whole number or \"auto\"" in r.output
+
+
+@pytest.mark.parametrize("p", [2.0, 2.7, 3.5, 4.0])
+def test_the_rate_fit_recovers_an_algebraic_rate(p):
+    from hoistsim.analysis.auto_modes import fitted_rate
+
+    def d(m, n):
+        return m**-p - n**-p
+
+    assert fitted_rate(13, 20, d(13, 20), 20, 30, d(20, 30)) == pytest.approx(p, abs=1e-9)
+
+
+def test_the_rate_fit_is_clipped_to_the_measured_range():
+    from hoistsim.analysis.auto_modes import FAST_RATE, SLOW_RATE, fitted_rate
+
+    def d(p, m, n):
+        return m**-p - n**-p
+
+    assert fitted_rate(13, 20, d(1.0, 13, 20), 20, 30, d(1.0, 20, 30)) == SLOW_RATE
+    assert fitted_rate(13, 20, d(6.0, 13, 20), 20, 30, d(6.0, 20, 30)) == FAST_RATE
+    assert fitted_rate(13, 20, 1e-3, 20, 30, 0.0) == SLOW_RATE  # no second difference
+
+
+def test_an_explicit_quadrature_caps_auto():
+    """30 Gauss points integrate (30 − 12)/2 = 9 modes exactly: below the first run's 20, so
+    "auto" keeps its first run rather than a larger basis on too few points."""
+    c = _paper(modes="auto", t_end=30.0, rtol=5e-6, quadrature=30)
+    r = hs.simulate(c, progress=False)
+    assert r.settings["modes"] == AUTO_MODES
+    assert "which stops at 9" in r.settings["modes_choice"]

@@ -159,9 +159,12 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
                         f"energy, over {ENERGY_FACTOR:g} x `solver.rtol`, because the output "
                         f"interval cannot integrate dE/dt closer (estimated {quad:.2g}); "
                         f"reduce `solver.dt` (now {settings.dt:g} s) to check it")
-        else:
+        else:  # the solution, or a corner the output grid's quadrature cannot resolve
             what.append(f"the energy balance closes only to {balance:.2g} of the largest "
-                        f"energy, over {ENERGY_FACTOR:g} x `solver.rtol`; {step}")
+                        f"energy, over {ENERGY_FACTOR:g} x `solver.rtol`; {step}"
+                        + ("" if settings.integrator == "newmark" else
+                           f", or reduce `solver.dt` (now {settings.dt:g} s) if it is the "
+                           "output grid's quadrature of dE/dt"))
     # a blow-up is the integration's (or a non-finite answer): a truncation error, however
     # large, is a question of the model's size, which the warning answers
     worst = max([e for e in (time_error, balance) if e is not None], default=0.0)

@@ -10,9 +10,15 @@ cannot settle it:
 1. the first run, on :data:`AUTO_MODES`; within ``rtol`` at the slow rate ``n^-2``: done;
 2. if even the fast rate ``n^-4`` would need more than :data:`MAX_AUTO_MODES`: stop and
    say so (the answer is the first run's, marked unreliable by its estimate);
-3. else a second run on ``n1 ≥ 1.5 n`` modes; its difference and the first one's measure
-   ``p``; the second run's estimate at that ``p``; within ``rtol``: done;
-4. else the size that ``p`` predicts for ``rtol/2``, if within the cap.
+3. else a second run on ``n1 ≥ 1.5 n`` modes (within the cap); its difference and the
+   first one's fit a rate ``p`` over 13 → 20 → 30 modes.  Where convergence slows as n
+   grows that fit reads high, so the second run's estimate is stated at ``p − 1`` (at
+   least n^-2): an estimate that understates the error would be worse than one that
+   overstates it.  Within ``rtol``: done;
+4. else the size that rate predicts for ``rtol/2``, if within the cap.
+
+The cap is :data:`MAX_AUTO_MODES`, or what an explicit ``solver.quadrature`` integrates
+exactly (``(quadrature − 12)/2`` modes, the default rule read backwards).
 """
 
 from __future__ import annotations
@@ -104,17 +110,19 @@ def choose_modes(hoist, settings, first, solve: Callable):
     """
     n0, rtol = settings.n_modes, settings.rtol
     d0 = _difference(hoist, first)
+    if d0 is not None and not math.isfinite(d0):
+        return first, settings, f'"auto": {n0} (its truncation check did not converge)'
     if d0 is None:
         return first, settings, (f'"auto": {n0} (this solver gives no truncation estimate '
                                  "to choose from)")
     m0 = next(a[2].truncation_sizes[1] for a in first if a is not None)
     if d0 / ((n0 / m0) ** SLOW_RATE - 1.0) <= rtol:
         return first, settings, f'"auto": {n0}'
-    cap = MAX_AUTO_MODES if settings.quadrature is None else min(MAX_AUTO_MODES,
-                                                                 settings.quadrature - 2)
+    cap = MAX_AUTO_MODES if settings.quadrature is None else min(
+        MAX_AUTO_MODES, (settings.quadrature - 12) // 2)
     best = d0 / ((n0 / m0) ** FAST_RATE - 1.0)
     fewest = math.ceil(n0 * (best / (0.5 * rtol)) ** (1.0 / FAST_RATE))
-    if fewest > cap:
+    if fewest > cap or cap <= n0:
         slowest = math.ceil(n0 * (d0 / ((n0 / m0) ** SLOW_RATE - 1.0) / (0.5 * rtol))
                             ** (1.0 / SLOW_RATE))
         return first, settings, (
@@ -125,11 +133,17 @@ def choose_modes(hoist, settings, first, solve: Callable):
     s1 = settings.replace(modes=n1)
     second = solve(s1)
     d1 = _difference(hoist, second)
+    if d1 is None or not math.isfinite(d1):
+        return second, s1, f'"auto": {n1} (its truncation check did not converge)'
     m1 = second[0][2].truncation_sizes[1]
-    p = fitted_rate(m0, n0, d0, m1, n1, d1)
+    fit = fitted_rate(m0, n0, d0, m1, n1, d1)
+    p = max(SLOW_RATE, fit - 1.0)  # the conservative side of the fit (module docstring)
     second = _at_rate(second, p)
     e1 = d1 / ((n1 / m1) ** p - 1.0)
-    story = f"after {n0} and {n1} measured the rate n^-{p:.2g}"
+    edge = " (the fastest assumed)" if fit >= FAST_RATE else (
+        " (the slowest assumed)" if fit <= SLOW_RATE else "")
+    story = (f"after {n0} and {n1} fitted the rate n^-{fit:.2g}{edge}, stated at "
+             f"n^-{p:.2g}")
     if e1 <= rtol:
         return second, s1, f'"auto": {n1}, {story}'
     n2 = math.ceil(n1 * (e1 / (0.5 * rtol)) ** (1.0 / p))

@@ -38,8 +38,9 @@ class SolverSettings:
         Number of orders q_i(t): the modal solver's basis size, and the number of true
         modes a direct solution is projected on.  ``"auto"`` (default): the modal solver
         starts from :data:`AUTO_MODES` and, when its truncation estimate exceeds ``rtol``,
-        runs again on the size that estimate predicts, up to :data:`MAX_AUTO_MODES`
-        (docs/theory.md §11.2); :attr:`n_modes` is the size a run starts from.
+        measures the convergence rate on a second basis and runs the size it predicts, up
+        to :data:`MAX_AUTO_MODES` (:mod:`hoistsim.analysis.auto_modes`, docs/theory.md
+        §11.2); :attr:`n_modes` is the size a run starts from.
     dt : float
         The output interval [s] (``integrator = "auto"``), or the step of Newmark-β.
     integrator : {"auto", "newmark"}
