@@ -5,9 +5,10 @@ the validated case and the CLI overrides before any array exists:
 
 * the time grid: ``n_t = t_end/dt + 1``;
 * memory of a run: ``n_t`` times the bytes one time step holds (solver state and, for the
-  modal solver, M, C, K of ``modes``², the quadrature arrays, the stored field and rope
-  points, the excitation's sines) plus what the solver builds once (the direct solver's
-  banded matrices);
+  modal solver with Newmark-β, M, C, K of ``modes``² and the quadrature arrays; the stored
+  field and rope points, the excitation's sines) plus what the solver builds once (the
+  direct solver's banded matrices; the error-controlled integrator's basis on one block
+  of steps), for the largest basis ``modes = "auto"`` may choose;
 * ``--lengths``: the number of lengths; ``frequencies``: lengths × modes, and the work of
   the root search (∝ modes²) or of the Chebyshev eigen-solve (∝ degree³);
 * a sweep: the product of the value counts; ``--workers`` at most 4 × the CPU count.
