@@ -146,21 +146,21 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
     what = []
     if time_error is not None and time_error > rtol:
         what.append(f"the estimated time-integration error of the conveyance's sway is "
-                    f"{time_error:.2g} of its largest value, over `solver.rtol` = {rtol:g}; "
+                    f"{time_error:.3g} of its largest value, over `solver.rtol` = {rtol:g}; "
                     f"{step}")
     if truncation is not None and truncation > rtol:
         what.append(f"the estimated truncation error of the conveyance's sway is "
-                    f"{truncation:.2g} of its largest value, over `solver.rtol` = {rtol:g}; "
+                    f"{truncation:.3g} of its largest value, over `solver.rtol` = {rtol:g}; "
                     f"raise `solver.modes` (now {modes_note or settings.modes}) or use method = "
                     "\"direct\"")
     if balance is not None and balance > ENERGY_FACTOR * rtol:
         if quad >= 0.5 * balance:  # the output grid's quadrature explains most of it
-            what.append(f"the energy balance closes only to {balance:.2g} of the largest "
+            what.append(f"the energy balance closes only to {balance:.3g} of the largest "
                         f"energy, over {ENERGY_FACTOR:g} x `solver.rtol`, because the output "
                         f"interval cannot integrate dE/dt closer (estimated {quad:.2g}); "
                         f"reduce `solver.dt` (now {settings.dt:g} s) to check it")
         else:  # the solution, or a corner the output grid's quadrature cannot resolve
-            what.append(f"the energy balance closes only to {balance:.2g} of the largest "
+            what.append(f"the energy balance closes only to {balance:.3g} of the largest "
                         f"energy, over {ENERGY_FACTOR:g} x `solver.rtol`; {step}"
                         + ("" if settings.integrator == "newmark" else
                            f", or reduce `solver.dt` (now {settings.dt:g} s) if it is the "
