@@ -521,7 +521,11 @@ SIGNAL_RUNS = {
     "sweep": (["sweep", "case.toml", "--vary", "system.T0=2e4,3e4", "--workers", "1",
                "--out", "o/w.zarr", "--plot", "o/plots", "--no-progress"],
               ["o/w.zarr", "o/plots/sweep_max_mass_displacement.png"]),
+    "clearance": (["clearance", "case.toml", "--out", "o/c.csv", "--plot", "o/c.png",
+                   "--no-progress"], ["o/c.csv", "o/c.png"]),
 }
+#: the case each command runs under a signal
+SIGNAL_CASE_OF = {"sweep": TINY, "clearance": {**MEDIUM, "shaft": {"clearance_x": 1.0}}}
 
 
 def _wait_for(tmp_path: Path, trigger: str, t0: float, proc) -> None:
@@ -544,13 +548,15 @@ SIGNAL_CASES = [
     ("report", signal.SIGINT, "first-output"),
     ("sweep", signal.SIGINT, "after-3.0s"),
     ("sweep", signal.SIGTERM, "first-output"),
+    ("clearance", signal.SIGINT, "after-1.0s"),
+    ("clearance", signal.SIGTERM, "first-output"),
 ]
 
 
 @pytest.mark.parametrize("cmd, sig, trigger", SIGNAL_CASES,
                          ids=[f"{c} {s.name} at {t}" for c, s, t in SIGNAL_CASES])
 def test_signal_leaves_all_or_nothing(hoistsim_cmd, tmp_path, cmd, sig, trigger):
-    write_case(tmp_path / "case.toml", MEDIUM if cmd != "sweep" else TINY)
+    write_case(tmp_path / "case.toml", SIGNAL_CASE_OF.get(cmd, MEDIUM))
     (tmp_path / "o").mkdir()
     args, outputs = SIGNAL_RUNS[cmd]
     proc = subprocess.Popen(hoistsim_cmd + args, cwd=tmp_path, stdout=subprocess.PIPE,
