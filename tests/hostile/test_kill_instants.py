@@ -15,13 +15,13 @@ import time
 import pytest
 
 from ._support import SLOW, TINY, temporaries, write_case
-from .test_faults import MEDIUM, SIGNAL_RUNS
+from .test_faults import MEDIUM, SIGNAL_CASE_OF, SIGNAL_RUNS
 
 N = int(os.environ.get("HOISTSIM_KILL_INSTANTS", "2"))
 RUNS = dict(SIGNAL_RUNS)
 if N > 2:
     RUNS["paper"] = (["paper", "--out", "o/paper", "--no-progress"], ["o/paper/report.html"])
-SPAN = {"simulate": 4.0, "report": 8.0, "sweep": 8.0, "paper": 30.0}
+SPAN = {"simulate": 4.0, "report": 8.0, "sweep": 8.0, "paper": 30.0, "clearance": 6.0}
 _rng = random.Random(12)
 CASES = [(cmd, sig, round(_rng.uniform(0.3, SPAN[cmd]), 2))
          for cmd in RUNS for sig in (signal.SIGINT, signal.SIGTERM) for _ in range(N)]
@@ -31,7 +31,7 @@ CASES = [(cmd, sig, round(_rng.uniform(0.3, SPAN[cmd]), 2))
                          ids=[f"{c}-{s.name}-{d}s" for c, s, d in CASES])
 def test_random_instant(hoistsim_cmd, tmp_path, cmd, sig, delay):
     write_case(tmp_path / "case.toml", MEDIUM if cmd in ("simulate", "report") else
-               (SLOW if cmd == "paper" else TINY))
+               SIGNAL_CASE_OF.get(cmd, SLOW if cmd == "paper" else TINY))
     (tmp_path / "o").mkdir()
     args, outputs = RUNS[cmd]
     proc = subprocess.Popen(hoistsim_cmd + args, cwd=tmp_path, stdout=subprocess.PIPE,
