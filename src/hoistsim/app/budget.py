@@ -181,7 +181,10 @@ def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float
     terms = _per_step(case, settings, _sines(case))
     per = sum(b for b, _ in terms.values())
     build, build_key, build_value = _solver_build(settings)
-    need = runs * (n_t * per + build)
+    # modes = "auto" may hold its first, second and third runs at once (20 + 30 + <= 50
+    # modes: at most twice the largest)
+    held = 2.0 if settings.auto_modes and settings.method != "direct" else 1.0
+    need = runs * held * (n_t * per + build)
     if need <= limit:
         return need
     if n_t * 8 * 40 * runs > limit:
