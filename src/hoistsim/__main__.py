@@ -1,5 +1,5 @@
 """``python -m hoistsim`` is the ``hoistsim`` command."""
 
-from .app.cli import main
+from .app.cli import run
 
-main(prog_name="hoistsim")
+run()

@@ -7,11 +7,43 @@ interrupted (no half-written file is left).
 
 from __future__ import annotations
 
+import os
+import sys
+
 from . import cli_clearance, cli_frequencies, cli_response, cli_studies  # noqa: F401  (register)
 from .shell import main
 
+#: the statuses of an interrupted run (SIGINT, SIGTERM/SIGHUP)
+_INTERRUPTED = (130, 143)
+
+
+def run(argv=None) -> None:
+    """The ``hoistsim`` process: :func:`main`, then the exit with its documented status.
+
+    An interrupted run has reported itself and cleaned up its outputs inside the command;
+    it then leaves with ``os._exit`` (after flushing stdout and stderr), so that nothing
+    during the interpreter's own shutdown can turn 130/143 into death by the signal. A
+    KeyboardInterrupt that reaches this far (e.g. during start-up) is 130 as well.
+    """
+    try:
+        main(args=argv, prog_name="hoistsim")
+        status = 0
+    except SystemExit as done:
+        status = done.code if isinstance(done.code, int) else (0 if done.code is None else 1)
+    except KeyboardInterrupt:
+        status = 130
+    if status in _INTERRUPTED:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(status)
+    sys.exit(status)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    main()
+    run()
 
 
-__all__ = ["main"]
+__all__ = ["main", "run"]
