@@ -9,6 +9,27 @@ from hoistsim import Hoist
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_TOML = ROOT / "examples" / "paper.toml"
 
+#: the last 65 m of the paper's descent to the guide anchors, as a case file (no [solver]):
+#: where the truncation in modes and the stiff conveyance mode concentrate
+ANCHOR_TOML = """\
+[system]
+rho1 = 1.8
+rho2 = 1.0
+m1 = 530.0
+L = 395.0
+T0 = 3.0e4
+[motion]
+profile = "trapezoidal"
+l_start = 330.0
+l_end = 395.0
+v_max = 6.0
+a_max = 0.75
+[excitation]
+kind = "sine"
+amplitude = 0.02
+frequency = 3.141592653589793
+"""
+
 
 @pytest.fixture
 def paper_hoist() -> Hoist:

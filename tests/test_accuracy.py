@@ -8,6 +8,8 @@ from click.testing import CliRunner
 import hoistsim as hs
 from hoistsim.app.cli import main
 
+from .conftest import ANCHOR_TOML
+
 
 def _case(**solver):
     """The last 65 m of a descent to the anchors (where the truncation and the stiff
@@ -73,23 +75,7 @@ def test_a_too_coarse_step_is_reported_not_printed_as_a_fact(tmp_path):
     """Newmark at dt = 0.02 s on this case: the self-check is over the tolerance; the CLI
     says so on stderr, naming the setting, and the file records it."""
     case = tmp_path / "c.toml"
-    case.write_text("""[system]
-rho1 = 1.8
-rho2 = 1.0
-m1 = 530.0
-L = 395.0
-T0 = 3.0e4
-[motion]
-profile = "trapezoidal"
-l_start = 330.0
-l_end = 395.0
-v_max = 6.0
-a_max = 0.75
-[excitation]
-kind = "sine"
-amplitude = 0.02
-frequency = 3.141592653589793
-[solver]
+    case.write_text(ANCHOR_TOML + """[solver]
 modes = 8
 dt = 0.02
 integrator = "newmark"

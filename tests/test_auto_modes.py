@@ -16,6 +16,8 @@ import hoistsim as hs
 from hoistsim.app.cli import main
 from hoistsim.solvers.settings import AUTO_MODES, MAX_AUTO_MODES
 
+from .conftest import ANCHOR_TOML
+
 
 def _paper(**solver):
     c = hs.load_case("examples/paper.toml")
@@ -67,24 +69,7 @@ def test_auto_says_what_the_tolerance_would_need_beyond_its_cap(tmp_path):
     falls as n^-2, so 1e-4 would need far more than MAX_AUTO_MODES modes; the run stays on
     20 and the warning, on stderr and in the file, says so and names the key."""
     case = tmp_path / "anchor.toml"
-    case.write_text("""
-[system]
-rho1 = 1.8
-rho2 = 1.0
-m1 = 530.0
-L = 395.0
-T0 = 3.0e4
-[motion]
-profile = "trapezoidal"
-l_start = 330.0
-l_end = 395.0
-v_max = 6.0
-a_max = 0.75
-[excitation]
-kind = "sine"
-amplitude = 0.02
-frequency = 3.141592653589793
-""")
+    case.write_text(ANCHOR_TOML)
     out = tmp_path / "r.nc"
     r = CliRunner().invoke(main, ["simulate", str(case), "--out", str(out)])
     assert r.exit_code == 0, r.output

@@ -165,3 +165,28 @@ def test_simulate_netcdf_has_energy_variables(tmp_path):
                        ("energy_rate_jerk", "W"), ("energy_rate_guide", "W")):
         assert ds[name].attrs["units"] == unit and ds[name].dims == ("time",)
     ds.close()
+
+
+def test_the_quadrature_error_estimate_bounds_the_balance_of_an_exact_rate():
+    """E = 1 − cos ωt with its exact rate ω sin ωt: the balance's residual is the quadrature
+    of dE/dt alone, and `quadrature_error` (the balance on every other sample) bounds it
+    within a factor 2 at every step size while both fall faster than h³ (measured ratios
+    1.39, 1.37, 1.26; the residual falls 9.7× and 8.0× per halving)."""
+    import dataclasses
+
+    from hoistsim.analysis.energy import EnergyHistory
+
+    def history(h, w=2.0, t_end=20.0):
+        t = np.arange(0.0, t_end + h / 2, h)
+        zero = np.zeros_like(t)
+        parts = {f.name: zero for f in dataclasses.fields(EnergyHistory)}
+        parts.update(time=t, energy=1.0 - np.cos(w * t), energy_rate=w * np.sin(w * t))
+        return EnergyHistory(**parts)
+
+    residuals = []
+    for h in (0.15, 0.075, 0.0375):
+        e = history(h)
+        res = np.abs(e.balance_residual).max()
+        assert res <= e.quadrature_error.max() <= 2.0 * res
+        residuals.append(res)
+    assert residuals[0] / residuals[1] > 7.0 and residuals[1] / residuals[2] > 7.0

@@ -128,12 +128,9 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
     modes_note : str
         What ``modes = "auto"`` did, for the truncation warning (empty: an explicit size).
     """
-    keep = judged(time, length, hoist.L)
-    scale = float(np.max(np.abs(Y[keep]))) or 1.0
-    time_error = None if Y_error is None else float(np.max(np.abs(Y_error[keep]))) / scale
-    truncation = (None if Y_truncation is None
-                  else float(np.max(np.abs(Y_truncation[keep]))) / scale)
-    keep &= resolved(time, length, hoist)
+    time_error, truncation = (None if e is None else relative_error(time, length, hoist, Y, e)
+                              for e in (Y_error, Y_truncation))
+    keep = judged(time, length, hoist.L) & resolved(time, length, hoist)
     balance = quad = None
     if energy is not None:
         res = np.abs(energy.balance_residual[keep])

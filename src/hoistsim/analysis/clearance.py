@@ -123,8 +123,7 @@ class ClearanceResult:
 
     def columns(self) -> dict[str, np.ndarray]:
         """The CSV columns ``depth,sway_x,sway_y,sway,clearance,margin`` [m]."""
-        return {n: getattr(self, n) for n in ("depth", "sway_x", "sway_y", "sway",
-                                              "clearance", "margin")}
+        return {n: getattr(self, n) for n in CSV_HEADER.split(",")}
 
     def to_dataset(self):
         """An ``xarray.Dataset`` on the ``depth`` coordinate, every variable in metres."""

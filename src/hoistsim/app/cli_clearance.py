@@ -11,9 +11,6 @@ from ..solvers import SOLVERS
 from .cli_response import MODES, _accuracy_options
 from .shell import _guarded, _key_help, main, output_options, warn
 
-#: the CSV columns, a contract with users' scripts (hoistsim.analysis.clearance.CSV_HEADER)
-CLEARANCE_HEADER = "depth,sway_x,sway_y,sway,clearance,margin"
-
 
 @main.command(name="clearance")
 @click.argument("case", type=click.Path(dir_okay=False))
@@ -45,7 +42,7 @@ def clearance_cmd(case, out, plot, method, modes, dt, integrator, rtol, progress
     """
     from pathlib import Path
 
-    from ..analysis.clearance import clearance
+    from ..analysis.clearance import CSV_HEADER, clearance
     from .io import write_csv, write_netcdf
     from .outputs import Outputs
     from .runs import check_budget, load, run_settings
@@ -55,7 +52,7 @@ def clearance_cmd(case, out, plot, method, modes, dt, integrator, rtol, progress
         raise ParameterError(f"`--out` = {out!r} must end in .csv or .nc (the format follows "
                              f"the extension); got {Path(out).suffix or 'no suffix'!r}")
     with Outputs("clearance") as plan:
-        plan.file("--out", out, kind, header=CLEARANCE_HEADER if kind == "csv" else None)
+        plan.file("--out", out, kind, header=CSV_HEADER if kind == "csv" else None)
         if plot is not None:
             plan.file("--plot", plot, "plot")
         c = load(case, plan)

@@ -324,7 +324,7 @@ def _clearance_section(case, res, out: Path, progress, summary: dict, rows: list
     used = case.replace(solver=case.solver.replace(method=res.case.solver.method))
     check = clearance(used, progress=progress, first=res)
     cols = check.columns()
-    write_csv(out / "clearance.csv", CLEARANCE_HEADER.split(","), list(cols.values()))
+    write_csv(out / "clearance.csv", list(cols), list(cols.values()))
     _figure("clearance", out, lambda p: plots.clearance_drawing(check, p))
     summary["min_clearance_margin"] = check.worst.margin
     summary["clearance_passed"] = check.passed
