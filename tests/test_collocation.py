@@ -275,3 +275,60 @@ def test_tableaux():
         k = np.arange(p)
         # the order conditions of the quadrature: Σ b c^k = 1/(k+1) for k < p
         assert np.allclose((tab.b[:, None] * tab.c[:, None] ** k).sum(0), 1.0 / (k + 1))
+
+
+def _banded_chain(n=14, p=2):
+    """A time-varying chain of ``n`` masses coupled to ``p`` neighbours each side, as dense and
+    as banded (:class:`BandedStack`) systems; a load drives the first mass."""
+    from hoistsim.solvers.integrators.banded import BandedStack
+
+    rng = np.random.default_rng(3)
+    base = {key: rng.uniform(0.2, 1.0, (2 * p + 1, n)) for key in ("M", "C", "K")}
+    for key, lead in (("M", 4.0), ("C", 0.0), ("K", 30.0)):
+        base[key][p] += lead  # diagonally dominant: M and the stage matrices invertible
+
+    def banded(t):
+        s = (1.0 + 0.3 * np.sin(t))[:, None, None]
+        mats = [BandedStack(base["M"][None] * (1.0 + 0.1 * np.cos(t))[:, None, None], p),
+                BandedStack(0.05 * base["C"][None] * s, p), BandedStack(base["K"][None] * s, p)]
+        F = np.zeros((t.size, n))
+        F[:, 0] = np.sin(3.0 * t)
+        return (*mats, F)
+
+    def dense(t):
+        M, C, K, F = banded(t)
+        return M.todense(), C.todense(), K.todense(), F
+
+    return banded, dense
+
+
+@pytest.mark.parametrize("method", ["radau4", "lobatto4"])
+def test_banded_system_gives_the_dense_answer(method):
+    """A system that returns banded stacks is integrated as its dense twin: the interleaved
+    banded stage solve (Radau IIA) and the dense fallback (Lobatto, explicit first stage)
+    take the same steps to the same state."""
+    banded, dense = _banded_chain()
+    n, t = 14, np.linspace(0.0, 4.0, 81)
+    q0, qd0 = np.linspace(0.0, 1e-2, n), np.zeros(n)
+    kw = dict(rtol=1e-7, atol=1e-10, t_eval=t, method=method)
+    rb = integrate(banded, (0.0, 4.0), q0, qd0, **kw)
+    rd = integrate(dense, (0.0, 4.0), q0, qd0, **kw)
+    assert rb.n_steps == rd.n_steps and rb.n_steps > 10
+    scale = np.abs(rd.q).max()
+    assert np.abs(rb.q - rd.q).max() <= 1e-11 * scale
+    assert np.abs(rb.qd - rd.qd).max() <= 1e-10 * np.abs(rd.qd).max()
+
+
+def test_banded_stack_algebra():
+    """BandedStack: dense form, indexing, combination and solve agree with numpy."""
+    banded, _ = _banded_chain()
+    M, C, K, _ = banded(np.array([0.0, 0.7, 1.9]))
+    A = M + 0.3 * C + np.array([1.0, 2.0, 3.0])[:, None, None] * K
+    dense = (M.todense() + 0.3 * C.todense()
+             + np.array([1.0, 2.0, 3.0])[:, None, None] * K.todense())
+    np.testing.assert_allclose(A.todense(), dense, rtol=1e-14)
+    np.testing.assert_allclose(A[1:].todense(), dense[1:], rtol=1e-14)
+    b = np.arange(3.0 * 14).reshape(3, 14)
+    np.testing.assert_allclose(A.solve(b), np.linalg.solve(dense, b[..., None])[..., 0],
+                               rtol=1e-12)
+    assert A.shape == (3, 14, 14)

@@ -23,7 +23,7 @@ import numpy as np
 
 from ...model.hoist import Hoist
 from ...model.kinematics import Kinematics
-from ..integrators.banded import Banded
+from ..integrators.banded import Banded, BandedStack
 from .mesh import SpectralMesh
 
 __all__ = ["DirectModel"]
@@ -63,19 +63,31 @@ class DirectModel:
         """The scalar coefficients of the constant matrices at time index ``k``."""
         return _coefficients(self.hoist, self.kin.l[k], self.kin.v[k], self.kin.a[k])
 
-    def dense_system(self, kin: Kinematics):
-        """M, C, K ``(k, n, n)`` and F ``(k, n)`` on the free nodes at the times of ``kin``
-        (any times: for an integrator with its own steps), dense."""
-        h, m = self.hoist, self.constant
+    def banded_system(self, kin: Kinematics):
+        """M, C, K (:class:`~hoistsim.solvers.integrators.banded.BandedStack`, ``k`` banded
+        matrices) and F ``(k, n)`` on the free nodes at the times of ``kin`` (any times: for
+        an integrator with its own steps)."""
+        h, fr = self.hoist, self._free
         c = _coefficients(h, kin.l[:, None, None], kin.v[:, None, None], kin.a[:, None, None])
-        f = slice(1, None)
+        p, last = self.mesh.order, self.n_dof - 2
+        M = c["mass_P0"] * fr["P0"].ab[None]
+        M[:, p, last] += h.end_mass
+        C = c["damp"] * fr["skew"].ab[None]
+        K = (c["K_P1"] * fr["P1"].ab[None] + c["K_P2"] * fr["P2"].ab[None]
+             + c["K_D0"] * fr["D0"].ab[None] + c["K_D1"] * fr["D1"].ab[None])
+        K[:, p, last] += 1.0 / h.pin_compliance(kin.l)
+        return BandedStack(M, p), BandedStack(C, p), BandedStack(K, p), self._load(kin, c)
+
+    def dense_system(self, kin: Kinematics):
+        """:meth:`banded_system` with dense ``M, C, K (k, n, n)``."""
+        M, C, K, F = self.banded_system(kin)
+        return M.todense(), C.todense(), K.todense(), F
+
+    def _load(self, kin: Kinematics, c: dict) -> np.ndarray:
+        """F ``(k, n)`` on the free nodes: the driven head-sheave node's share of the
+        motion, and the lateral loads (docs/loads.md (3.2))."""
+        m, f = self.constant, slice(1, None)
         last = self.n_dof - 2
-        M = c["mass_P0"] * m["P0"][f, f]
-        M[:, last, last] += h.end_mass
-        C = c["damp"] * m["skew"][f, f]
-        K = (c["K_P1"] * m["P1"][f, f] + c["K_P2"] * m["P2"][f, f] + c["K_D0"] * m["D0"][f, f]
-             + c["K_D1"] * m["D1"][f, f])
-        K[:, last, last] += 1.0 / h.pin_compliance(kin.l)
         c = {k: v[:, :, 0] for k, v in c.items()}  # (k, 1) against the top column
         top = {k: v[f, 0][None, :] for k, v in m.items()}
         k_top = (c["K_P1"] * top["P1"] + c["K_P2"] * top["P2"] + c["K_D0"] * top["D0"]
@@ -85,7 +97,7 @@ class DirectModel:
         if kin.loaded:
             F = F + (kin.l * kin.f)[:, None] * self._p0_one[None, f]
             F[:, last] += kin.F
-        return M, C, K, F
+        return F
 
     def system(self, k: int):
         """Mass, damping, stiffness (banded) and load on the free nodes at time index ``k``."""

@@ -47,12 +47,12 @@ class DirectRun:
         return run(progress)
 
     def _collocation(self, progress=None) -> Trajectory:
-        """Radau IIA with error control on the dense free-node system."""
+        """Radau IIA with error control on the banded free-node system."""
         kin = self.kin
         u0, ud0 = self.model.initial_state(self.initial)
         amplitude = max(np.abs(kin.e).max(), abs(self.initial.amplitude or 0.0),
                         static_sway(self.hoist, kin))
-        tr = collocation_trajectory(lambda t: self.model.dense_system(self.prescribed(t)),
+        tr = collocation_trajectory(lambda t: self.model.banded_system(self.prescribed(t)),
                                     kin.time, u0, ud0, self.settings,
                                     self.prescribed.breakpoints(kin.time[0], kin.time[-1]),
                                     amplitude, progress)

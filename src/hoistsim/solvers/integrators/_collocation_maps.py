@@ -8,6 +8,12 @@ the distinct step ends and the interior stages) and one batched solve.
 
 Shapes: ``n`` degrees of freedom, ``B`` steps in a block, ``s`` stages, ``w = 2n + 1``
 columns of a map.  Times [s]; ``q`` in its own units, ``q'`` per second, ``q''`` per s².
+
+A system may return its matrices as :class:`~.banded.BandedStack` (half-bandwidth ``p``):
+the stage system of a fully implicit, stiffly accurate method (Radau IIA) is then
+solved as one banded matrix of half-bandwidth ``(p + 1) s − 1`` with the unknowns
+interleaved (degree of freedom major, stage minor) — ``O(n p² s³)`` per step instead
+of ``O(n³ s³)``; any other tableau works on the dense matrices.
 """
 
 from __future__ import annotations
@@ -15,7 +21,9 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+from scipy.linalg import solve_banded
 
+from .banded import BandedStack
 from .tableaux import Tableau
 
 System = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]
@@ -103,6 +111,36 @@ def _stage_accelerations(tab: Tableau, h, Ms, Cs, Ks, Fs) -> np.ndarray:
     return X
 
 
+def _banded_stage_accelerations(tab: Tableau, h, Ms: BandedStack, Cs: BandedStack,
+                                Ks: BandedStack, Fs) -> np.ndarray:
+    """:func:`_stage_accelerations` for banded matrices (``ab (B, s, 2p + 1, n)``) and a
+    method without an explicit stage: ``X (B, s, n, w)``.
+
+    Block ``(i, j)`` of the stage matrix, ``δ_ij M_i + h A_ij C_i + h² (A²)_ij K_i``, has
+    entry ``(a, b)`` at row ``a s + i`` and column ``b s + j`` of the interleaved matrix,
+    whose half-bandwidth is ``P = (p + 1) s − 1``.
+    """
+    B, s, n, p = Ms.ab.shape[0], tab.stages, Ms.ab.shape[-1], Ms.p
+    w = 2 * n + 1
+    A, A2 = tab.A, tab.A @ tab.A
+    ch = (tab.c[None, :] * h[:, None])[:, :, None, None]
+    Kd = Ks.todense()
+    R = np.concatenate([-Kd, -(Cs.todense() + ch * Kd), Fs[..., None]], axis=3)
+    hh = h[:, None, None, None, None]
+    blk = (np.eye(s)[None, :, :, None, None] * Ms.ab[:, :, None]
+           + hh * A[None, :, :, None, None] * Cs.ab[:, :, None]
+           + hh**2 * A2[None, :, :, None, None] * Ks.ab[:, :, None])  # (B, i, j, r, b)
+    P = (p + 1) * s - 1
+    i, j, r = np.ogrid[:s, :s, :2 * p + 1]
+    rows = P + (r - p) * s + i - j  # (s, s, 2p + 1): row of (i, j, a − b = r − p) in ab
+    cols = np.arange(n)[None, :] * s + np.arange(s)[:, None]  # (s_j, n_b)
+    ab = np.zeros((B, 2 * P + 1, s * n))
+    ab[:, rows[..., None], cols[None, :, None, :]] = blk
+    rhs = R.transpose(0, 2, 1, 3).reshape(B, n * s, w)
+    X = np.stack([solve_banded((P, P), ab[k], rhs[k], check_finite=False) for k in range(B)])
+    return X.reshape(B, n, s, w).transpose(0, 2, 1, 3)
+
+
 def _end_maps(tab: Tableau, h, X, Me, Ce, Ke, Fe) -> np.ndarray:
     """Row blocks ``q1, v1, a1, e_q, e_v`` of the step maps, ``(B, 5n, w)``.
 
@@ -175,13 +213,28 @@ def step_maps(sys_: Counter, tab: Tableau, ts: np.ndarray, te: np.ndarray,
     """
     h = te - ts
     (M_, C_, K_, F_), idx, i_left, i_e = _evaluate(sys_, tab, ts, te, left, right)
+    banded = isinstance(M_, BandedStack)
+    if banded and not _banded_ok(tab):  # an explicit stage, or not stiffly accurate
+        M_, C_, K_, banded = M_.todense(), C_.todense(), K_.todense(), False
     with np.errstate(all="ignore"):
-        G0 = np.linalg.solve(M_[i_left], np.concatenate([-K_[i_left], -C_[i_left],
-                                                          F_[i_left][:, None]], axis=1))
-        X = _stage_accelerations(tab, h, M_[idx], C_[idx], K_[idx], F_[idx])
-        Me, Ce, Ke = M_[i_e], C_[i_e], K_[i_e]
-        G = _end_maps(tab, h, X, Me, Ce, Ke, F_[i_e])
-        P = _filter_maps(h, Me, Ce, Ke)
+        if banded:
+            M0 = M_[i_left]
+            rhs = np.concatenate([-K_[i_left].todense(), -C_[i_left].todense(),
+                                  F_[i_left][:, None]], axis=1)
+            G0 = solve_banded((M0.p, M0.p), M0.ab, rhs, check_finite=False)
+            X = _banded_stage_accelerations(tab, h, M_[idx], C_[idx], K_[idx], F_[idx])
+            Me, Ce, Ke = M_[i_e], C_[i_e], K_[i_e]
+            G = _end_maps(tab, h, X, None, None, None, F_[i_e])
+            gh = (FILTER_GAMMA * h)[:, None, None]
+            P = (Me + gh * Ce + gh**2 * Ke).solve(
+                np.concatenate([Me.todense(), -gh * Ke.todense()], axis=2))
+        else:
+            G0 = np.linalg.solve(M_[i_left], np.concatenate([-K_[i_left], -C_[i_left],
+                                                              F_[i_left][:, None]], axis=1))
+            X = _stage_accelerations(tab, h, M_[idx], C_[idx], K_[idx], F_[idx])
+            Me, Ce, Ke = M_[i_e], C_[i_e], K_[i_e]
+            G = _end_maps(tab, h, X, Me, Ce, Ke, F_[i_e])
+            P = _filter_maps(h, Me, Ce, Ke)
     if not (np.all(np.isfinite(G)) and np.all(np.isfinite(G0)) and np.all(np.isfinite(P))):
         raise integration_error(
             f"the step maps are not finite on [{ts[0]:.6g}, {te[-1]:.6g}] s: a stage matrix "
@@ -190,7 +243,16 @@ def step_maps(sys_: Counter, tab: Tableau, ts: np.ndarray, te: np.ndarray,
     return G, G0, P
 
 
+def _banded_ok(tab: Tableau) -> bool:
+    """Whether the banded stage solve applies: every stage implicit, stiffly accurate."""
+    explicit_first = tab.c[0] == 0.0 and not np.any(tab.A[0])
+    stiffly_accurate = tab.c[-1] == 1.0 and np.allclose(tab.A[-1], tab.b)
+    return not explicit_first and stiffly_accurate
+
+
 def initial_acceleration(sys_: Counter, t0: float, q0, qd0, shift: float) -> np.ndarray:
     """``q''(t0) (n,)`` from the equation of motion at ``t0 + shift`` [s] (a right limit)."""
     M, C, K, F = sys_(np.array([t0 + shift]))
+    if isinstance(M, BandedStack):
+        M, C, K = M.todense(), C.todense(), K.todense()
     return np.linalg.solve(M[0], F[0] - C[0] @ qd0 - K[0] @ q0)

@@ -1,4 +1,6 @@
-"""A small banded square matrix: enough algebra for a Newmark step (+, scalar ·, @, solve).
+"""Banded square matrices: one (:class:`Banded`, enough algebra for a Newmark step: +,
+scalar ·, @, solve) or a stack of them at many times (:class:`BandedStack`, what a
+system returns to the collocation integrator).
 
 Storage is LAPACK's (``scipy.linalg.solve_banded`` with ``l = u = p``):
 ``ab[p + i − j, j] = A[i, j]``.
@@ -9,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import solve_banded
 
-__all__ = ["Banded", "solve"]
+__all__ = ["Banded", "BandedStack", "solve"]
 
 
 class Banded:
@@ -67,3 +69,49 @@ def solve(A, b: np.ndarray) -> np.ndarray:
     if isinstance(A, Banded):
         return solve_banded((A.p, A.p), A.ab, b, check_finite=False)
     return np.linalg.solve(A, b)
+
+
+class BandedStack:
+    """``k`` square matrices of half-bandwidth ``p``, stored as ``ab (k, 2p + 1, n)``.
+
+    What a banded system returns to :func:`~hoistsim.solvers.integrators.collocation.integrate`
+    in place of a dense ``(k, n, n)`` array: indexing the first axis gives a stack again,
+    :meth:`todense` the dense array.
+    """
+
+    __array_ufunc__ = None
+
+    def __init__(self, ab: np.ndarray, p: int) -> None:
+        self.ab, self.p = ab, p
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """``(..., n, n)`` of the dense stack."""
+        return self.ab.shape[:-2] + (self.ab.shape[-1],) * 2
+
+    def __getitem__(self, index) -> BandedStack:
+        return BandedStack(self.ab[index], self.p)
+
+    def __add__(self, other: BandedStack) -> BandedStack:
+        return BandedStack(self.ab + other.ab, self.p)
+
+    def __mul__(self, c) -> BandedStack:
+        """``c * A`` for a scalar or an array of one factor per matrix ``(..., 1, 1)``."""
+        return BandedStack(np.asarray(c) * self.ab, self.p)
+
+    __rmul__ = __mul__
+
+    def todense(self) -> np.ndarray:
+        """The dense matrices ``(..., n, n)``."""
+        n, p = self.ab.shape[-1], self.p
+        out = np.zeros(self.shape)
+        for d in range(-p, p + 1):  # d = i − j
+            j = np.arange(max(0, -d), min(n, n - d))
+            out[..., j + d, j] = self.ab[..., p + d, j]
+        return out
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        """``A_k x_k = b_k`` for every matrix of a one-axis stack; ``b (k, n)`` or ``(k, n, w)``."""
+        p = self.p
+        return np.stack([solve_banded((p, p), self.ab[k], b[k], check_finite=False)
+                         for k in range(self.ab.shape[0])])
