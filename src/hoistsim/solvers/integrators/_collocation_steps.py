@@ -14,7 +14,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ._collocation_maps import FILTER_GAMMA, integration_error, step_maps
+from ._collocation_maps import FILTER_GAMMA, apply_map, empty_maps, integration_error, step_maps
 
 
 # ----------------------------------------------------------------------------
@@ -169,7 +169,7 @@ class Stepper:
         z = self.z.copy()
         with np.errstate(all="ignore"):
             for k in range(B):
-                out[k] = G[k] @ z
+                out[k] = apply_map(G, k, z)
                 z[:2 * n] = out[k, :2 * n]
         if not np.all(np.isfinite(out)):
             bad = int(np.flatnonzero(~np.all(np.isfinite(out), axis=1))[0])
@@ -236,7 +236,7 @@ class Stepper:
                 src.append(np.full(k_sub[r], -1))
         ts, te, src = np.concatenate(new_s), np.concatenate(new_e), np.concatenate(src)
         fresh = src < 0
-        G_new = np.empty((ts.size,) + G.shape[1:])
+        G_new = empty_maps(G, ts.size)
         P_new = np.empty((ts.size,) + P.shape[1:])
         G_new[~fresh], P_new[~fresh] = G[src[~fresh]], P[src[~fresh]]
         G_new[fresh], _, P_new[fresh] = step_maps(self.sys_, self.tab, ts[fresh], te[fresh],
