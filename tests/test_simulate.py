@@ -174,6 +174,34 @@ def test_interrupted_simulate_leaves_no_file(tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_interrupt_that_python_swallows_still_interrupts(tmp_path, monkeypatch):
+    """SIGINT landing in a finaliser or weak-reference callback is "ignored" by Python (it
+    printed a traceback and the run went on to write its outputs). The handler remembers
+    it: nothing is committed, exit 130, and no traceback on stderr."""
+    import signal
+
+    import hoistsim.solvers.modal.solver as sim
+    from hoistsim.app import shell
+
+    real = sim.collocation_trajectory
+
+    class Finalised:
+        def __del__(self):
+            shell._on_signal(signal.SIGINT, None)  # what the signal does, inside __del__
+
+    def swallowed(*a, **k):
+        Finalised()  # collected at once: its KeyboardInterrupt is swallowed
+        return real(*a, **k)
+
+    monkeypatch.setattr(sim, "collocation_trajectory", swallowed)
+    case = tmp_path / "c.toml"
+    case.write_text(PAPER_TOML.read_text().replace("dt = 0.01", "dt = 0.01\nt_end = 2.0"))
+    r = CliRunner().invoke(main, ["simulate", str(case), "--out", str(tmp_path / "r.nc")])
+    assert r.exit_code == 130 and "interrupted; no output file was written" in r.stderr
+    assert "Traceback" not in r.output and "Exception ignored" not in r.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml"]
+
+
 @pytest.mark.parametrize("method", ["modal", "direct"])
 def test_stored_field_matches_its_ends(method):
     """`output.field_points` stores y(ξ, t): y(1, t) = Y(t) and y(0, t) = e(t)."""

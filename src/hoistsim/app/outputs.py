@@ -46,8 +46,9 @@ _STAGING_MARK = ".hoistsim-staging"
 _STAGING_RE = re.compile(r"^\.hs-(\d+)-[0-9a-f]{4}\.tmp$")
 _HELD = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
-#: the state of the last transaction ("none", "committed"), for the interrupt message
-STATE = {"committed": False}
+#: the state of the last transaction ("committed"), for the interrupt message, and an
+#: interrupt that Python swallowed ("pending", raised again at the commit)
+STATE = {"committed": False, "pending": None}
 #: set by the ``--overwrite`` option of a command
 _OVERWRITE = {"on": False}
 
@@ -218,6 +219,8 @@ class Outputs:
             _mark(staged, t, self.command)
         old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
         try:
+            if STATE["pending"] is not None:  # an interrupt that Python swallowed
+                raise STATE["pending"]
             for t in self.targets.values():
                 self._commit_one(t)
             STATE["committed"] = True

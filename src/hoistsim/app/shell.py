@@ -39,16 +39,41 @@ class Terminated(KeyboardInterrupt):
 
 
 def _on_signal(signum, frame) -> None:
-    raise Terminated(signum)
+    """Raise the interrupt, and remember it: raised inside a weak-reference callback or a
+    finaliser, Python swallows it ("Exception ignored"); the output commit and the end of
+    the command then raise it again (:data:`.outputs.STATE`)."""
+    import signal
+
+    from .outputs import STATE
+
+    err = KeyboardInterrupt() if signum == signal.SIGINT else Terminated(signum)
+    STATE["pending"] = err
+    raise err
+
+
+def _unraisable(hook):
+    """``sys.unraisablehook`` that is silent about a swallowed interrupt (it is pending)."""
+    def quiet(info) -> None:
+        if info.exc_type is not None and issubclass(info.exc_type, KeyboardInterrupt):
+            return
+        hook(info)
+
+    quiet.hoistsim = True
+    return quiet
 
 
 def _install_signal_handlers() -> None:
     import signal
     import threading
 
+    from .outputs import STATE
+
+    STATE["pending"] = None
     if threading.current_thread() is threading.main_thread():
-        for sig in (signal.SIGTERM, signal.SIGHUP):
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
             signal.signal(sig, _on_signal)
+        if not getattr(sys.unraisablehook, "hoistsim", False):
+            sys.unraisablehook = _unraisable(sys.unraisablehook)
 
 
 def _user_path_error(err: OSError) -> str | None:
@@ -77,6 +102,14 @@ def _interrupted(err: KeyboardInterrupt) -> None:
     _fail(f"interrupted; {done}", status)
 
 
+def _raise_pending() -> None:
+    """Raise an interrupt that arrived where Python swallowed it."""
+    from .outputs import STATE
+
+    if STATE.get("pending") is not None:
+        raise STATE["pending"]
+
+
 def _guarded(fn):
     """Turn every failure into one message and an exit status: 2 for what the user can fix,
     1 for a solver failure or a bug of ours (its traceback only under ``--debug``)."""
@@ -86,7 +119,9 @@ def _guarded(fn):
         debug = bool((click.get_current_context().find_root().obj or {}).get("debug"))
         _install_signal_handlers()
         try:
-            return fn(*args, **kwargs)
+            out = fn(*args, **kwargs)
+            _raise_pending()
+            return out
         except ParameterError as err:
             _fail(str(err), 2)
         except (SolverError, HoistsimError) as err:
