@@ -71,7 +71,7 @@ def test_auto_says_what_the_tolerance_would_need_beyond_its_cap(tmp_path):
     case = tmp_path / "anchor.toml"
     case.write_text(ANCHOR_TOML)
     out = tmp_path / "r.nc"
-    r = CliRunner().invoke(main, ["simulate", str(case), "--out", str(out)])
+    r = CliRunner().invoke(main, ["simulate", str(case), "--out", str(out), "--method", "modal"])
     assert r.exit_code == 0, r.output
     assert f'now "auto", which stops at {MAX_AUTO_MODES}: ' in r.stderr
     assert "use method = \"direct\"" in r.stderr

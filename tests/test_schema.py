@@ -86,7 +86,12 @@ def test_unused_keys_are_refused_not_ignored():
     with pytest.raises(hs.CaseFileError, match=r"`solver.elements` = 8 is not used by method = "
                                                 r"\"modal\"; remove it or use method = "
                                                 r"\"direct\""):
-        case_from_dict(_with("solver", elements=8))
+        case_from_dict(_with("solver", elements=8, method="modal"))
+    # "auto" reads `elements` only where it may hand over to the direct solver
+    with pytest.raises(hs.CaseFileError, match=r"`solver.elements` = 8 is not used by method = "
+                                                r"\"auto\" with `solver.modes` given"):
+        case_from_dict(_with("solver", elements=8, modes=20))
+    assert case_from_dict(_with("solver", elements=8)).solver.elements == 8
 
 
 def test_settings_are_frozen_and_keyword_only():

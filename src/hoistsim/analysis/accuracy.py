@@ -115,7 +115,7 @@ def relative_error(time, length, hoist, Y, error) -> float:
 
 
 def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
-           modes_note: str = "") -> Accuracy:
+           modes_note: str = "", refine: str | None = None) -> Accuracy:
     """The self-check of a run (arrays ``(n_t,)``); raises SolverError on a blow-up.
 
     Parameters
@@ -127,6 +127,9 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
     settings : SolverSettings
     modes_note : str
         What ``modes = "auto"`` did, for the truncation warning (empty: an explicit size).
+    refine : str, optional
+        What to change when the truncation estimate is over ``rtol`` (default: the modes,
+        or the direct solver).
     """
     time_error, truncation = (None if e is None else relative_error(time, length, hoist, Y, e)
                               for e in (Y_error, Y_truncation))
@@ -146,10 +149,12 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
                     f"{time_error:.3g} of its largest value, over `solver.rtol` = {rtol:g}; "
                     f"{step}")
     if truncation is not None and truncation > rtol:
-        what.append(f"the estimated truncation error of the conveyance's sway is "
+        refine = refine or (f"raise `solver.modes` (now {modes_note or settings.modes}) or "
+                            "use method = \"direct\"")
+        kind = "discretisation" if refine.startswith("raise `solver.elements`") else "truncation"
+        what.append(f"the estimated {kind} error of the conveyance's sway is "
                     f"{truncation:.3g} of its largest value, over `solver.rtol` = {rtol:g}; "
-                    f"raise `solver.modes` (now {modes_note or settings.modes}) or use method = "
-                    "\"direct\"")
+                    f"{refine}")
     if balance is not None and balance > ENERGY_FACTOR * rtol:
         if quad >= 0.5 * balance:  # the output grid's quadrature explains most of it
             what.append(f"the energy balance closes only to {balance:.3g} of the largest "

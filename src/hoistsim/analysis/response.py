@@ -8,6 +8,7 @@ solver's own energy terms — that converts itself to an ``xarray.Dataset``.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from dataclasses import dataclass, field
 from typing import Any
@@ -15,20 +16,20 @@ from typing import Any
 import numpy as np
 
 from .._version import __version__
-from ..errors import ParameterError
 from ..model.excitation import NoExcitation
 from ..model.initial import InitialState
 from ..model.kinematics import Kinematics, Prescribed
-from ..model.loads import Pulse, axis_loads, prepare_loads
+from ..model.loads import axis_loads, prepare_loads
 from ..model.spectrum import modified_frequencies
-from ..solvers import get_solver
+from ..solvers import AUTO_METHOD, get_solver
 from ..solvers.base import Trajectory
 from .accuracy import Accuracy, assess, merge_accuracy
+from .auto_method import choose_method
 from .auto_modes import choose_modes
 from .case import Case
 from .energy import EnergyHistory, add_energies, energy_history
 from .resonance import Crossing, resonance_crossings
-from .sanity import check_finite
+from .sanity import check_finite, check_pulses
 from .variables import ENERGY_VARIABLES, dataset
 
 __all__ = ["SimulationResult", "simulate"]
@@ -254,9 +255,10 @@ def simulate(
     ----------
     case : Case
     method : str, optional
-        A solver of :data:`hoistsim.solvers.SOLVERS`: ``"modal"`` (Galerkin on time-varying
-        modes with Newmark-β, default) or ``"direct"`` (spectral elements on ξ = x/l,
-        docs/theory.md §8).  Overrides ``solver.method``.
+        ``"auto"`` (default: modal, handed to direct where the modal truncation cannot meet
+        ``rtol``, docs/theory.md §11.3), ``"modal"`` (Galerkin on time-varying modes) or
+        ``"direct"`` (spectral elements on ξ = x/l, docs/theory.md §8).  Overrides
+        ``solver.method``.
     formulation, basis : str, optional
         Modal only; override ``solver.formulation`` / ``solver.basis``.
     modes : int, optional
@@ -276,53 +278,57 @@ def simulate(
     settings = case.solver.replace(method=method, formulation=formulation, basis=basis,
                                    modes=modes, dt=dt, elements=elements, order=order,
                                    integrator=integrator, rtol=rtol)
-    auto = settings.auto_modes
+    auto, asked = settings.auto_modes, settings
+    method_auto = settings.method == AUTO_METHOD
+    if method_auto:  # the modal run first; the direct options wait for a hand-over
+        settings = dataclasses.replace(settings, method="modal", elements=None, order=None)
     settings = settings.replace(modes=settings.n_modes)  # a whole number from here on
     case = case.replace(solver=settings)
     solver = get_solver(settings.method)
     time = case.time_grid()
     loads = prepare_loads(case.loads, case.hoist, case.motion)
-    _check_pulses(loads, settings)
+    check_pulses(loads, settings)
+
+    def run_with(name, s, estimate=True):
+        return _solve(case.replace(solver=s), s, get_solver(name), time, loads, progress,
+                      estimate)
+
     x, y = _solve(case, settings, solver, time, loads, progress)
     note = ""
-    if auto:  # docs/theory.md §11.2
-        def again(s):
-            return _solve(case.replace(solver=s), s, solver, time, loads, progress)
-
-        (x, y), settings, note = choose_modes(case.hoist, settings, (x, y), again)
+    if auto and solver.name == "modal":  # docs/theory.md §11.2
+        (x, y), settings, note = choose_modes(case.hoist, settings, (x, y),
+                                              lambda s: run_with("modal", s))
         case = case.replace(solver=settings)
-    return _result(case, settings, solver.name, *x, y, modes_note=note)
+    elif auto:
+        note = f'"auto": {settings.modes} (the true modes a {solver.name} field is projected on)'
+    name, method_note = solver.name, ""
+    if method_auto:  # docs/theory.md §11.3
+        (x, y), name, settings, method_note = choose_method(case.hoist, settings, (x, y),
+                                                            auto, run_with, asked)
+        case = case.replace(solver=settings)
+    return _result(case, settings, name, *x, y, modes_note=note, method_note=method_note)
 
 
-def _solve(case, settings, solver, time, loads, progress):
+def _solve(case, settings, solver, time, loads, progress, estimate=True):
     """Both horizontal axes: ``(x, y)`` with y None when nothing loads it."""
     x = _solve_axis(case, settings, solver, time,
                     Prescribed(case.motion, case.excitation, axis_loads(loads, "x")),
-                    case.initial, progress)
+                    case.initial, progress, estimate=estimate)
     y = None
     if axis_loads(loads, "y"):  # the same problem, no excitation, at rest (docs/loads.md §7)
         y = _solve_axis(case, settings, solver, time,
                         Prescribed(case.motion, NoExcitation(), axis_loads(loads, "y")),
-                        InitialState(), progress, " (axis y)")
+                        InitialState(), progress, " (axis y)", estimate)
     return x, y
 
 
-def _check_pulses(loads, settings) -> None:
-    """Refuse a grid that cannot resolve a pulse (``dt <= duration/10``: docs/loads.md §8)."""
-    for load in loads:
-        if isinstance(load, Pulse) and load.times and settings.dt > load.duration / 10.0:
-            raise ParameterError(
-                f"`solver.dt` = {settings.dt:g} s cannot resolve a pulse of "
-                f"{load.duration:g} s; use dt <= {load.duration / 10.0:g} s (duration/10; "
-                "duration/40 for 0.05 % of its impulse)")
-
-
-def _solve_axis(case, settings, solver, time, prescribed, initial, progress, what=""):
+def _solve_axis(case, settings, solver, time, prescribed, initial, progress, what="",
+                estimate=True):
     """Build and integrate one horizontal axis: ``(kin, model, trajectory)``."""
     kin = prescribed(time)
     case.hoist.check_length("motion length", kin.l)
     case.hoist.check_acceleration("motion acceleration", kin.a)
-    model = solver.build(case.hoist, kin, settings, initial, prescribed)
+    model = solver.build(case.hoist, kin, settings, initial, prescribed, estimate)
     update, close = _progress_bar(model.n_work, progress, f"hoistsim {solver.name}{what}")
     try:
         traj = model.integrate(progress=update)
@@ -331,7 +337,7 @@ def _solve_axis(case, settings, solver, time, prescribed, initial, progress, wha
     return kin, model, traj
 
 
-def _axis_answer(case, settings, kin, model, traj, modes_note=""):
+def _axis_answer(case, settings, kin, model, traj, modes_note="", name="modal"):
     """Y, its time-error estimate, the energy and the self-check of one axis."""
     terms = model.energy_terms(traj)
     energy = energy_history(case.hoist, kin, terms) if terms is not None else None
@@ -340,29 +346,33 @@ def _axis_answer(case, settings, kin, model, traj, modes_note=""):
     if traj.error is not None:
         e = traj.error
         Y_error = np.abs(model.mass_displacement(Trajectory(e, e, e, traj.beta, traj.gamma)))
+    refine = (f"raise `solver.elements` (now {model.description['elements']})"
+              if name == "direct" else None)
     accuracy = assess(kin.time, kin.l, case.hoist, Y, Y_error, traj.truncation, energy,
-                      settings, modes_note)
+                      settings, modes_note, refine)
     return Y, Y_error, energy, accuracy
 
 
 def _result(case: Case, settings, name: str, kin: Kinematics, model, traj,
-            y=None, modes_note: str = "") -> SimulationResult:
+            y=None, modes_note: str = "", method_note: str = "") -> SimulationResult:
     """The frozen result of a finished integration, with its energy and self-check."""
     time = kin.time
     q, q_dot, phi = model.orders(traj)
     above = np.asarray(case.output.above_mass, dtype=float)
     depths = np.asarray(case.output.depths, dtype=float)
-    Y, Y_error, energy, accuracy = _axis_answer(case, settings, kin, model, traj, modes_note)
+    Y, Y_error, energy, accuracy = _axis_answer(case, settings, kin, model, traj, modes_note,
+                                                name)
     Y_y, forces = None, np.stack([kin.F, np.zeros_like(kin.F)], axis=1)
     if y is not None:
-        Y_y, _, energy_y, accuracy_y = _axis_answer(case, settings, *y, modes_note)
+        Y_y, _, energy_y, accuracy_y = _axis_answer(case, settings, *y, modes_note, name)
         forces[:, 1] = y[0].F
         energy = add_energies(energy, energy_y)
         accuracy = merge_accuracy(accuracy, accuracy_y)
     omega = modified_frequencies(case.hoist, kin.l, settings.modes, accel=kin.a)
     description = {"method": name, "modes": settings.modes, "dt": settings.dt,
                    "t_end": float(time[-1]), "beta": traj.beta, "gamma": traj.gamma,
-                   "modes_choice": modes_note or "given", "initial": case.initial.kind,
+                   "modes_choice": modes_note or "given",
+                   "method_choice": method_note or "given", "initial": case.initial.kind,
                    "field_points": case.output.field_points,
                    **model.description, **traj.integrator}
     return SimulationResult(

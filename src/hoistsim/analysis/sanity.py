@@ -11,8 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError, SolverError
+from ..model.loads import Pulse
 
-__all__ = ["check_case", "check_finite"]
+__all__ = ["check_case", "check_finite", "check_pulses"]
 
 
 def _amplitudes(case) -> list[tuple[str, float]]:
@@ -73,3 +74,13 @@ def checked(result):
     """``check_finite`` that returns the result (for a one-line call)."""
     check_finite(result)
     return result
+
+
+def check_pulses(loads, settings) -> None:
+    """Refuse a grid that cannot resolve a pulse (``dt <= duration/10``: docs/loads.md §8)."""
+    for load in loads:
+        if isinstance(load, Pulse) and load.times and settings.dt > load.duration / 10.0:
+            raise ParameterError(
+                f"`solver.dt` = {settings.dt:g} s cannot resolve a pulse of "
+                f"{load.duration:g} s; use dt <= {load.duration / 10.0:g} s (duration/10; "
+                "duration/40 for 0.05 % of its impulse)")

@@ -176,7 +176,23 @@ def _solver_build(settings) -> tuple[float, str | None, object]:
 
 
 def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float:
-    """Refuse a ``simulate``/``stability`` run over the budget; returns the estimate."""
+    """Refuse a ``simulate``/``stability`` run over the budget; returns the estimate.
+
+    ``method = "auto"`` is the larger of its modal run and, when it may hand over, the
+    direct one on the most elements it may grow to."""
+    if settings.method == "auto":
+        import dataclasses
+
+        from ..analysis.auto_method import MAX_AUTO_ELEMENTS
+
+        modal = dataclasses.replace(settings, method="modal", elements=None, order=None)
+        need = check_run(case, modal, names, limit, runs)
+        if settings.auto_modes and settings.formulation != "paper":
+            direct = dataclasses.replace(settings, method="direct", formulation=None,
+                                         basis=None, quadrature=None,
+                                         elements=settings.elements or MAX_AUTO_ELEMENTS)
+            need = max(need, check_run(case, direct, names, limit, runs))
+        return need
     n_t = steps(case, settings.dt, names)
     terms = _per_step(case, settings, _sines(case))
     per = sum(b for b, _ in terms.values())

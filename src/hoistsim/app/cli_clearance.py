@@ -7,7 +7,7 @@ import sys
 import click
 
 from ..errors import ParameterError
-from ..solvers import SOLVERS
+from ..solvers import METHODS
 from .cli_response import MODES, _accuracy_options
 from .shell import _guarded, _key_help, main, output_options, warn
 
@@ -20,8 +20,8 @@ from .shell import _guarded, _key_help, main, output_options, warn
 @click.option("--plot", type=str, default=None,
               help="The drawing: sway envelopes against depth with the clearance lines "
                    "(.png, .pdf or .svg).")
-@click.option("--method", type=click.Choice(list(SOLVERS)), default=None,
-              help="Solver (default: the case's, modal).")
+@click.option("--method", type=click.Choice(list(METHODS)), default=None,
+              help="Solver (default: the case's, auto).")
 @click.option("--modes", type=MODES, default=None, help=f"{_key_help('modes')}.")
 @click.option("--dt", type=float, default=None, help=f"{_key_help('dt')}.")
 @_accuracy_options

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from ..errors import ParameterError
-from ..solvers import SOLVERS
+from ..solvers import METHODS
 from ..solvers.integrators import INTEGRATORS
 from ..solvers.settings import BASES, FORMULATIONS
 from .shell import _guarded, _key_help, main, output_options, warn
@@ -46,8 +46,8 @@ def _accuracy_options(fn):
 @click.option("--out", required=True, type=str,
               help="Output NetCDF file (time [s], mode, above_mass [m]; every variable with "
                    "units).")
-@click.option("--method", type=click.Choice(list(SOLVERS)), default=None,
-              help="; ".join(f"{k}: {d}" for k, (_, d, _) in SOLVERS.items())
+@click.option("--method", type=click.Choice(list(METHODS)), default=None,
+              help="; ".join(f"{k}: {d}" for k, d in METHODS.items())
                    + " (overrides solver.method).")
 @click.option("--elements", type=click.IntRange(min=1), default=None,
               help=f"Direct solver: {_key_help('elements')}.")
@@ -109,8 +109,10 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
         write_netcdf(res.to_xarray(), plan["--out"])
     warn(res.warnings)
     Ymax, t_max = peak(res.time, res.mass_displacement)
+    choice = res.settings.get("method_choice", "given")
     click.echo(f"wrote {out}: {res.time.size} steps, {res.settings['method']} "
-               f"({res.settings['formulation']}, {res.settings['basis']})", err=True)
+               f"({res.settings['formulation']}, {res.settings['basis']})"
+               + ("" if choice == "given" else f"; method {choice}"), err=True)
     click.echo(f"max |Y| = {Ymax:.6g} m at t = {t_max:.2f} s, "
                f"l = {np.interp(t_max, res.time, res.kin.l):.2f} m")
 
@@ -146,8 +148,8 @@ def _csv(res, path, write_csv) -> None:
                    "NetCDF file of the same name.")
 @click.option("--amplitude", type=float, default=0.01, show_default=True,
               help="Initial amplitude A [m] of y(x,0) = A sin(pi x/l(0)), at rest, e = 0.")
-@click.option("--method", type=click.Choice(list(SOLVERS)), default=None,
-              help="Solver (default: the case's, modal).")
+@click.option("--method", type=click.Choice(list(METHODS)), default=None,
+              help="Solver (default: the case's, auto).")
 @click.option("--modes", type=MODES, default=None,
               help=f"{_key_help('modes')}.")
 @click.option("--dt", type=float, default=None, help=f"{_key_help('dt')}.")

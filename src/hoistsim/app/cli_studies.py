@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from ..errors import ParameterError
-from ..solvers import SOLVERS
+from ..solvers import METHODS
 from .shell import _guarded, main, output_options, warn
 
 
@@ -44,8 +44,8 @@ def paper(out, progress) -> None:
 @click.argument("case", type=click.Path(dir_okay=False))
 @click.option("--out", required=True, type=str,
               help="Folder for the figures (PNG, SVG), data (NetCDF, CSV) and report.html.")
-@click.option("--method", type=click.Choice(list(SOLVERS)), default=None,
-              help="Solver (default: the case's, modal).")
+@click.option("--method", type=click.Choice(list(METHODS)), default=None,
+              help="Solver (default: the case's, auto).")
 @click.option("--progress/--no-progress", default=None,
               help="Progress bars on stderr (default: only on a terminal).")
 @output_options

@@ -115,4 +115,5 @@ class Solver(Protocol):
 
     name: str
 
-    def build(self, hoist, kin, settings, initial) -> Model: ...
+    def build(self, hoist, kin, settings, initial, prescribed=None,
+              estimate: bool = True) -> Model: ...

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from .. import _validate as val
 from .._schema import INTEGER, INTEGER_OR_AUTO, NUMBER, STRING, key, keys_of
 from ..errors import ParameterError
-from . import SOLVERS, get_solver
+from . import AUTO_METHOD, METHODS, SOLVERS, get_solver
 from .integrators import INTEGRATORS
 
 __all__ = ["SolverSettings", "FORMULATIONS", "BASES", "AUTO_MODES", "MAX_AUTO_MODES"]
@@ -49,7 +49,10 @@ class SolverSettings:
     t_end : float or None
         End time [s]; None means the end of the motion.
     method : str
-        A solver of :data:`hoistsim.solvers.SOLVERS`.
+        ``"auto"`` (default): the modal solver, handed to the direct one when ``modes =
+        "auto"`` cannot bring its truncation estimate within ``rtol``
+        (:mod:`hoistsim.analysis.auto_method`); or a solver of
+        :data:`hoistsim.solvers.SOLVERS` (``"modal"``, ``"direct"``).
     formulation : {"consistent", "paper"} or None
         Modal: the weak form (default) or the printed Eq. (23) (docs/theory.md §6–§7).
     basis : {"true", "amm"} or None
@@ -74,7 +77,8 @@ class SolverSettings:
                     help="output interval (the step of integrator = \"newmark\")")
     t_end: float | None = key(None, kind=NUMBER, unit="s",
                               help="end time (default: the end of the motion)")
-    method: str = key("modal", kind=STRING, help="solver", choices=tuple(SOLVERS))
+    method: str = key(AUTO_METHOD, kind=STRING, help="solver; \"auto\": modal, or direct where "
+                      "the modal truncation cannot meet rtol", choices=tuple(METHODS))
     formulation: str | None = key(None, kind=STRING, help="modal formulation (default "
                                   "consistent)", choices=tuple(FORMULATIONS))
     basis: str | None = key(None, kind=STRING, help="modal basis (default true)",
@@ -147,13 +151,26 @@ class SolverSettings:
         for name in ("elements", "order"):
             if getattr(self, name) is not None:
                 _whole(name, getattr(self, name), 1)
-        reads = SOLVERS[self.method][2]
+        self._check_solver_keys()
+
+    def _check_solver_keys(self) -> None:
+        """Refuse an option the solver(s) of ``method`` never read.  ``"auto"`` reads the
+        modal options, and the direct ones only when it may hand over (``modes = "auto"``
+        and the consistent formulation)."""
+        if self.method == AUTO_METHOD:
+            reads = SOLVERS["modal"][2]
+            if self.modes == "auto" and self.formulation != "paper":
+                reads = reads + SOLVERS["direct"][2]
+            why = (" with `solver.modes` given (the modal solver alone runs)"
+                   if self.modes != "auto" else " with the printed formulation")
+        else:
+            reads, why = SOLVERS[self.method][2], ""
         for name in ("formulation", "basis", "quadrature", "elements", "order"):
             if getattr(self, name) is not None and name not in reads:
                 users = [m for m, (_, _, opts) in SOLVERS.items() if name in opts]
                 raise ParameterError(
                     f"`solver.{name}` = {getattr(self, name)!r} is not used by method = "
-                    f"\"{self.method}\"; remove it or use method = \"{users[0]}\""
+                    f"\"{self.method}\"{why}; remove it or use method = \"{users[0]}\""
                 )
 
     @property
@@ -183,6 +200,8 @@ class SolverSettings:
 
 
 def get_solver_name(name) -> str:
+    if name == AUTO_METHOD:
+        return name
     if not isinstance(name, str) or name not in SOLVERS:
         get_solver(str(name))  # raises, listing the solvers
     return name

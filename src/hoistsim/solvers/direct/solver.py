@@ -3,6 +3,8 @@ matrices, its initial state, its field, and the exact energy of that field."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ...model.hoist import Hoist
@@ -16,10 +18,14 @@ from ..integrators.newmark import newmark_stepwise, richardson_error
 from ..stepping import collocation_trajectory
 from .model import DirectModel
 
-__all__ = ["DirectSolver", "DirectRun", "SOLVER"]
+__all__ = ["DirectSolver", "DirectRun", "SOLVER", "ELEMENT_RATE", "discretisation_estimate"]
 
 #: defaults of the direct solver's own settings
 ELEMENTS, ORDER = 16, 6
+#: the algebraic rate E^-p assumed for the discretisation error of Y in the number of
+#: elements: measured between E^-2 and faster in the last 0.3 s before the guide anchors
+#: (16, 24, 32 elements: docs/verification.md §7.2); the slow end is stated
+ELEMENT_RATE = 2.0
 
 
 class DirectRun:
@@ -29,9 +35,9 @@ class DirectRun:
     """
 
     def __init__(self, hoist: Hoist, kin: Kinematics, settings, initial: InitialState,
-                 prescribed=None) -> None:
+                 prescribed=None, estimate: bool = True) -> None:
         self.hoist, self.kin, self.settings, self.initial = hoist, kin, settings, initial
-        self.prescribed = prescribed
+        self.prescribed, self.estimate = prescribed, estimate
         self.model = DirectModel(hoist, kin, settings.elements or ELEMENTS,
                                  settings.order or ORDER)
         self.n_work = kin.time.size
@@ -42,9 +48,18 @@ class DirectRun:
         }
 
     def integrate(self, progress=None) -> Trajectory:
-        """March with the integrator the settings name (:mod:`hoistsim.solvers.stepping`)."""
+        """March with the integrator the settings name (:mod:`hoistsim.solvers.stepping`),
+        and estimate the discretisation error from the same run on 2/3 of the elements."""
         run = {"newmark": self._newmark, "auto": self._collocation}[self.settings.integrator]
-        return run(progress)
+        traj = run(progress)
+        e = self.model.mesh.elements
+        if not self.estimate or e < 3:
+            return traj
+        m = max(2, round(2 * e / 3))
+        coarse = DirectRun(self.hoist, self.kin, self.settings.replace(elements=m),
+                           self.initial, self.prescribed, estimate=False)
+        return discretisation_estimate(traj, self.mass_displacement(traj),
+                                       coarse.mass_displacement(coarse.integrate()), e, m)
 
     def _collocation(self, progress=None) -> Trajectory:
         """Radau IIA with error control on the banded free-node system."""
@@ -125,14 +140,25 @@ class DirectRun:
         return kinetic, strain
 
 
+def discretisation_estimate(traj: Trajectory, Y: np.ndarray, Y_coarse: np.ndarray, e: int,
+                            m: int) -> Trajectory:
+    """``traj`` on ``e`` elements with the error estimate of its ``Y`` [m] from the run on
+    ``m < e`` elements: ``|Y_e − Y_m| / ((e/m)^p − 1)``, ``p`` = :data:`ELEMENT_RATE` (the
+    ``truncation`` fields of :class:`~hoistsim.solvers.base.Trajectory`)."""
+    error = np.abs(Y - Y_coarse) / ((e / m) ** ELEMENT_RATE - 1.0)
+    return replace(traj, truncation=error, truncation_rate=ELEMENT_RATE,
+                   truncation_sizes=(e, m))
+
+
 class DirectSolver:
     """Spectral elements on ξ = x/l from the discrete Lagrangian (docs/theory.md §8)."""
 
     name = "direct"
 
     def build(self, hoist: Hoist, kin: Kinematics, settings, initial: InitialState,
-              prescribed=None) -> DirectRun:
-        return DirectRun(hoist, kin, settings, initial, prescribed)
+              prescribed=None, estimate: bool = True) -> DirectRun:
+        """The run; ``estimate=False`` leaves out the run on 2/3 of the elements."""
+        return DirectRun(hoist, kin, settings, initial, prescribed, estimate)
 
 
 SOLVER = DirectSolver()

@@ -245,8 +245,9 @@ class ModalSolver:
     name = "modal"
 
     def build(self, hoist: Hoist, kin: Kinematics, settings, initial: InitialState,
-              prescribed=None) -> ModalModel:
-        return ModalModel(hoist, kin, settings, initial, prescribed)
+              prescribed=None, estimate: bool = True) -> ModalModel:
+        """The run; ``estimate=False`` leaves out the run on 2/3 of the modes."""
+        return ModalModel(hoist, kin, settings, initial, prescribed, estimate)
 
 
 SOLVER = ModalSolver()

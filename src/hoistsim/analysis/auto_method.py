@@ -1,0 +1,124 @@
+"""``method = "auto"``: the modal solver, handed to the direct one where the modal basis
+cannot meet ``solver.rtol`` (docs/theory.md §11.3).
+
+The modal solver is fast and, on most hoists, converges quickly in its modes; where the
+conveyance nears the guide anchors, on a light conveyance or a deep hoist to a short rope,
+its truncation converges like n^-2 and ``modes = "auto"`` says it would need more than
+:data:`~hoistsim.solvers.settings.MAX_AUTO_MODES` modes.  Then the answer comes from the
+direct solver (spectral elements on ξ = x/l), whose own estimate is the difference to the
+same run on fewer elements (:func:`hoistsim.solvers.direct.discretisation_estimate`):
+
+1. the modal run of ``modes = "auto"``; its truncation estimate within ``rtol``: done;
+2. the direct solver on ``solver.elements`` (default 16), estimated from 2/3 of them;
+   within ``rtol``, or ``elements`` given: done;
+3. else 1.5 × the elements, estimated from the run before, up to
+   :data:`MAX_AUTO_ELEMENTS`.
+
+The run with the smaller estimate is the answer; the attribute ``solver_method_choice``
+says what was done.  With ``solver.modes`` given, or the printed formulation, ``"auto"`` is
+the modal solver alone (its estimates still warn).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+
+from .accuracy import relative_error
+
+__all__ = ["choose_method", "direct_settings", "MAX_AUTO_ELEMENTS"]
+
+#: the most elements ``method = "auto"`` grows the direct solver to (16 → 24 → 36)
+MAX_AUTO_ELEMENTS = 36
+
+
+def _estimate(hoist, axes) -> float | None:
+    """The largest relative truncation (or discretisation) estimate of a run's axes."""
+    worst = None
+    for kin, model, traj in (a for a in axes if a is not None):
+        if traj.truncation is None:
+            return None
+        e = relative_error(kin.time, kin.l, hoist, model.mass_displacement(traj),
+                           traj.truncation)
+        worst = e if worst is None or not math.isfinite(e) else max(worst, e)
+    return worst
+
+
+def _against(previous, axes, e: int, m: int):
+    """``axes`` on ``e`` elements with their estimates from the ``previous`` run on ``m``."""
+    from ..solvers.direct.solver import discretisation_estimate
+
+    out = []
+    for a, b in zip(axes, previous, strict=True):
+        if a is None:
+            out.append(None)
+            continue
+        kin, model, traj = a
+        Y = model.mass_displacement(traj)
+        Y_m = b[1].mass_displacement(b[2])
+        out.append((kin, model, discretisation_estimate(traj, Y, Y_m, e, m)))
+    return tuple(out)
+
+
+def direct_settings(settings, elements: int, order: int | None):
+    """``settings`` of a modal run turned into the direct solver's on ``elements``."""
+    return dataclasses.replace(settings, method="direct", formulation=None, basis=None,
+                               quadrature=None, elements=elements, order=order)
+
+
+def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, asked=None):
+    """Run ``method = "auto"`` to its end.
+
+    Parameters
+    ----------
+    hoist : Hoist
+    settings : SolverSettings
+        The settings of the modal run ``first``.
+    first : tuple (x, y)
+        The modal run's axes, each ``(kin, model, trajectory)`` (y None when unloaded).
+    modes_auto : bool
+        Whether ``modes = "auto"`` chose the modal basis (only then is it handed over).
+    solve : callable
+        ``solve(name, settings, estimate) -> (x, y)``: the run of solver ``name`` on
+        ``settings`` (``estimate=False``: without its own run on fewer elements).
+    asked : SolverSettings, optional
+        The settings as given (``method = "auto"``), for ``elements`` and ``order``.
+
+    Returns
+    -------
+    axes : tuple (x, y)
+    name : str
+        The solver of the answer, ``"modal"`` or ``"direct"``.
+    settings : SolverSettings
+        The settings of the answer (``elements`` the number the direct solver used).
+    note : str
+        What ``"auto"`` did (the NetCDF attribute ``solver_method_choice``).
+    """
+    rtol, asked = settings.rtol, asked or settings
+    if not modes_auto or settings.formulation == "paper":
+        why = "solver.modes given" if not modes_auto else "the printed formulation"
+        return first, "modal", settings, f'"auto": modal ({why})'
+    modal = _estimate(hoist, first)
+    unused = ("; " + " and ".join(f"solver.{k} not used" for k in ("elements", "order")
+                                  if getattr(asked, k) is not None)) \
+        if asked.elements is not None or asked.order is not None else ""
+    if modal is None or modal <= rtol:
+        return first, "modal", settings, f'"auto": modal{" (" + unused[2:] + ")" if unused else ""}'
+    from ..solvers.direct.solver import ELEMENTS
+
+    fixed, order = asked.elements is not None, asked.order
+    e = asked.elements or ELEMENTS
+    s = direct_settings(settings, e, order)
+    axes = solve("direct", s, True)
+    est = _estimate(hoist, axes)
+    story = [f"modal truncation {modal:.2g} over rtol", f"direct on {e} elements: {est:.2g}"]
+    while not fixed and est > rtol and math.ceil(1.5 * e) <= MAX_AUTO_ELEMENTS:
+        m, e = e, math.ceil(1.5 * e)
+        s_next = direct_settings(settings, e, order)
+        nxt = _against(axes, solve("direct", s_next, False), e, m)
+        axes, s, est = nxt, s_next, _estimate(hoist, nxt)
+        story.append(f"{e}: {est:.2g}")
+    if est is not None and est > modal:  # the direct solver did no better: keep the modal
+        return first, "modal", settings, '"auto": modal (' + "; ".join(story) + ")"
+    return axes, "direct", s, '"auto": direct (' + "; ".join(story) + ")"

@@ -1,0 +1,98 @@
+"""``method = "auto"``: the modal solver, handed to the direct one where the modal basis
+cannot meet ``rtol`` (docs/theory.md §11.3)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+import hoistsim as hs
+from hoistsim.analysis.accuracy import judged
+from hoistsim.analysis.auto_method import MAX_AUTO_ELEMENTS
+from hoistsim.app.cli import main
+
+from .conftest import ANCHOR_TOML, PAPER_TOML
+
+
+def _anchor(tmp_path, solver=""):
+    path = tmp_path / "anchor.toml"
+    path.write_text(ANCHOR_TOML + solver)
+    return hs.load_case(path)
+
+
+def test_auto_is_the_modal_solver_where_its_modes_are_enough():
+    """The first 20 s of the paper's descent: the modal estimate is within rtol, so no
+    direct run is spent."""
+    case = hs.load_case(PAPER_TOML)
+    case = case.replace(solver=hs.SolverSettings(t_end=20.0))
+    r = hs.simulate(case, progress=False)
+    assert r.settings["method"] == "modal" and r.settings["method_choice"] == '"auto": modal'
+    assert r.accuracy.reliable
+
+
+def test_auto_keeps_the_modal_solver_when_the_modes_are_given(tmp_path):
+    """``modes`` given: the user chose the basis; the estimate warns, no hand-over."""
+    r = hs.simulate(_anchor(tmp_path, "[solver]\nmodes = 20\n"), progress=False)
+    assert r.settings["method"] == "modal"
+    assert r.settings["method_choice"] == '"auto": modal (solver.modes given)'
+    assert not r.accuracy.reliable and "raise `solver.modes`" in r.warnings[0]
+
+
+def test_auto_hands_the_anchors_to_the_direct_solver_and_is_right(tmp_path):
+    """The last 65 m of a descent to the anchors, default settings: the modal truncation
+    converges like n^-2 and stays ~7e-3; "auto" hands it to the direct solver, grows its
+    elements, and its answer is within rtol of a finer direct run (48 elements,
+    rtol 1e-6) up to 0.1 s before the end, its own estimate above that error."""
+    case = _anchor(tmp_path)
+    r = hs.simulate(case, progress=False)
+    assert r.settings["method"] == "direct"
+    story = r.settings["method_choice"]
+    assert story.startswith('"auto": direct (modal truncation ') and "16 elements" in story
+    assert r.settings["elements"] == MAX_AUTO_ELEMENTS
+    fine = hs.simulate(case, method="direct", elements=48, rtol=1e-6, progress=False)
+    keep = judged(r.time, r.kin.l, case.hoist.L)
+    scale = np.abs(fine.mass_displacement).max()
+    error = np.abs(r.mass_displacement - fine.mass_displacement)[keep].max() / scale
+    modal = hs.simulate(case, method="modal", progress=False)
+    modal_error = np.abs(modal.mass_displacement - fine.mass_displacement)[keep].max() / scale
+    assert error <= 1e-4 < modal_error / 30
+    assert r.accuracy.truncation_error >= error  # the estimate does not understate
+
+
+def test_direct_solver_states_its_discretisation_error(tmp_path):
+    """Every direct run carries the estimate from 2/3 of its elements, at E^-2; where it is
+    over rtol the warning names `solver.elements`."""
+    r = hs.simulate(_anchor(tmp_path), method="direct", elements=12, progress=False)
+    est = r.accuracy.truncation_error
+    assert est is not None and est > 1e-4
+    assert any("discretisation error" in w and "raise `solver.elements` (now 12)" in w
+               for w in r.warnings)
+    fine = hs.simulate(_anchor(tmp_path), method="direct", elements=36, progress=False)
+    keep = judged(r.time, r.kin.l, 395.0)
+    actual = (np.abs(r.mass_displacement - fine.mass_displacement)[keep].max()
+              / np.abs(fine.mass_displacement).max())
+    assert actual <= est <= 10 * actual
+
+
+def test_cli_method_auto_is_recorded(tmp_path):
+    case, out = tmp_path / "c.toml", tmp_path / "r.nc"
+    case.write_text(PAPER_TOML.read_text().replace("dt = 0.01", "dt = 0.01\nt_end = 10.0"))
+    res = CliRunner().invoke(main, ["simulate", str(case), "--out", str(out),
+                                    "--method", "auto"])
+    assert res.exit_code == 0, res.output
+    import xarray as xr
+
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["solver_method"] == "modal"
+        assert ds.attrs["solver_method_choice"] == '"auto": modal (solver.modes given)'
+    bad = CliRunner().invoke(main, ["simulate", str(case), "--out", str(out),
+                                    "--method", "best"])
+    assert bad.exit_code == 2 and "'auto'" in bad.output
+
+
+def test_settings_method_auto_accepts_the_options_of_both_solvers():
+    s = hs.SolverSettings(elements=24, basis="true")
+    assert s.method == "auto"
+    with pytest.raises(hs.ParameterError, match="not used by method = \"modal\""):
+        hs.SolverSettings(method="modal", elements=24)
