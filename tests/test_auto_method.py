@@ -41,15 +41,16 @@ def test_auto_keeps_the_modal_solver_when_the_modes_are_given(tmp_path):
 
 def test_auto_hands_the_anchors_to_the_direct_solver_and_is_right(tmp_path):
     """The last 65 m of a descent to the anchors, default settings: the modal truncation
-    converges like n^-2 and stays ~7e-3; "auto" hands it to the direct solver, grows its
-    elements, and its answer is within rtol of a finer direct run (48 elements,
-    rtol 1e-6) up to 0.1 s before the end, its own estimate above that error."""
+    converges like n^-2 and stays ~7e-3; "auto" hands it to the direct solver (on the graded
+    mesh 16 elements are enough) and its answer is within rtol of a finer direct run
+    (48 elements, rtol 1e-6) up to 0.1 s before the end, its own estimate above that
+    error."""
     case = _anchor(tmp_path)
     r = hs.simulate(case, progress=False)
     assert r.settings["method"] == "direct"
     story = r.settings["method_choice"]
     assert story.startswith('"auto": direct (modal truncation ') and "16 elements" in story
-    assert r.settings["elements"] == MAX_AUTO_ELEMENTS
+    assert r.settings["elements"] <= MAX_AUTO_ELEMENTS and r.settings["mesh"] == "graded"
     fine = hs.simulate(case, method="direct", elements=48, rtol=1e-6, progress=False)
     keep = judged(r.time, r.kin.l, case.hoist.L)
     scale = np.abs(fine.mass_displacement).max()

@@ -61,10 +61,12 @@ def _against(previous, axes, e: int, m: int):
     return tuple(out)
 
 
-def direct_settings(settings, elements: int, order: int | None):
-    """``settings`` of a modal run turned into the direct solver's on ``elements``."""
+def direct_settings(settings, elements: int, asked):
+    """``settings`` of a modal run turned into the direct solver's on ``elements`` (the
+    order and mesh as ``asked``)."""
     return dataclasses.replace(settings, method="direct", formulation=None, basis=None,
-                               quadrature=None, elements=elements, order=order)
+                               quadrature=None, elements=elements, order=asked.order,
+                               mesh=asked.mesh)
 
 
 def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, asked=None):
@@ -100,22 +102,22 @@ def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, ask
         why = "solver.modes given" if not modes_auto else "the printed formulation"
         return first, "modal", settings, f'"auto": modal ({why})'
     modal = _estimate(hoist, first)
-    unused = ("; " + " and ".join(f"solver.{k} not used" for k in ("elements", "order")
+    unused = ("; " + " and ".join(f"solver.{k} not used" for k in ("elements", "order", "mesh")
                                   if getattr(asked, k) is not None)) \
-        if asked.elements is not None or asked.order is not None else ""
+        if any(getattr(asked, k) is not None for k in ("elements", "order", "mesh")) else ""
     if modal is None or modal <= rtol:
         return first, "modal", settings, f'"auto": modal{" (" + unused[2:] + ")" if unused else ""}'
     from ..solvers.direct.solver import ELEMENTS
 
-    fixed, order = asked.elements is not None, asked.order
+    fixed = asked.elements is not None
     e = asked.elements or ELEMENTS
-    s = direct_settings(settings, e, order)
+    s = direct_settings(settings, e, asked)
     axes = solve("direct", s, True)
     est = _estimate(hoist, axes)
     story = [f"modal truncation {modal:.2g} over rtol", f"direct on {e} elements: {est:.2g}"]
     while not fixed and est > rtol and math.ceil(1.5 * e) <= MAX_AUTO_ELEMENTS:
         m, e = e, math.ceil(1.5 * e)
-        s_next = direct_settings(settings, e, order)
+        s_next = direct_settings(settings, e, asked)
         nxt = _against(axes, solve("direct", s_next, False), e, m)
         axes, s, est = nxt, s_next, _estimate(hoist, nxt)
         story.append(f"{e}: {est:.2g}")

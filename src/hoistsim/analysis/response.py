@@ -281,7 +281,8 @@ def simulate(
     auto, asked = settings.auto_modes, settings
     method_auto = settings.method == AUTO_METHOD
     if method_auto:  # the modal run first; the direct options wait for a hand-over
-        settings = dataclasses.replace(settings, method="modal", elements=None, order=None)
+        settings = dataclasses.replace(settings, method="modal", elements=None, order=None,
+                                       mesh=None)
     settings = settings.replace(modes=settings.n_modes)  # a whole number from here on
     case = case.replace(solver=settings)
     solver = get_solver(settings.method)

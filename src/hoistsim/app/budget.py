@@ -185,7 +185,8 @@ def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float
 
         from ..analysis.auto_method import MAX_AUTO_ELEMENTS
 
-        modal = dataclasses.replace(settings, method="modal", elements=None, order=None)
+        modal = dataclasses.replace(settings, method="modal", elements=None, order=None,
+                                    mesh=None)
         need = check_run(case, modal, names, limit, runs)
         if settings.auto_modes and settings.formulation != "paper":
             direct = dataclasses.replace(settings, method="direct", formulation=None,

@@ -21,7 +21,7 @@ SOLVERS: dict[str, tuple[str, str, tuple[str, ...]]] = {
     "modal": ("hoistsim.solvers.modal", "Galerkin on time-varying true modes, default",
               ("formulation", "basis", "quadrature")),
     "direct": ("hoistsim.solvers.direct", "spectral elements on x/l, the independent check",
-               ("elements", "order")),
+               ("elements", "order", "mesh")),
 }
 
 #: ``solver.method = "auto"`` (default): the modal solver, handed to the direct one where

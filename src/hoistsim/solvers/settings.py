@@ -22,6 +22,9 @@ MAX_AUTO_MODES = 50
 #: modal formulations and bases: value -> what it means
 FORMULATIONS = {"consistent": "the weak form, default", "paper": "Eq. (23) as printed"}
 BASES = {"true": "time-varying true modes, default", "amm": "assumed modes"}
+#: direct meshes: value -> what it means (hoistsim.solvers.direct.model)
+MESHES = {"graded": "equal wave travel times, finer toward the conveyance, default",
+          "uniform": "equal elements in x/l"}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -68,6 +71,9 @@ class SolverSettings:
         Modal: Gauss–Legendre points along the rope (default 2·modes + 12).
     elements, order : int or None
         Direct: number of spectral elements (16) and their polynomial order (6).
+    mesh : {"graded", "uniform"} or None
+        Direct: element ends of equal wave travel time, finer toward the conveyance
+        (default), or uniform in ξ = x/l.
     """
 
     modes: int | str = key("auto", kind=INTEGER_OR_AUTO,
@@ -97,6 +103,8 @@ class SolverSettings:
     elements: int | None = key(None, kind=INTEGER, help="direct: spectral elements (default 16)")
     order: int | None = key(None, kind=INTEGER,
                             help="direct: polynomial order of the elements (default 6)")
+    mesh: str | None = key(None, kind=STRING, help="direct: element sizes, \"graded\" toward "
+                           "the conveyance (default) or \"uniform\"", choices=tuple(MESHES))
 
     def __post_init__(self) -> None:
         if self.modes != "auto":
@@ -115,6 +123,7 @@ class SolverSettings:
         get_solver_name(self.method)
         _choice("formulation", self.formulation, FORMULATIONS)
         _choice("basis", self.basis, BASES)
+        _choice("mesh", self.mesh, MESHES)
         if self.formulation == "paper" and self.basis is not None:
             raise ParameterError(
                 f"`solver.basis` = {self.basis!r} cannot be combined with `solver.formulation` "
@@ -165,7 +174,7 @@ class SolverSettings:
                    if self.modes != "auto" else " with the printed formulation")
         else:
             reads, why = SOLVERS[self.method][2], ""
-        for name in ("formulation", "basis", "quadrature", "elements", "order"):
+        for name in ("formulation", "basis", "quadrature", "elements", "order", "mesh"):
             if getattr(self, name) is not None and name not in reads:
                 users = [m for m, (_, _, opts) in SOLVERS.items() if name in opts]
                 raise ParameterError(

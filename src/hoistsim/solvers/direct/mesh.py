@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.polynomial import legendre as leg
 
-__all__ = ["SpectralMesh", "gll_nodes"]
+__all__ = ["SpectralMesh", "gll_nodes", "travel_time_boundaries"]
 
 
 def gll_nodes(p: int) -> np.ndarray:
@@ -43,9 +43,33 @@ def _lagrange(nodes: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return V, dV
 
 
+def travel_time_boundaries(elements: int, ratio: float) -> np.ndarray:
+    """Element ends on [0, 1] of equal wave travel time on a rope whose wave speed falls
+    from the top (ξ = 0) to the conveyance (ξ = 1) like ``sqrt(1 + ratio (1 − ξ))``
+    (``ratio = ρ1 l / m1``: the tension ``g (m1 + ρ1 l (1 − ξ))``), ``(elements + 1,)``.
+
+    ``τ(ξ) ∝ ∫₀^ξ dξ'/sqrt(1 + r(1 − ξ'))`` is uniform over the elements:
+    ``sqrt(1 + r(1 − ξ_k)) = S − (k/E)(S − 1)`` with ``S = sqrt(1 + r)``.
+    """
+    k = np.arange(elements + 1) / elements
+    if ratio <= 1e-12:
+        return k
+    S = np.sqrt(1.0 + ratio)
+    xi = 1.0 - ((S - k * (S - 1.0)) ** 2 - 1.0) / ratio
+    xi[0], xi[-1] = 0.0, 1.0
+    return xi
+
+
 @dataclass(frozen=True)
 class SpectralMesh:
-    """Uniform spectral-element mesh of ``elements`` elements of order ``order`` on [0, 1].
+    """Spectral-element mesh of ``elements`` elements of order ``order`` on [0, 1].
+
+    Parameters
+    ----------
+    elements, order : int
+    boundaries : (elements + 1,) array, optional
+        Element ends, ascending from 0 to 1 (default uniform;
+        :func:`travel_time_boundaries` for equal wave travel times).
 
     Attributes
     ----------
@@ -55,15 +79,21 @@ class SpectralMesh:
 
     elements: int
     order: int
+    boundaries: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.elements < 1 or self.order < 1:
             raise ValueError("`elements` and `order` must be at least 1")
         ref = gll_nodes(self.order)
-        h = 1.0 / self.elements
+        b = (np.linspace(0.0, 1.0, self.elements + 1) if self.boundaries is None
+             else np.asarray(self.boundaries, dtype=float))
+        if b.shape != (self.elements + 1,) or b[0] != 0.0 or b[-1] != 1.0 or np.any(
+                np.diff(b) <= 0.0):
+            raise ValueError("`boundaries` must rise from 0 to 1, one more than `elements`")
         nodes = np.concatenate(
-            [e * h + 0.5 * h * (ref[:-1] + 1.0) for e in range(self.elements)] + [[1.0]]
-        )
+            [b[e] + 0.5 * (b[e + 1] - b[e]) * (ref[:-1] + 1.0) for e in range(self.elements)]
+            + [[1.0]])
+        object.__setattr__(self, "boundaries", b)
         object.__setattr__(self, "nodes", nodes)
         object.__setattr__(self, "_ref", ref)
 
@@ -76,13 +106,14 @@ class SpectralMesh:
 
     def matrices(self) -> dict[str, np.ndarray]:
         """P0, P1, P2, D0, D1 as dense ``(n_dof, n_dof)`` arrays (see the module docstring)."""
-        p, h = self.order, 1.0 / self.elements
+        p = self.order
         g, wg = leg.leggauss(p + 3)  # exact to degree 2p + 5
-        V, dV = _lagrange(self._ref, g)
-        dV = dV * (2.0 / h)  # d/dξ
+        V, dV_ref = _lagrange(self._ref, g)
         out = {k: np.zeros((self.n_dof, self.n_dof)) for k in ("P0", "P1", "P2", "D0", "D1")}
         for e in range(self.elements):
-            xi = e * h + 0.5 * h * (g + 1.0)
+            a, h = self.boundaries[e], self.boundaries[e + 1] - self.boundaries[e]
+            dV = dV_ref * (2.0 / h)  # d/dξ
+            xi = a + 0.5 * h * (g + 1.0)
             w = 0.5 * h * wg
             one_m = 1.0 - xi
             d = self._dofs(e)
@@ -97,12 +128,13 @@ class SpectralMesh:
     def interpolation(self, xi: np.ndarray, derivative: bool = False) -> np.ndarray:
         """Matrix ``(n_x, n_dof)`` that evaluates the field (or ``d/dξ``) at ``xi`` in [0, 1]."""
         xi = np.clip(np.asarray(xi, dtype=float), 0.0, 1.0)
-        e = np.minimum((xi * self.elements).astype(int), self.elements - 1)
-        h = 1.0 / self.elements
-        local = 2.0 * (xi - e * h) / h - 1.0
+        b = self.boundaries
+        e = np.clip(np.searchsorted(b, xi, side="right") - 1, 0, self.elements - 1)
+        h = b[e + 1] - b[e]
+        local = 2.0 * (xi - b[e]) / h - 1.0
         V, dV = _lagrange(self._ref, local)  # (n_x, p + 1), all points at once
         if derivative:
-            V = dV * (2.0 / h)
+            V = dV * (2.0 / h)[:, None]
         out = np.zeros((xi.size, self.n_dof))
         cols = e[:, None] * self.order + np.arange(self.order + 1)[None, :]
         out[np.arange(xi.size)[:, None], cols] = V

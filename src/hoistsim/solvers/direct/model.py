@@ -24,9 +24,21 @@ import numpy as np
 from ...model.hoist import Hoist
 from ...model.kinematics import Kinematics
 from ..integrators.banded import Banded, BandedStack
-from .mesh import SpectralMesh
+from .mesh import SpectralMesh, travel_time_boundaries
 
-__all__ = ["DirectModel"]
+__all__ = ["DirectModel", "grading_ratio", "GRADING_FLOOR"]
+
+#: the least grading ratio of ``mesh = "graded"``: a wave speed 6.4 times lower at the
+#: conveyance, whatever the hoist (docs/theory.md §8.1)
+GRADING_FLOOR = 40.0
+
+
+def grading_ratio(hoist: Hoist, kin: Kinematics) -> float:
+    """``r`` of :func:`~.mesh.travel_time_boundaries` for a run: the rope's weight over the
+    conveyance's on the longest rope, ``ρ1 max(l)/m1`` (the wave speed falls like
+    ``sqrt(1 + r(1 − ξ))`` toward the conveyance), at least :data:`GRADING_FLOOR` (the short
+    waves the conveyance radiates as its guide spring stiffens near the anchors)."""
+    return max(GRADING_FLOOR, hoist.rho1 * float(np.max(kin.l)) / hoist.m1)
 
 
 class DirectModel:
@@ -41,11 +53,17 @@ class DirectModel:
         Number of spectral elements.
     order : int
         Polynomial order of each element.
+    mesh : {"graded", "uniform"}
+        Element ends of equal wave travel time (:func:`grading_ratio`), or uniform.
     """
 
-    def __init__(self, hoist: Hoist, kin: Kinematics, elements: int = 16, order: int = 6):
+    def __init__(self, hoist: Hoist, kin: Kinematics, elements: int = 16, order: int = 6,
+                 mesh: str = "graded"):
         self.hoist, self.kin = hoist, kin
-        self.mesh = SpectralMesh(int(elements), int(order))
+        ends = None
+        if mesh == "graded":
+            ends = travel_time_boundaries(int(elements), grading_ratio(hoist, kin))
+        self.mesh, self.mesh_kind = SpectralMesh(int(elements), int(order), ends), mesh
         m = self.mesh.matrices()
         m["skew"] = m["P0"] + m["P1"] - m["P1"].T
         self.constant = m  # the constant matrices P0, P1, P2, D0, D1 and skew

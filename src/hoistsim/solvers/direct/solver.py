@@ -21,7 +21,7 @@ from .model import DirectModel
 __all__ = ["DirectSolver", "DirectRun", "SOLVER", "ELEMENT_RATE", "discretisation_estimate"]
 
 #: defaults of the direct solver's own settings
-ELEMENTS, ORDER = 16, 6
+ELEMENTS, ORDER, MESH = 16, 6, "graded"
 #: the algebraic rate E^-p assumed for the discretisation error of Y in the number of
 #: elements: measured between E^-2 and faster in the last 0.3 s before the guide anchors
 #: (16, 24, 32 elements: docs/verification.md §7.2); the slow end is stated
@@ -39,11 +39,12 @@ class DirectRun:
         self.hoist, self.kin, self.settings, self.initial = hoist, kin, settings, initial
         self.prescribed, self.estimate = prescribed, estimate
         self.model = DirectModel(hoist, kin, settings.elements or ELEMENTS,
-                                 settings.order or ORDER)
+                                 settings.order or ORDER, settings.mesh or MESH)
         self.n_work = kin.time.size
         self.description = {
             "formulation": "pde", "basis": "spectral-elements",
             "elements": self.model.mesh.elements, "order": self.model.mesh.order,
+            "mesh": self.model.mesh_kind,
             "degrees_of_freedom": self.model.n_dof,
         }
 
