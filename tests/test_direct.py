@@ -47,14 +47,14 @@ def test_banded_algebra_matches_dense():
     np.testing.assert_allclose(solve(B, x), np.linalg.solve(A, x), rtol=1e-12)
 
 
-@pytest.mark.parametrize("mesh, tol", [("uniform", 1e-11), ("graded", 2e-10)])
+@pytest.mark.parametrize("mesh, tol", [("uniform", 1e-11), ("graded", 2e-9)])
 @pytest.mark.parametrize("rail", [False, True])
 @pytest.mark.parametrize("l", [20.0, 200.0, 390.0])
 def test_stationary_standing_waves_are_the_exact_modes(paper_hoist, rail, l, mesh, tol):
     """Fixed length, no motion: the direct system's eigenfrequencies are the Bessel roots
     (cable-guided), and the pinned roots for a rail-guided hoist. The graded mesh, finer
     toward the conveyance and coarser at the head sheave, carries the six lowest modes
-    to 5e-11 (uniform: 1.3e-12)."""
+    to 8.4e-10 (uniform: 1.3e-12)."""
     h = paper_hoist.as_rail() if rail else paper_hoist
     d = DirectModel(h, _stationary_kin(l), elements=16, order=6, mesh=mesh)
     M, _, K, _ = d.system(0)
@@ -172,22 +172,30 @@ def test_paper_rail_stiffness_is_the_pinned_limit(paper_hoist):
     assert np.all(rail <= pinned) and np.abs(rail / pinned - 1).max() < 1e-6  # measured 5.4e-7
 
 
-def test_graded_mesh_has_equal_wave_travel_times():
-    """``travel_time_boundaries``: each element takes the same ∫ dξ/c(ξ) for a wave speed
-    c ∝ sqrt(1 + r(1 − ξ)) (the tension g(m1 + ρ1 l(1 − ξ)), r = ρ1 l/m1), so the elements
-    shrink toward the conveyance by the wave speed's ratio sqrt(1 + r)."""
+def test_graded_mesh_is_uniform_in_its_coordinate():
+    """``graded_boundaries``: the element ends are equally spaced in the mean of the wave
+    travel time ∫ dξ/c (c ∝ sqrt(1 + r(1 − ξ)), the tension g(m1 + ρ1 l(1 − ξ)), r = ρ1 l/m1)
+    and of ln(1 + r(1 − ξ)), both normalised; for r → 0 they are uniform. Far from the
+    end the elements go like the mean of c and of the distance to ξ = 1 + 1/r."""
     from scipy.integrate import quad
 
-    from hoistsim.solvers.direct.mesh import SpectralMesh, travel_time_boundaries
+    from hoistsim.solvers.direct.mesh import SpectralMesh, graded_boundaries
 
     r, E = 40.0, 8
-    b = travel_time_boundaries(E, r)
-    tau = [quad(lambda x: 1.0 / np.sqrt(1.0 + r * (1.0 - x)), b[k], b[k + 1])[0]
-           for k in range(E)]
-    np.testing.assert_allclose(tau, tau[0], rtol=1e-10)
-    h = np.diff(travel_time_boundaries(200, r))  # fine: the ratio of the end speeds
-    assert h[0] / h[-1] == pytest.approx(np.sqrt(1.0 + r), rel=0.02)
-    np.testing.assert_allclose(travel_time_boundaries(E, 0.0), np.linspace(0, 1, E + 1))
+    b = graded_boundaries(E, r)
+
+    def density(x):  # dχ/dξ, from its two halves
+        z = 1.0 + r * (1.0 - x)
+        return 0.5 * r / (2.0 * np.sqrt(z) * (np.sqrt(1.0 + r) - 1.0)) + 0.5 * r / (
+            z * np.log1p(r))
+
+    chi = [quad(density, b[k], b[k + 1])[0] for k in range(E)]
+    np.testing.assert_allclose(chi, 1.0 / E, rtol=1e-9)
+    np.testing.assert_allclose(graded_boundaries(E, 0.0), np.linspace(0, 1, E + 1))
+    np.testing.assert_allclose(graded_boundaries(E, 1e-6), np.linspace(0, 1, E + 1),
+                               atol=1e-6)
+    h = np.diff(b)
+    assert np.all(np.diff(h) < 0)  # finer toward the conveyance
     mesh = SpectralMesh(E, 4, b)  # its matrices: P0 sums to the length, D0 kills constants
     m = mesh.matrices()
     assert m["P0"].sum() == pytest.approx(1.0, rel=1e-13)

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.polynomial import legendre as leg
 
-__all__ = ["SpectralMesh", "gll_nodes", "travel_time_boundaries"]
+__all__ = ["SpectralMesh", "gll_nodes", "graded_boundaries", "graded_coordinate"]
 
 
 def gll_nodes(p: int) -> np.ndarray:
@@ -43,19 +43,35 @@ def _lagrange(nodes: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return V, dV
 
 
-def travel_time_boundaries(elements: int, ratio: float) -> np.ndarray:
-    """Element ends on [0, 1] of equal wave travel time on a rope whose wave speed falls
-    from the top (ξ = 0) to the conveyance (ξ = 1) like ``sqrt(1 + ratio (1 − ξ))``
-    (``ratio = ρ1 l / m1``: the tension ``g (m1 + ρ1 l (1 − ξ))``), ``(elements + 1,)``.
+def graded_coordinate(xi, ratio: float):
+    """The coordinate in which the graded mesh is uniform, 0 at ξ = 0 and 1 at ξ = 1.
 
-    ``τ(ξ) ∝ ∫₀^ξ dξ'/sqrt(1 + r(1 − ξ'))`` is uniform over the elements:
-    ``sqrt(1 + r(1 − ξ_k)) = S − (k/E)(S − 1)`` with ``S = sqrt(1 + r)``.
+    With ``z = 1 + r(1 − ξ)`` (``r = ρ1 l/m1``: the tension is ``g m1 z``), it is the mean
+    of the wave travel time ``∫ dξ/sqrt(z)`` and of ``ln z``, each normalised:
+
+        χ(ξ) = ½ (S − sqrt(z))/(S − 1) + ½ ln((1 + r)/z)/ln(1 + r),   S = sqrt(1 + r).
+
+    The first gives elements ∝ the wave speed (short waves where the tension is low), the
+    second geometric elements toward ξ = 1 + 1/r, the regular singular point of the rope's
+    equation just beyond the conveyance, near which the field varies on the length m1/ρ1.
     """
-    k = np.arange(elements + 1) / elements
-    if ratio <= 1e-12:
-        return k
+    z = 1.0 + ratio * (1.0 - np.asarray(xi, dtype=float))
     S = np.sqrt(1.0 + ratio)
-    xi = 1.0 - ((S - k * (S - 1.0)) ** 2 - 1.0) / ratio
+    return 0.5 * (S - np.sqrt(z)) / (S - 1.0) + 0.5 * np.log((1.0 + ratio) / z) / np.log1p(ratio)
+
+
+def graded_boundaries(elements: int, ratio: float) -> np.ndarray:
+    """Element ends on [0, 1] equally spaced in :func:`graded_coordinate`, ``(elements + 1,)``
+    (uniform for ``ratio`` → 0)."""
+    k = np.arange(elements + 1) / elements
+    if ratio <= 1e-9:
+        return k
+    lo, hi = np.zeros_like(k), np.ones_like(k)
+    for _ in range(60):  # χ is increasing: bisection to 1e-18
+        mid = 0.5 * (lo + hi)
+        low = graded_coordinate(mid, ratio) < k
+        lo, hi = np.where(low, mid, lo), np.where(low, hi, mid)
+    xi = 0.5 * (lo + hi)
     xi[0], xi[-1] = 0.0, 1.0
     return xi
 
@@ -69,7 +85,7 @@ class SpectralMesh:
     elements, order : int
     boundaries : (elements + 1,) array, optional
         Element ends, ascending from 0 to 1 (default uniform;
-        :func:`travel_time_boundaries` for equal wave travel times).
+        :func:`graded_boundaries`: finer toward the conveyance).
 
     Attributes
     ----------

@@ -24,17 +24,17 @@ import numpy as np
 from ...model.hoist import Hoist
 from ...model.kinematics import Kinematics
 from ..integrators.banded import Banded, BandedStack
-from .mesh import SpectralMesh, travel_time_boundaries
+from .mesh import SpectralMesh, graded_boundaries
 
 __all__ = ["DirectModel", "grading_ratio", "GRADING_FLOOR"]
 
-#: the least grading ratio of ``mesh = "graded"``: a wave speed 6.4 times lower at the
-#: conveyance, whatever the hoist (docs/theory.md §8.1)
+#: the least grading ratio of ``mesh = "graded"``, whatever the hoist: the short waves the
+#: conveyance radiates as its guide spring stiffens near the anchors (docs/theory.md §8.1)
 GRADING_FLOOR = 40.0
 
 
 def grading_ratio(hoist: Hoist, kin: Kinematics) -> float:
-    """``r`` of :func:`~.mesh.travel_time_boundaries` for a run: the rope's weight over the
+    """``r`` of :func:`~.mesh.graded_boundaries` for a run: the rope's weight over the
     conveyance's on the longest rope, ``ρ1 max(l)/m1`` (the wave speed falls like
     ``sqrt(1 + r(1 − ξ))`` toward the conveyance), at least :data:`GRADING_FLOOR` (the short
     waves the conveyance radiates as its guide spring stiffens near the anchors)."""
@@ -54,7 +54,7 @@ class DirectModel:
     order : int
         Polynomial order of each element.
     mesh : {"graded", "uniform"}
-        Element ends of equal wave travel time (:func:`grading_ratio`), or uniform.
+        Element ends graded toward the conveyance (:func:`grading_ratio`), or uniform.
     """
 
     def __init__(self, hoist: Hoist, kin: Kinematics, elements: int = 16, order: int = 6,
@@ -62,7 +62,7 @@ class DirectModel:
         self.hoist, self.kin = hoist, kin
         ends = None
         if mesh == "graded":
-            ends = travel_time_boundaries(int(elements), grading_ratio(hoist, kin))
+            ends = graded_boundaries(int(elements), grading_ratio(hoist, kin))
         self.mesh, self.mesh_kind = SpectralMesh(int(elements), int(order), ends), mesh
         m = self.mesh.matrices()
         m["skew"] = m["P0"] + m["P1"] - m["P1"].T
