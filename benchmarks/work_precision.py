@@ -6,10 +6,11 @@ time, Newmark-β against the error-controlled Radau IIA collocation, both solver
 Writes docs/figures/work_precision.png and prints the table of docs/verification.md §7.
 The error is max|ΔY| / max|Y| on the 0.01 s output grid against a truth, leaving out the
 last 0.1 s of a run that ends at the guide anchors.  To separate the time error from the
-truncation in modes, every modal run of a case uses the same number of modes as its truth
-(the modal solver at rtol = 1e-9); that truth is cross-checked against the direct solver
-at tight tolerance (the difference is the modal truncation, reported beside) and against
-Newmark's Richardson extrapolation.  Every wall time includes the run's own self-check
+spatial one, every run is measured against the same discretisation at tight tolerance:
+the modal runs (20 modes) against the modal solver at rtol = 1e-9, the direct runs (16
+graded elements) against the direct solver at rtol = 1e-8; the two truths are compared
+with each other (the difference is the modal truncation, the first row of each case).
+Every wall time includes the run's own self-check
 (the Richardson or bisected-step run for the time error, the run on 2/3 of the modes for
 the truncation).
 """
@@ -73,15 +74,20 @@ def study(quick: bool):
     rtols = (1e-2, 1e-3, 1e-4, 1e-5) if quick else (1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7)
     for name, case in cases().items():
         case = with_solver(case, modes=20, dt=0.01)
-        truth, _ = run(with_solver(case, rtol=1e-9))
+        truths = {"modal": run(with_solver(case, rtol=1e-9), method="modal")[0],
+                  "direct": run(with_solver(case, rtol=1e-8), method="direct")[0]}
+        cross = error(truths["modal"], truths["direct"])
+        rows.append((name, "modal truth", "against the direct truth", cross, 0.0))
+        print(*rows[-1], flush=True)
         for method in ("modal", "direct"):
+            truth = truths[method]
             nm, au = [], []
             for dt in (dts if method == "modal" else dts[:2]):
                 r, w = run(with_solver(case, integrator="newmark", dt=dt), method=method)
                 nm.append((w, error(r, truth)))
                 rows.append((name, method, f"newmark dt = {dt:g} s", nm[-1][1], w))
                 print(*rows[-1], flush=True)
-            for rtol in (rtols if method == "modal" else (1e-4,)):
+            for rtol in (rtols if method == "modal" else rtols[1:4]):
                 r, w = run(with_solver(case, rtol=rtol), method=method)
                 au.append((w, error(r, truth), r.accuracy.time_error))
                 rows.append((name, method, f"auto rtol = {rtol:g}", au[-1][1], w,

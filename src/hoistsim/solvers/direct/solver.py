@@ -23,8 +23,9 @@ __all__ = ["DirectSolver", "DirectRun", "SOLVER", "ELEMENT_RATE", "discretisatio
 #: defaults of the direct solver's own settings
 ELEMENTS, ORDER, MESH = 16, 6, "graded"
 #: the algebraic rate E^-p assumed for the discretisation error of Y in the number of
-#: elements: measured between E^-2 and faster in the last 0.3 s before the guide anchors
-#: (16, 24, 32 elements: docs/verification.md §7.2); the slow end is stated
+#: elements: the slowest measured (a uniform mesh in the last 0.3 s before the guide
+#: anchors, 16/24/32 elements; m1 = 1 kg): docs/verification.md §7.2.  The graded mesh
+#: converges faster, so the estimate is conservative there.
 ELEMENT_RATE = 2.0
 
 
