@@ -97,3 +97,15 @@ def test_settings_method_auto_accepts_the_options_of_both_solvers():
     assert s.method == "auto"
     with pytest.raises(hs.ParameterError, match="not used by method = \"modal\""):
         hs.SolverSettings(method="modal", elements=24)
+
+
+def test_auto_keeps_the_modal_answer_when_the_direct_one_is_no_better(tmp_path):
+    """Two elements given: the direct run's own estimate (36 % from one element) is worse
+    than the modal truncation, so "auto" keeps the modal answer, says why, and its warning
+    stands; with one element the direct run has no estimate and is not trusted either."""
+    r = hs.simulate(_anchor(tmp_path), elements=2, progress=False)
+    assert r.settings["method"] == "modal" and not r.accuracy.reliable
+    assert "direct on 2 elements: 0.3" in r.settings["method_choice"]
+    r1 = hs.simulate(_anchor(tmp_path), elements=1, progress=False)
+    assert r1.settings["method"] == "modal"
+    assert "direct on 1 elements: not estimated" in r1.settings["method_choice"]

@@ -41,8 +41,13 @@ def _estimate(hoist, axes) -> float | None:
             return None
         e = relative_error(kin.time, kin.l, hoist, model.mass_displacement(traj),
                            traj.truncation)
-        worst = e if worst is None or not math.isfinite(e) else max(worst, e)
+        e = e if math.isfinite(e) else math.inf  # no number to trust
+        worst = e if worst is None else max(worst, e)
     return worst
+
+
+def _said(est: float | None) -> str:
+    return "not estimated" if est is None else f"{est:.2g}"
 
 
 def _against(previous, axes, e: int, m: int):
@@ -114,13 +119,14 @@ def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, ask
     s = direct_settings(settings, e, asked)
     axes = solve("direct", s, True)
     est = _estimate(hoist, axes)
-    story = [f"modal truncation {modal:.2g} over rtol", f"direct on {e} elements: {est:.2g}"]
-    while not fixed and est > rtol and math.ceil(1.5 * e) <= MAX_AUTO_ELEMENTS:
+    story = [f"modal truncation {modal:.2g} over rtol", f"direct on {e} elements: {_said(est)}"]
+    while (not fixed and est is not None and est > rtol
+           and math.ceil(1.5 * e) <= MAX_AUTO_ELEMENTS):
         m, e = e, math.ceil(1.5 * e)
         s_next = direct_settings(settings, e, asked)
         nxt = _against(axes, solve("direct", s_next, False), e, m)
         axes, s, est = nxt, s_next, _estimate(hoist, nxt)
-        story.append(f"{e}: {est:.2g}")
-    if est is not None and est > modal:  # the direct solver did no better: keep the modal
+        story.append(f"{e}: {_said(est)}")
+    if est is None or est > modal:  # the direct solver did no better: keep the modal
         return first, "modal", settings, '"auto": modal (' + "; ".join(story) + ")"
     return axes, "direct", s, '"auto": direct (' + "; ".join(story) + ")"

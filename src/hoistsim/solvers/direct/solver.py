@@ -55,9 +55,9 @@ class DirectRun:
         run = {"newmark": self._newmark, "auto": self._collocation}[self.settings.integrator]
         traj = run(progress)
         e = self.model.mesh.elements
-        if not self.estimate or e < 3:
+        if not self.estimate or e < 2:
             return traj
-        m = max(2, round(2 * e / 3))
+        m = max(1, round(2 * e / 3))
         coarse = DirectRun(self.hoist, self.kin, self.settings.replace(elements=m),
                            self.initial, self.prescribed, estimate=False)
         return discretisation_estimate(traj, self.mass_displacement(traj),
