@@ -12,7 +12,7 @@ from ..errors import ParameterError
 from . import AUTO_METHOD, METHODS, SOLVERS, get_solver
 from .integrators import INTEGRATORS
 
-__all__ = ["SolverSettings", "FORMULATIONS", "BASES", "AUTO_MODES", "MAX_AUTO_MODES"]
+__all__ = ["SolverSettings", "FORMULATIONS", "BASES", "MESHES", "AUTO_MODES", "MAX_AUTO_MODES"]
 
 #: ``modes = "auto"``: the basis size a run starts from, and the most it grows to
 #: (docs/theory.md §11.2)
@@ -23,7 +23,7 @@ MAX_AUTO_MODES = 50
 FORMULATIONS = {"consistent": "the weak form, default", "paper": "Eq. (23) as printed"}
 BASES = {"true": "time-varying true modes, default", "amm": "assumed modes"}
 #: direct meshes: value -> what it means (hoistsim.solvers.direct.model)
-MESHES = {"graded": "equal wave travel times, finer toward the conveyance, default",
+MESHES = {"graded": "finer toward the conveyance (travel time and geometric), default",
           "uniform": "equal elements in x/l"}
 
 
@@ -72,8 +72,8 @@ class SolverSettings:
     elements, order : int or None
         Direct: number of spectral elements (16) and their polynomial order (6).
     mesh : {"graded", "uniform"} or None
-        Direct: element ends of equal wave travel time, finer toward the conveyance
-        (default), or uniform in ξ = x/l.
+        Direct: element ends graded toward the conveyance, half by the wave travel time and
+        half geometrically (default; docs/theory.md §8.1), or uniform in ξ = x/l.
     """
 
     modes: int | str = key("auto", kind=INTEGER_OR_AUTO,

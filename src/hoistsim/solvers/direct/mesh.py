@@ -76,7 +76,7 @@ def graded_boundaries(elements: int, ratio: float) -> np.ndarray:
     return xi
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # an array field: compared by identity
 class SpectralMesh:
     """Spectral-element mesh of ``elements`` elements of order ``order`` on [0, 1].
 
