@@ -40,7 +40,9 @@ def _modal_eigenvalue_error(hoist, l, n, basis):
 
 def _direct_eigenvalue_error(hoist, l, elements, order):
     """The same for the spectral-element system (free nodes) at one instant."""
-    d = DirectModel(hoist, _stationary_kin(l), elements=elements, order=order)
+    # the uniform mesh: the classical rates (the graded one is tested in test_direct.py)
+    d = DirectModel(hoist, _stationary_kin(l), elements=elements, order=order,
+                    mesh="uniform")
     M, _, K, _ = d.system(0)
     lam = scipy.linalg.eigh(K.todense(), M.todense(), eigvals_only=True)[:N_LOW]
     return np.abs(lam / _exact_eigenvalues(hoist, l) - 1).max()

@@ -102,7 +102,7 @@ def test_time_step_convergence_is_second_order():
 
 @pytest.mark.parametrize("method,atol", [
     ("modal", 1e-7),  # measured 1.04e-8: the projection on 20 modes
-    ("direct", 4e-14),  # measured 3.7e-15: 16 elements of order 6 interpolate it to round-off
+    ("direct", 1e-11),  # measured 1.1e-12: 16 graded elements of order 6 interpolate it
 ])
 def test_initial_sine_shape_at_rest(method, atol):
     case = replace(_hoisting_case(), initial=hs.InitialState(kind="sine", amplitude=0.01),
