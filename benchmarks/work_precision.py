@@ -120,7 +120,7 @@ def figure(curves, path):
         ax.grid(alpha=0.3, which="both")
     axes[0, 0].legend(fontsize=7)
     fig.suptitle("Work–precision: error of the conveyance's sway against wall time "
-                 "(20 modes; 2 cores)", fontsize=11)
+                 "(modal: 20 modes; direct: 16 graded elements; 2 cores)", fontsize=11)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
 

@@ -36,9 +36,9 @@ class DirectRun:
     """
 
     def __init__(self, hoist: Hoist, kin: Kinematics, settings, initial: InitialState,
-                 prescribed=None, estimate: bool = True, time_check: bool = True) -> None:
+                 prescribed=None, estimate: bool = True) -> None:
         self.hoist, self.kin, self.settings, self.initial = hoist, kin, settings, initial
-        self.prescribed, self.estimate, self.time_check = prescribed, estimate, time_check
+        self.prescribed, self.estimate = prescribed, estimate
         self.model = DirectModel(hoist, kin, settings.elements or ELEMENTS,
                                  settings.order or ORDER, settings.mesh or MESH)
         self.n_work = kin.time.size
@@ -58,9 +58,8 @@ class DirectRun:
         if not self.estimate or e < 2:
             return traj
         m = max(1, round(2 * e / 3))
-        # the coarser run only serves the estimate: its own time check is not needed
         coarse = DirectRun(self.hoist, self.kin, self.settings.replace(elements=m),
-                           self.initial, self.prescribed, estimate=False, time_check=False)
+                           self.initial, self.prescribed, estimate=False)
         return discretisation_estimate(traj, self.mass_displacement(traj),
                                        coarse.mass_displacement(coarse.integrate()), e, m)
 
@@ -73,13 +72,12 @@ class DirectRun:
         tr = collocation_trajectory(lambda t: self.model.banded_system(self.prescribed(t)),
                                     kin.time, u0, ud0, self.settings,
                                     self.prescribed.breakpoints(kin.time[0], kin.time[-1]),
-                                    amplitude, progress, estimate=self.time_check)
+                                    amplitude, progress)
         zero = 0.0 * kin.e[:, None]
-        error = None if tr.error is None else np.concatenate([zero, tr.error], 1)
         return Trajectory(self.model.full_state(tr.state),
                           np.concatenate([kin.ed[:, None], tr.state_dot], axis=1),
                           np.concatenate([kin.edd[:, None], tr.state_ddot], axis=1),
-                          tr.beta, tr.gamma, error, tr.integrator)
+                          tr.beta, tr.gamma, np.concatenate([zero, tr.error], 1), tr.integrator)
 
     def _newmark(self, progress=None) -> Trajectory:
         """Newmark-β on the banded system of the free nodes."""
@@ -87,16 +85,14 @@ class DirectRun:
         u0, ud0 = self.model.initial_state(self.initial)
         res = newmark_stepwise(kin.time, self.model.system, u0, ud0, beta=s.beta, gamma=s.gamma,
                                progress=progress, solve=banded.solve)
-        error = None
-        if self.time_check:  # the same on every other step: Richardson's time error
-            coarse = newmark_stepwise(kin.time[::2], lambda k: self.model.system(2 * k), u0,
-                                      ud0, beta=s.beta, gamma=s.gamma, solve=banded.solve)
-            error = np.concatenate([0.0 * kin.e[:, None],
-                                    richardson_error(kin.time, res, coarse)], 1)
+        # the same on every other step: the Richardson estimate of the time error
+        coarse = newmark_stepwise(kin.time[::2], lambda k: self.model.system(2 * k), u0, ud0,
+                                  beta=s.beta, gamma=s.gamma, solve=banded.solve)
+        error = richardson_error(kin.time, res, coarse)
         return Trajectory(self.model.full_state(res.q),
                           np.concatenate([kin.ed[:, None], res.q_dot], axis=1),
                           np.concatenate([kin.edd[:, None], res.q_ddot], axis=1),
-                          res.beta, res.gamma, error,
+                          res.beta, res.gamma, np.concatenate([0.0 * kin.e[:, None], error], 1),
                           {"integrator": "newmark", "steps": kin.time.size - 1})
 
     def displacement(self, traj: Trajectory, xi: np.ndarray) -> np.ndarray:
