@@ -51,6 +51,10 @@ def test_auto_hands_the_anchors_to_the_direct_solver_and_is_right(tmp_path):
     story = r.settings["method_choice"]
     assert story.startswith('"auto": direct (modal truncation ') and "16 elements" in story
     assert r.settings["elements"] <= MAX_AUTO_ELEMENTS and r.settings["mesh"] == "graded"
+    # the modes note speaks of this answer (the projection), not of the modal run replaced
+    projected = '"auto": 20 (the true modes a direct field is projected on)'
+    assert r.settings["modes_choice"] == projected
+    assert r.settings["method_asked"] == "auto"
     fine = hs.simulate(case, method="direct", elements=48, rtol=1e-6, progress=False)
     keep = judged(r.time, r.kin.l, case.hoist.L)
     scale = np.abs(fine.mass_displacement).max()
@@ -109,3 +113,36 @@ def test_auto_keeps_the_modal_answer_when_the_direct_one_is_no_better(tmp_path):
     r1 = hs.simulate(_anchor(tmp_path), elements=1, progress=False)
     assert r1.settings["method"] == "modal"
     assert "direct on 1 elements: not estimated" in r1.settings["method_choice"]
+
+
+def test_report_of_a_handed_over_run_keeps_the_users_modal_options(tmp_path):
+    """`report` runs the reverse direction of the clearance check with the method as asked:
+    a hand-over of the first run must not turn the user's modal options (basis = "amm")
+    into errors of the direct solver, and the reverse run may choose its own solver."""
+    case = tmp_path / "c.toml"
+    case.write_text(ANCHOR_TOML.replace("l_start = 330.0", "l_start = 375.0")
+                    + '[solver]\nbasis = "amm"\n[shaft]\nclearance_x = 0.30\n')
+    res = CliRunner().invoke(main, ["report", str(case), "--out", str(tmp_path / "rep")])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "rep" / "clearance.csv").exists()
+
+
+def test_budget_of_auto_counts_the_modal_run_and_two_direct_runs(tmp_path):
+    """While "auto" hands over it holds its modal run and two direct ones (the run before and
+    the next, up to MAX_AUTO_ELEMENTS): over the budget, the refusal names `solver.method`."""
+    import dataclasses
+
+    from hoistsim.app.budget import check_run
+
+    case = _anchor(tmp_path)
+    s = case.solver
+    modal = check_run(case, dataclasses.replace(s, method="modal"), {}, 1e15)
+    direct = check_run(case, dataclasses.replace(s, method="direct",
+                                                 elements=MAX_AUTO_ELEMENTS), {}, 1e15)
+    need = check_run(case, s, {}, 1e15)
+    assert need == pytest.approx(modal + 2 * direct)
+    with pytest.raises(hs.ParameterError, match=r"`solver.method` = \"auto\" makes this run"):
+        check_run(case, s, {}, 0.99 * need)
+    given = case.replace(solver=s.replace(modes=20))  # no hand-over possible: modal alone
+    assert check_run(given, given.solver, {}, 1e15) == pytest.approx(
+        check_run(given, dataclasses.replace(given.solver, method="modal"), {}, 1e15))

@@ -196,7 +196,8 @@ def test_interrupt_that_python_swallows_still_interrupts(tmp_path, monkeypatch):
     monkeypatch.setattr(sim, "collocation_trajectory", swallowed)
     case = tmp_path / "c.toml"
     case.write_text(PAPER_TOML.read_text().replace("dt = 0.01", "dt = 0.01\nt_end = 2.0"))
-    r = CliRunner().invoke(main, ["simulate", str(case), "--out", str(tmp_path / "r.nc")])
+    out = tmp_path / "new" / "sub" / "r.nc"  # the parents it would create go too
+    r = CliRunner().invoke(main, ["simulate", str(case), "--out", str(out)])
     assert r.exit_code == 130 and "interrupted; no output file was written" in r.stderr
     assert "Traceback" not in r.output and "Exception ignored" not in r.output
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml"]

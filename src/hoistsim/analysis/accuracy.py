@@ -135,7 +135,7 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
                               for e in (Y_error, Y_truncation))
     keep = judged(time, length, hoist.L) & resolved(time, length, hoist)
     balance = quad = None
-    if energy is not None:
+    if energy is not None and keep.any():  # none resolved: a conveyance pinned all along
         res = np.abs(energy.balance_residual[keep])
         q = energy.quadrature_error[keep]
         balance, quad = float(np.max(res)), float(np.max(q))

@@ -120,6 +120,7 @@ def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, ask
     axes = solve("direct", s, True)
     est = _estimate(hoist, axes)
     story = [f"modal truncation {modal:.2g} over rtol", f"direct on {e} elements: {_said(est)}"]
+    best = (axes, s, est)
     while (not fixed and est is not None and est > rtol
            and math.ceil(1.5 * e) <= MAX_AUTO_ELEMENTS):
         m, e = e, math.ceil(1.5 * e)
@@ -127,6 +128,9 @@ def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, ask
         nxt = _against(axes, solve("direct", s_next, False), e, m)
         axes, s, est = nxt, s_next, _estimate(hoist, nxt)
         story.append(f"{e}: {_said(est)}")
+        if best[2] is None or (est is not None and est < best[2]):
+            best = (axes, s, est)
+    axes, s, est = best  # the direct run with the smallest estimate
     if est is None or est > modal:  # the direct solver did no better: keep the modal
         return first, "modal", settings, '"auto": modal (' + "; ".join(story) + ")"
     return axes, "direct", s, '"auto": direct (' + "; ".join(story) + ")"

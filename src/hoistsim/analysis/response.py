@@ -9,7 +9,6 @@ solver's own energy terms — that converts itself to an ``xarray.Dataset``.
 from __future__ import annotations
 
 import dataclasses
-import sys
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -28,6 +27,7 @@ from .auto_method import choose_method
 from .auto_modes import choose_modes
 from .case import Case
 from .energy import EnergyHistory, add_energies, energy_history
+from .progress import progress_bar
 from .resonance import Crossing, resonance_crossings
 from .sanity import check_finite, check_pulses
 from .variables import ENERGY_VARIABLES, dataset
@@ -219,22 +219,6 @@ class SimulationResult:
         return draw(self, path=path, ax=ax)
 
 
-def _progress_bar(total: int, enabled: bool | None, desc: str):
-    """A tqdm bar on a terminal (stderr), nothing when piped; returns ``(update, close)``."""
-    if enabled is None:
-        enabled = sys.stderr.isatty()
-    if not enabled:
-        return None, lambda: None
-    from tqdm import tqdm
-
-    bar = tqdm(total=total, desc=desc, unit="step", file=sys.stderr, leave=False)
-
-    def update(n_done: int) -> None:
-        bar.update(n_done - bar.n)
-
-    return update, bar.close
-
-
 def simulate(
     case: Case,
     *,
@@ -307,7 +291,11 @@ def simulate(
         (x, y), name, settings, method_note = choose_method(case.hoist, settings, (x, y),
                                                             auto, run_with, asked)
         case = case.replace(solver=settings)
-    return _result(case, settings, name, *x, y, modes_note=note, method_note=method_note)
+        if name == "direct" and auto:  # the modal run's story is not this answer's
+            note = f'"auto": {settings.modes} (the true modes a direct field is projected on)'
+
+    return _result(case, settings, name, *x, y, modes_note=note, method_note=method_note,
+                   asked=asked.method)
 
 
 def _solve(case, settings, solver, time, loads, progress, estimate=True):
@@ -330,7 +318,7 @@ def _solve_axis(case, settings, solver, time, prescribed, initial, progress, wha
     case.hoist.check_length("motion length", kin.l)
     case.hoist.check_acceleration("motion acceleration", kin.a)
     model = solver.build(case.hoist, kin, settings, initial, prescribed, estimate)
-    update, close = _progress_bar(model.n_work, progress, f"hoistsim {solver.name}{what}")
+    update, close = progress_bar(model.n_work, progress, f"hoistsim {solver.name}{what}")
     try:
         traj = model.integrate(progress=update)
     finally:
@@ -338,7 +326,8 @@ def _solve_axis(case, settings, solver, time, prescribed, initial, progress, wha
     return kin, model, traj
 
 
-def _axis_answer(case, settings, kin, model, traj, modes_note="", name="modal"):
+def _axis_answer(case, settings, kin, model, traj, modes_note="", name="modal",
+                 method_note=""):
     """Y, its time-error estimate, the energy and the self-check of one axis."""
     terms = model.energy_terms(traj)
     energy = energy_history(case.hoist, kin, terms) if terms is not None else None
@@ -349,23 +338,28 @@ def _axis_answer(case, settings, kin, model, traj, modes_note="", name="modal"):
         Y_error = np.abs(model.mass_displacement(Trajectory(e, e, e, traj.beta, traj.gamma)))
     refine = (f"raise `solver.elements` (now {model.description['elements']})"
               if name == "direct" else None)
+    if name == "modal" and "direct on" in method_note:  # the direct solver did no better
+        refine = f"raise `solver.modes` (now {modes_note or settings.modes}); see " \
+                 "solver_method_choice for the direct runs tried"
     accuracy = assess(kin.time, kin.l, case.hoist, Y, Y_error, traj.truncation, energy,
                       settings, modes_note, refine)
     return Y, Y_error, energy, accuracy
 
 
 def _result(case: Case, settings, name: str, kin: Kinematics, model, traj,
-            y=None, modes_note: str = "", method_note: str = "") -> SimulationResult:
+            y=None, modes_note: str = "", method_note: str = "",
+            asked: str | None = None) -> SimulationResult:
     """The frozen result of a finished integration, with its energy and self-check."""
     time = kin.time
     q, q_dot, phi = model.orders(traj)
     above = np.asarray(case.output.above_mass, dtype=float)
     depths = np.asarray(case.output.depths, dtype=float)
     Y, Y_error, energy, accuracy = _axis_answer(case, settings, kin, model, traj, modes_note,
-                                                name)
+                                                name, method_note)
     Y_y, forces = None, np.stack([kin.F, np.zeros_like(kin.F)], axis=1)
     if y is not None:
-        Y_y, _, energy_y, accuracy_y = _axis_answer(case, settings, *y, modes_note, name)
+        Y_y, _, energy_y, accuracy_y = _axis_answer(case, settings, *y, modes_note, name,
+                                                    method_note)
         forces[:, 1] = y[0].F
         energy = add_energies(energy, energy_y)
         accuracy = merge_accuracy(accuracy, accuracy_y)
@@ -373,7 +367,8 @@ def _result(case: Case, settings, name: str, kin: Kinematics, model, traj,
     description = {"method": name, "modes": settings.modes, "dt": settings.dt,
                    "t_end": float(time[-1]), "beta": traj.beta, "gamma": traj.gamma,
                    "modes_choice": modes_note or "given",
-                   "method_choice": method_note or "given", "initial": case.initial.kind,
+                   "method_choice": method_note or "given", "method_asked": asked or name,
+                   "initial": case.initial.kind,
                    "field_points": case.output.field_points,
                    **model.description, **traj.integrator}
     return SimulationResult(

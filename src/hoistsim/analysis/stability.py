@@ -136,7 +136,8 @@ def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
     case : Case
     amplitude : float
         Initial amplitude A of ``y(x,0) = A sin(πx/l(0))`` [m] (the paper: 0.01 m).
-    method : {"modal", "direct"}, optional
+    method : {"auto", "modal", "direct"}, optional
+        Overrides ``solver.method`` (default "auto": each direction chooses its solver).
     **solver
         Passed to :func:`hoistsim.simulate` (``modes``, ``dt``, ...).
     """

@@ -178,8 +178,9 @@ def _solver_build(settings) -> tuple[float, str | None, object]:
 def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float:
     """Refuse a ``simulate``/``stability`` run over the budget; returns the estimate.
 
-    ``method = "auto"`` is the larger of its modal run and, when it may hand over, the
-    direct one on the most elements it may grow to."""
+    ``method = "auto"`` holds its modal run while it may hand over, and then two direct
+    runs at once (the one before and the next, up to the most elements it may grow to):
+    the modal run plus twice the largest direct one."""
     if settings.method == "auto":
         import dataclasses
 
@@ -192,7 +193,10 @@ def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float
             direct = dataclasses.replace(settings, method="direct", formulation=None,
                                          basis=None, quadrature=None,
                                          elements=settings.elements or MAX_AUTO_ELEMENTS)
-            need = max(need, check_run(case, direct, names, limit, runs))
+            need += 2.0 * check_run(case, direct, names, limit, runs)
+            if need > limit:
+                _refuse("solver.method", '"auto"', need, limit, 'use method = "modal" or '
+                        '"direct", or a shorter run', "the modal run and two direct runs")
         return need
     n_t = steps(case, settings.dt, names)
     terms = _per_step(case, settings, _sines(case))

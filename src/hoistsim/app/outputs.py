@@ -204,11 +204,15 @@ class Outputs:
         return self
 
     def __exit__(self, exc_type, exc, tb) -> None:
+        ok = exc_type is None
         try:
-            if exc_type is None and self._staging:
+            if ok and self._staging:
                 self._commit()
+        except BaseException:  # the commit failed, or raised an interrupt that was pending
+            ok = False
+            raise
         finally:
-            self._cleanup(ok=exc_type is None)
+            self._cleanup(ok=ok)
 
     def _commit(self) -> None:
         for t in self.targets.values():

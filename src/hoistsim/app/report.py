@@ -321,7 +321,10 @@ def _clearance_section(case, res, out: Path, progress, summary: dict, rows: list
     from ..analysis.clearance import clearance
     from .io import write_csv
 
-    used = case.replace(solver=case.solver.replace(method=res.case.solver.method))
+    # the first run's method as asked: "auto" lets the reverse direction choose its own
+    # solver (a hand-over), exactly as `hoistsim clearance` does
+    asked = res.settings.get("method_asked") or res.case.solver.method
+    used = case.replace(solver=case.solver.replace(method=asked))
     check = clearance(used, progress=progress, first=res)
     cols = check.columns()
     write_csv(out / "clearance.csv", list(cols), list(cols.values()))
