@@ -133,7 +133,7 @@ def test_the_rate_fit_is_clipped_to_the_measured_range():
 def test_an_explicit_quadrature_caps_auto():
     """30 Gauss points integrate (30 − 12)/2 = 9 modes exactly: below the first run's 20, so
     "auto" keeps its first run rather than a larger basis on too few points."""
-    c = _paper(modes="auto", t_end=30.0, rtol=5e-6, quadrature=30)
-    r = hs.simulate(c, progress=False)
+    c = _paper(modes="auto", t_end=30.0, rtol=5e-6, quadrature=30, method="modal")
+    r = hs.simulate(c, progress=False)  # modal: "auto" would hand the run over
     assert r.settings["modes"] == AUTO_MODES
     assert "which stops at 9" in r.settings["modes_choice"]
