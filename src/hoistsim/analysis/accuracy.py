@@ -114,8 +114,24 @@ def relative_error(time, length, hoist, Y, error) -> float:
     return float(np.max(np.abs(error[keep]))) / scale
 
 
+def largest_truncation(hoist, axes) -> float | None:
+    """The largest :func:`relative_error` of the truncation (or discretisation) estimates of
+    a run's axes, each ``(kin, model, trajectory)`` or None; inf where one is not finite,
+    None when a trajectory carries no estimate."""
+    worst = None
+    for kin, model, traj in (a for a in axes if a is not None):
+        if traj.truncation is None:
+            return None
+        e = relative_error(kin.time, kin.l, hoist, model.mass_displacement(traj),
+                           traj.truncation)
+        e = e if np.isfinite(e) else np.inf  # no number to trust
+        worst = e if worst is None else max(worst, e)
+    return worst
+
+
 def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
-           modes_note: str = "", refine: str | None = None) -> Accuracy:
+           modes_note: str = "", refine: str | None = None,
+           kind: str = "truncation") -> Accuracy:
     """The self-check of a run (arrays ``(n_t,)``); raises SolverError on a blow-up.
 
     Parameters
@@ -130,6 +146,8 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
     refine : str, optional
         What to change when the truncation estimate is over ``rtol`` (default: the modes,
         or the direct solver).
+    kind : str
+        What that estimate is: "truncation" (in modes) or "discretisation" (in elements).
     """
     time_error, truncation = (None if e is None else relative_error(time, length, hoist, Y, e)
                               for e in (Y_error, Y_truncation))
@@ -151,7 +169,6 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
     if truncation is not None and truncation > rtol:
         refine = refine or (f"raise `solver.modes` (now {modes_note or settings.modes}) or "
                             "use method = \"direct\"")
-        kind = "discretisation" if refine.startswith("raise `solver.elements`") else "truncation"
         what.append(f"the estimated {kind} error of the conveyance's sway is "
                     f"{truncation:.3g} of its largest value, over `solver.rtol` = {rtol:g}; "
                     f"{refine}")

@@ -25,25 +25,12 @@ import dataclasses
 import math
 from collections.abc import Callable
 
-from .accuracy import relative_error
+from .accuracy import largest_truncation as _estimate
 
 __all__ = ["choose_method", "direct_settings", "MAX_AUTO_ELEMENTS"]
 
 #: the most elements ``method = "auto"`` grows the direct solver to (16 → 24 → 36)
 MAX_AUTO_ELEMENTS = 36
-
-
-def _estimate(hoist, axes) -> float | None:
-    """The largest relative truncation (or discretisation) estimate of a run's axes."""
-    worst = None
-    for kin, model, traj in (a for a in axes if a is not None):
-        if traj.truncation is None:
-            return None
-        e = relative_error(kin.time, kin.l, hoist, model.mass_displacement(traj),
-                           traj.truncation)
-        e = e if math.isfinite(e) else math.inf  # no number to trust
-        worst = e if worst is None else max(worst, e)
-    return worst
 
 
 def _said(est: float | None) -> str:

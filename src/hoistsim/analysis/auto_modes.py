@@ -28,7 +28,7 @@ from collections.abc import Callable
 from dataclasses import replace
 
 from ..solvers.settings import MAX_AUTO_MODES
-from .accuracy import relative_error
+from .accuracy import largest_truncation
 
 __all__ = ["choose_modes", "SLOW_RATE", "FAST_RATE", "fitted_rate"]
 
@@ -38,17 +38,13 @@ SLOW_RATE, FAST_RATE = 2.0, 4.0
 
 def _difference(hoist, axes) -> float | None:
     """``max|Y_n − Y_m| / max|Y|`` of a run's axes, from their truncation estimates (None
-    when the solver gives none)."""
-    worst = 0.0
-    for kin, model, traj in (a for a in axes if a is not None):
-        if traj.truncation is None or traj.truncation_rate is None:
-            return None
-        n, m = traj.truncation_sizes
-        factor = (n / m) ** traj.truncation_rate - 1.0
-        Y = model.mass_displacement(traj)
-        worst = max(worst, factor * relative_error(kin.time, kin.l, hoist, Y,
-                                                   traj.truncation))
-    return worst
+    when the solver gives none; the axes share their sizes and rate)."""
+    estimate = largest_truncation(hoist, axes)
+    if estimate is None:
+        return None
+    n, m = next(a[2].truncation_sizes for a in axes if a is not None)
+    rate = next(a[2].truncation_rate for a in axes if a is not None)
+    return None if rate is None else estimate * ((n / m) ** rate - 1.0)
 
 
 def fitted_rate(m0: int, n0: int, d0: float, m1: int, n1: int, d1: float) -> float:

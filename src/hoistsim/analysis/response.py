@@ -285,17 +285,22 @@ def simulate(
                                               lambda s: run_with("modal", s))
         case = case.replace(solver=settings)
     elif auto:
-        note = f'"auto": {settings.modes} (the true modes a {solver.name} field is projected on)'
+        note = _projected(settings.modes, solver.name)
     name, method_note = solver.name, ""
     if method_auto:  # docs/theory.md §11.3
         (x, y), name, settings, method_note = choose_method(case.hoist, settings, (x, y),
                                                             auto, run_with, asked)
         case = case.replace(solver=settings)
         if name == "direct" and auto:  # the modal run's story is not this answer's
-            note = f'"auto": {settings.modes} (the true modes a direct field is projected on)'
+            note = _projected(settings.modes, name)
 
     return _result(case, settings, name, *x, y, modes_note=note, method_note=method_note,
                    asked=asked.method)
+
+
+def _projected(n: int, name: str) -> str:
+    """``solver_modes_choice`` of a field that is projected on the true modes."""
+    return f'"auto": {n} (the true modes a {name} field is projected on)'
 
 
 def _solve(case, settings, solver, time, loads, progress, estimate=True):
@@ -342,7 +347,8 @@ def _axis_answer(case, settings, kin, model, traj, modes_note="", name="modal",
         refine = f"raise `solver.modes` (now {modes_note or settings.modes}); see " \
                  "solver_method_choice for the direct runs tried"
     accuracy = assess(kin.time, kin.l, case.hoist, Y, Y_error, traj.truncation, energy,
-                      settings, modes_note, refine)
+                      settings, modes_note, refine,
+                      "discretisation" if name == "direct" else "truncation")
     return Y, Y_error, energy, accuracy
 
 

@@ -21,6 +21,7 @@ key or option that makes the problem large, the estimate and the fix (exit 2).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 
@@ -182,8 +183,6 @@ def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float
     runs at once (the one before and the next, up to the most elements it may grow to):
     the modal run plus twice the largest direct one."""
     if settings.method == "auto":
-        import dataclasses
-
         from ..analysis.auto_method import MAX_AUTO_ELEMENTS
 
         modal = dataclasses.replace(settings, method="modal", elements=None, order=None,

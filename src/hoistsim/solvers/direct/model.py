@@ -26,7 +26,10 @@ from ...model.kinematics import Kinematics
 from ..integrators.banded import Banded, BandedStack
 from .mesh import SpectralMesh, graded_boundaries
 
-__all__ = ["DirectModel", "grading_ratio", "GRADING_FLOOR"]
+__all__ = ["DirectModel", "grading_ratio", "GRADING_FLOOR", "BLOCK"]
+
+#: grid times assembled together for :meth:`DirectModel.system`
+BLOCK = 256
 
 #: the least grading ratio of ``mesh = "graded"``, whatever the hoist: the short waves the
 #: conveyance radiates as its guide spring stiffens near the anchors (docs/theory.md §8.1)
@@ -72,15 +75,9 @@ class DirectModel:
         p = self.mesh.order
         f = slice(1, None)  # free nodes; node 0 is driven by e(t)
         self._free = {k: Banded.from_dense(v[f, f], p) for k, v in m.items()}
-        self._top = {k: v[f, 0] for k, v in m.items()}
-        # 2 ke, capped where the guides pin the conveyance (l = L)
-        self._spring = 1.0 / hoist.pin_compliance(kin.l)
+        self._block = (-1, None)  # the grid times whose matrices system(k) holds
 
     # ------------------------------------------------------------------
-    def coefficients(self, k: int) -> dict[str, float]:
-        """The scalar coefficients of the constant matrices at time index ``k``."""
-        return _coefficients(self.hoist, self.kin.l[k], self.kin.v[k], self.kin.a[k])
-
     def banded_system(self, kin: Kinematics):
         """M, C, K (:class:`~hoistsim.solvers.integrators.banded.BandedStack`, ``k`` banded
         matrices) and F ``(k, n)`` on the free nodes at the times of ``kin`` (any times: for
@@ -118,24 +115,15 @@ class DirectModel:
         return F
 
     def system(self, k: int):
-        """Mass, damping, stiffness (banded) and load on the free nodes at time index ``k``."""
-        c = self.coefficients(k)
-        fr, tp = self._free, self._top
-        last = self.n_dof - 2
-        M = (c["mass_P0"] * fr["P0"]).add_to_diagonal(last, self.hoist.end_mass)
-        C = c["damp"] * fr["skew"]
-        K = (c["K_P1"] * fr["P1"] + c["K_P2"] * fr["P2"] + c["K_D0"] * fr["D0"]
-             + c["K_D1"] * fr["D1"]).add_to_diagonal(last, self._spring[k])
-        kin = self.kin
-        m_top = c["mass_P0"] * tp["P0"]
-        c_top = c["damp"] * tp["skew"]
-        k_top = (c["K_P1"] * tp["P1"] + c["K_P2"] * tp["P2"] + c["K_D0"] * tp["D0"]
-                 + c["K_D1"] * tp["D1"])
-        F = -(m_top * kin.edd[k] + c_top * kin.ed[k] + k_top * kin.e[k])
-        if kin.f[k] != 0.0 or kin.F[k] != 0.0:  # docs/loads.md (3.2): l f P0 𝟙 + F at node N
-            F = F + (kin.l[k] * kin.f[k]) * self._p0_one[1:]
-            F[last] += kin.F[k]
-        return M, C, K, F
+        """Mass, damping, stiffness (:class:`Banded`) and load on the free nodes at time
+        index ``k`` of the run's grid: one row of :meth:`banded_system`, assembled for a
+        block of :data:`BLOCK` grid times at once (a step-by-step integrator asks in order)."""
+        start = k - k % BLOCK
+        if self._block[0] != start:
+            self._block = (start, self.banded_system(self.kin[start:start + BLOCK]))
+        M, C, K, F = self._block[1]
+        i, p = k - start, self.mesh.order
+        return Banded(M.ab[i], p), Banded(C.ab[i], p), Banded(K.ab[i], p), F[i]
 
     def top_force(self, u: np.ndarray, ud: np.ndarray, udd: np.ndarray) -> np.ndarray:
         """``T1(0) y_x(0)`` [N], the rope's pull on the head sheave, from the residual of the

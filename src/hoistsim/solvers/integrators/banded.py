@@ -34,12 +34,7 @@ class Banded:
         return cls(ab, p)
 
     def todense(self) -> np.ndarray:
-        n, p = self.ab.shape[1], self.p
-        A = np.zeros((n, n))
-        for d in range(-p, p + 1):
-            i = np.arange(max(0, d), min(n, n + d))
-            A[i, i - d] = self.ab[p + d, i - d]
-        return A
+        return BandedStack(self.ab, self.p).todense()
 
     def __add__(self, other: Banded) -> Banded:
         return Banded(self.ab + other.ab, self.p)
