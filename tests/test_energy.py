@@ -190,3 +190,26 @@ def test_the_quadrature_error_estimate_bounds_the_balance_of_an_exact_rate():
         assert res <= e.quadrature_error.max() <= 2.0 * res
         residuals.append(res)
     assert residuals[0] / residuals[1] > 7.0 and residuals[1] / residuals[2] > 7.0
+
+
+@pytest.mark.parametrize("basis", ["true", "amm"])
+def test_contracted_field_equals_the_formed_derivatives(basis):
+    """The energy's field (U q̇ + DU q, U_x q, U q̈ + 2 DU q̇ + D²U q) contracted before the
+    derivatives are formed equals the sums over the formed D U/Dt, D²U/Dt² of the matrices."""
+    from hoistsim.model.kinematics import Prescribed
+    from hoistsim.model.modes import gauss_legendre
+    from hoistsim.solvers.modal.basis import _WeakForm
+    from hoistsim.solvers.modal.solver import make_basis
+
+    case = hs.load_case(PAPER_TOML)
+    t = np.linspace(0.0, 73.0, 37)
+    kin = Prescribed(case.motion, case.excitation, ())(t)
+    b = make_basis(case.hoist, 12, None, basis)
+    theta = b.phases(kin)
+    xi = np.concatenate([[0.0], gauss_legendre(30)[0], [1.0]])
+    rng = np.random.default_rng(5)
+    q, qd, qdd = (rng.standard_normal((t.size, 12)) for _ in range(3))
+    got = b.field(kin, xi, theta, q, qd, qdd)
+    ref = _WeakForm.field(b, kin, xi, theta, q, qd, qdd)
+    for g, r in zip(got, ref, strict=True):
+        assert np.allclose(g, r, rtol=1e-11, atol=1e-11 * np.abs(r).max())

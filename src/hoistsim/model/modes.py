@@ -19,6 +19,7 @@ projection on them (:meth:`TrueModes.project`).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import replace
 
 import numpy as np
@@ -26,15 +27,20 @@ import numpy as np
 from .hoist import Hoist
 from .jet import Jet
 from .kinematics import Kinematics
+from .phase_table import LengthTable
 from .spectrum import implicit_jet, modified_frequencies, sine_residual
 
 __all__ = ["TrueModes", "gauss_legendre"]
 
 
+@functools.lru_cache(maxsize=64)
 def gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """``n`` Gauss–Legendre nodes ξ and weights on [0, 1]."""
+    """``n`` Gauss–Legendre nodes ξ and weights on [0, 1] (computed once per ``n``, read-only:
+    every matrix evaluation of an integration asks for the same rule)."""
     xi, weights = np.polynomial.legendre.leggauss(n)
-    return 0.5 * (xi + 1.0), 0.5 * weights
+    xi, weights = 0.5 * (xi + 1.0), 0.5 * weights
+    xi.flags.writeable = weights.flags.writeable = False
+    return xi, weights
 
 
 class TrueModes:
@@ -64,15 +70,30 @@ class TrueModes:
 
     def phases(self, kin: Kinematics) -> Jet:
         """θ_i(t) = κ_i l with its first two time derivatives, ``(n_t, n)``."""
+        return self._phases(kin.l, kin.length_jet())
+
+    def _phases(self, l: np.ndarray, length: Jet) -> Jet:
+        """The root solve at lengths ``l (n_t,)``, differentiated along ``length (n_t, 1)``."""
         h = self.modal_hoist
-        omega = modified_frequencies(h, kin.l, self.n)
-        zero = Jet.constant(np.zeros_like(kin.l)[:, None])
-        theta0 = omega * kin.l[:, None] / h.wave_velocity(kin.l[:, None])
+        omega = modified_frequencies(h, l, self.n)
+        zero = Jet.constant(np.zeros_like(l)[:, None])
+        theta0 = omega * l[:, None] / h.wave_velocity(l[:, None])
 
         def residual(th, l, a):
             return sine_residual(h, th, l, a, h.wave_velocity(l, a))
 
-        return implicit_jet(residual, theta0, kin.length_jet(), zero)
+        return implicit_jet(residual, theta0, length, zero)
+
+    def table(self, lo: float, hi: float) -> LengthTable | None:
+        """The phases tabulated on ``[lo, hi]`` [m] (:mod:`hoistsim.model.phase_table`):
+        ``Θ_i(l)``, ``dΘ_i/dl`` and ``d²Θ_i/dl²`` from the root solve at ``v = 1, a = 0``."""
+
+        def solve(l):
+            one = np.ones((l.size, 1))
+            j = self._phases(l, Jet(l[:, None], one, np.zeros_like(one)))
+            return np.stack([j.f, j.f1, j.f2])
+
+        return LengthTable.build(solve, lo, hi)
 
     @staticmethod
     def shape(theta: Jet, xi: np.ndarray) -> np.ndarray:

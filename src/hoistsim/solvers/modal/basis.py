@@ -60,6 +60,28 @@ def _sin_cos(theta: np.ndarray, xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return S, Co
 
 
+def _sine_field(kappa: Jet, xi: np.ndarray, kin: Kinematics, q, qd, qdd):
+    """``U q̇ + DU q``, ``U_x q`` and ``U q̈ + 2 DU q̇ + D²U q`` of ``U = sin(κx)`` at
+    ``x = lξ``, each ``(n_c, n_x)``, for coordinates ``(n_c, n)``.
+
+    The material derivatives are contracted with the coordinates before they are formed:
+    with ``Q = lξ κ̇ + vκ`` and ``P = lξ κ̈ + 2vκ̇ + aκ`` (docs/theory.md §6.2) every term
+    is ``sin`` or ``cos`` times a power of ``lξ`` times a per-mode coefficient, so two
+    batched products replace the eleven full-size arrays of :func:`_sine_values`.
+    """
+    k, kd, kdd = kappa.f, kappa.f1, kappa.f2
+    v, a, l = kin.v[:, None], kin.a[:, None], kin.l[:, None]
+    S, Co = _sin_cos(k * l, xi)
+    on_sin = np.stack([qd, qdd - (v * k) ** 2 * q, v * kd * k * q, kd * kd * q], axis=2)
+    on_cos = np.stack([v * k * q, kd * q, k * q, 2 * v * k * qd + (2 * v * kd + a * k) * q,
+                       2 * kd * qd + kdd * q], axis=2)
+    s, c = S @ on_sin, Co @ on_cos  # (n_c, n_x, 4), (n_c, n_x, 5)
+    X = l * xi[None, :]
+    rate = s[..., 0] + c[..., 0] + X * c[..., 1]
+    acc = s[..., 1] - X * (2.0 * s[..., 2] + X * s[..., 3]) + c[..., 3] + X * c[..., 4]
+    return rate, c[..., 2], acc
+
+
 class _WeakForm:
     """A basis of the consistent formulation: its matrices are those of :mod:`.matrices`."""
 
@@ -68,6 +90,18 @@ class _WeakForm:
     def matrices(self, kin: Kinematics, theta: Jet, xi: np.ndarray, weights: np.ndarray):
         """M, C, K, F of the weak form (docs/theory.md §6) on a chunk of times."""
         return weak_form_matrices(self.hoist, self.evaluate(kin, xi, theta), kin, xi, weights)
+
+    def field(self, kin: Kinematics, xi: np.ndarray, theta: Jet, q, qd, qdd):
+        """The modal part of the rope's field at relative positions ``xi (n_x,)``:
+        ``Σ U_i q̇_i + DU_i q_i``, ``Σ U_i,x q_i`` and ``Σ U_i q̈_i + 2 DU_i q̇_i + D²U_i q_i``
+        ``(n_c, n_x)`` [m/s, 1, m/s²], with ``U_i(l)`` and ``dU_i(l)/dt`` ``(n_c, n)``."""
+        b = self.evaluate(kin, xi, theta)
+
+        def dot(A, x):
+            return np.einsum("tqn,tn->tq", A, x)
+
+        return (dot(b.U, qd) + dot(b.DU, q), dot(b.Ux, q),
+                dot(b.U, qdd) + 2.0 * dot(b.DU, qd) + dot(b.DDU, q), b.phi, b.dphi)
 
 
 class TrueModeBasis(_WeakForm):
@@ -97,9 +131,18 @@ class TrueModeBasis(_WeakForm):
         """θ_i(t) = κ_i l with its time derivatives, ``(n_t, n)``."""
         return self.modes.phases(kin)
 
+    def phase_table(self, lo: float, hi: float):
+        """The phases tabulated on ``[lo, hi]`` [m] (:meth:`TrueModes.table`), or None."""
+        return self.modes.table(lo, hi)
+
     def shape(self, theta: Jet, xi: np.ndarray, kin: Kinematics | None = None) -> np.ndarray:
         """``U_i`` at relative positions ``xi (n_c, n_x)``: ``(n_c, n_x, n)``."""
         return self.modes.shape(theta, xi)
+
+    def field(self, kin: Kinematics, xi: np.ndarray, theta: Jet, q, qd, qdd):
+        """As :meth:`_WeakForm.field`, contracted before the derivatives are formed."""
+        phi = theta.sin()
+        return (*_sine_field(theta / kin.length_jet(), xi, kin, q, qd, qdd), phi.f, phi.f1)
 
     def evaluate(self, kin: Kinematics, xi: np.ndarray, theta: Jet) -> BasisValues:
         h = self.modal_hoist
@@ -144,6 +187,20 @@ class AssumedModeBasis(_WeakForm):
     def shape(self, theta: Jet, xi: np.ndarray, kin: Kinematics | None = None) -> np.ndarray:
         """``U_i`` at relative positions ``xi (n_c, n_x)``: ``(n_c, n_x, n)``."""
         return np.concatenate([xi[:, :, None], np.sin(theta.f[:, None, :] * xi[:, :, None])], 2)
+
+    def field(self, kin: Kinematics, xi: np.ndarray, theta: Jet, q, qd, qdd):
+        """As :meth:`_WeakForm.field`: the sines contracted before their derivatives are
+        formed, plus the linear shape ``ξ`` (its material rates as in :meth:`evaluate`)."""
+        rate, slope, acc = _sine_field(theta / kin.length_jet(), xi, kin, q[:, 1:], qd[:, 1:],
+                                       qdd[:, 1:])
+        l, v, a = kin.l[:, None], kin.v[:, None], kin.a[:, None]
+        x, one_m = xi[None, :], 1.0 - xi[None, :]
+        d1, d2 = v / l * one_m, one_m * (a / l - 2.0 * v * v / l**2)
+        c0, cd, cdd = q[:, :1], qd[:, :1], qdd[:, :1]
+        phi = np.zeros_like(q)
+        phi[:, 0] = 1.0
+        return (rate + x * cd + d1 * c0, slope + c0 / l,
+                acc + x * cdd + 2.0 * d1 * cd + d2 * c0, phi, np.zeros_like(q))
 
     def evaluate(self, kin: Kinematics, xi: np.ndarray, theta: Jet) -> BasisValues:
         h = self.hoist

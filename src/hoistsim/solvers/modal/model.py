@@ -47,12 +47,17 @@ class GalerkinModel:
         Gauss–Legendre points along the rope; default ``2 n + 12``, which integrates
         the products of two of the first n modes to round-off (20 modes: 4e-13 relative
         change of max|Y| against 96 points).
+    phases : Jet, optional
+        The basis's phases on the grid when they are known already (a tabulated root
+        solve, :mod:`hoistsim.model.phase_table`); default: ``basis.phases(kin)``.
     """
 
-    def __init__(self, hoist: Hoist, kin: Kinematics, basis, quadrature: int | None = None):
+    def __init__(self, hoist: Hoist, kin: Kinematics, basis, quadrature: int | None = None,
+                 phases: Jet | None = None):
         self.hoist, self.kin, self.basis, self.n = hoist, kin, basis, basis.n
         self.xi, self.weights = gauss_legendre(quadrature or 2 * self.n + 12)
-        self.phases = basis.phases(kin)  # the root solves, once for the whole grid
+        # the root solves, once for the whole grid
+        self.phases = basis.phases(kin) if phases is None else phases
 
     def assemble(self, chunk: int = 128, progress=None):
         """M, C, K ``(n_t, n, n)`` and F ``(n_t, n)`` on the whole grid."""

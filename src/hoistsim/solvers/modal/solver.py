@@ -25,7 +25,9 @@ __all__ = ["ModalSolver", "ModalModel", "SOLVER", "make_basis", "galerkin_model"
 
 #: ``solver.basis`` -> the basis of the consistent formulation
 BASES = {"true": TrueModeBasis, "amm": AssumedModeBasis}
-#: points of the Gauss rule on which the energy of the field is integrated
+#: the fewest points of the Gauss rule on which the energy of the field is integrated (the
+#: model's own 2n + 12 when that is more: more than 26 modes).  Fewer would do mid-shaft
+#: (20 modes, 52 points: 1e-9 of max E) but not at the anchors (1.7e-3 at l = L)
 ENERGY_QUADRATURE = 64
 #: the algebraic rate n^-p of the truncation error of Y in the number of modes, as measured
 #: near the guide anchors (paper's case: 20 → 30 → 45 modes give 7.7e-3, 3.4e-3, 1.2e-3)
@@ -45,6 +47,13 @@ def galerkin_model(hoist: Hoist, kin: Kinematics, n: int, *, formulation: str | 
     return GalerkinModel(hoist, kin, make_basis(hoist, n, formulation, basis), quadrature)
 
 
+def _phase_table(basis, kin: Kinematics):
+    """The true modes' phases tabulated over the run's lengths (docs/theory.md §6.6); None
+    for a basis without a root solve, or when the table cannot meet its tolerance."""
+    make = getattr(basis, "phase_table", None)
+    return make(float(kin.l.min()), float(kin.l.max())) if make else None
+
+
 class ModalModel:
     """The Galerkin discretisation of one run, integrated by Newmark-β.
 
@@ -60,10 +69,12 @@ class ModalModel:
                  prescribed=None, estimate: bool = True) -> None:
         self.hoist, self.kin, self.settings, self.initial = hoist, kin, settings, initial
         self.prescribed, self.estimate = prescribed, estimate
-        self.galerkin = galerkin_model(hoist, kin, settings.n_modes,
-                                       formulation=settings.formulation, basis=settings.basis,
-                                       quadrature=settings.quadrature)
-        basis = self.galerkin.basis
+        basis = make_basis(hoist, settings.n_modes, settings.formulation, settings.basis)
+        # the error-controlled integrator evaluates the modes at thousands of stage times:
+        # their phases are tabulated once (Newmark keeps the root solve on its grid)
+        self._table = _phase_table(basis, kin) if settings.integrator == "auto" else None
+        self.galerkin = GalerkinModel(hoist, kin, basis, settings.quadrature,
+                                      self._phases(kin))
         self.printed = isinstance(basis, PrintedModeBasis)
         if self.printed and kin.loaded:
             raise ParameterError("lateral loads need the consistent formulation (the printed "
@@ -100,13 +111,24 @@ class ModalModel:
         return np.abs(diff) / ((n / m) ** TRUNCATION_RATE - 1.0)
 
     def system(self, t: np.ndarray):
-        """M, C, K ``(k, n, n)`` and F ``(k, n)`` at any times ``t (k,)`` [s]."""
+        """M, C, K ``(k, n, n)`` and F ``(k, n)`` at any times ``t (k,)`` [s].
+
+        The phases come from the table of the run's lengths (:meth:`_phase_table`) when
+        the basis has one and ``t`` stays on it, else from the root solve."""
         order = np.argsort(t)
-        g = GalerkinModel(self.hoist, self.prescribed(t[order]), self.galerkin.basis,
-                          self.settings.quadrature)
+        kin = self.prescribed(t[order])
+        g = GalerkinModel(self.hoist, kin, self.galerkin.basis, self.settings.quadrature,
+                          self._phases(kin))
         back = np.empty_like(order)
         back[order] = np.arange(order.size)
         return tuple(x[back] for x in g.matrices(slice(None)))
+
+    def _phases(self, kin: Kinematics) -> Jet | None:
+        """The basis's phases along ``kin`` from the table, or None (the root solve) when
+        there is no table or ``kin`` leaves it."""
+        if self._table is None or not self._table.covers(kin.l):
+            return None
+        return self._table.jet(kin.length_jet())
 
     def _collocation(self, progress=None) -> Trajectory:
         """Radau IIA with error control, dense output on the grid."""
@@ -188,11 +210,12 @@ class ModalModel:
 
     def energy_terms(self, traj: Trajectory) -> EnergyTerms | None:
         """Dy/Dt, y_x and the pull at the head sheave of the Galerkin field, integrated with
-        a 64-point Gauss rule (None for the printed formulation, which has no consistent
+        a Gauss rule of :data:`ENERGY_QUADRATURE` points, or the model's own ``2n + 12``
+        when that is more (None for the printed formulation, which has no consistent
         energy: its field does not satisfy the conveyance equation)."""
         if self.printed:
             return None
-        xi, weights = gauss_legendre(ENERGY_QUADRATURE)
+        xi, weights = gauss_legendre(max(ENERGY_QUADRATURE, self.galerkin.xi.size))
         V, yx, F0, yxl, Y, Ydot = _modal_field(self, traj, xi, weights)
         h, kin = self.hoist, self.kin
         T = h.tension(kin.l[:, None] * xi[None, :], kin.l[:, None], kin.a[:, None])
@@ -219,18 +242,17 @@ def _modal_field(model: ModalModel, traj: Trajectory, xi: np.ndarray, weights: n
         sl = slice(s, min(s + 256, nt))
         k = kin[sl]
         theta = Jet(g.phases.f[sl], g.phases.f1[sl], g.phases.f2[sl])
-        b = g.basis.evaluate(k, nodes, theta)
         qs, qds = q[sl], qd[sl]
+        rate, slope, modal_acc, phi, dphi = g.basis.field(k, nodes, theta, qs, qds, qdd[sl])
         Dh = one_m * (k.ed - k.e * k.v / k.l)[:, None]  # D h/Dt of the lift
-        V[sl] = Dh + np.einsum("tqn,tn->tq", b.U, qds) + np.einsum("tqn,tn->tq", b.DU, qs)
-        yx[sl] = -(k.e / k.l)[:, None] + np.einsum("tqn,tn->tq", b.Ux, qs)
-        Y[sl] = np.einsum("tn,tn->t", b.phi, qs)
-        Ydot[sl] = np.einsum("tn,tn->t", b.phi, qds) + np.einsum("tn,tn->t", b.dphi, qs)
+        V[sl] = Dh + rate
+        yx[sl] = -(k.e / k.l)[:, None] + slope
+        Y[sl] = np.einsum("tn,tn->t", phi, qs)
+        Ydot[sl] = np.einsum("tn,tn->t", phi, qds) + np.einsum("tn,tn->t", dphi, qs)
         # the weak form tested with φ = 1 − ξ (φ(0) = 1, φ(l) = 0):
         #   T1(0) y_x(0) = −∫ ρ1 φ D²y/Dt² dx + (1/l) ∫ T1 y_x dx
         chi = k.edd - 2.0 * k.v * k.ed / k.l - k.a * k.e / k.l + 2.0 * k.v**2 * k.e / k.l**2
-        acc = (one_m * chi[:, None] + np.einsum("tqn,tn->tq", b.U, qdd[sl])
-               + 2.0 * np.einsum("tqn,tn->tq", b.DU, qds) + np.einsum("tqn,tn->tq", b.DDU, qs))
+        acc = one_m * chi[:, None] + modal_acc
         T = h.tension(k.l[:, None] * nodes[None, :], k.l[:, None], k.a[:, None])
         W = k.l[:, None] * w_all[None, :]
         #   + ∫ f (1 − x/l) dx = f l/2 for the uniform rope load (docs/loads.md §3)
