@@ -97,3 +97,46 @@ integrator = "newmark"
 def test_the_energy_balance_closes_for_a_resolved_run(runs):
     a = runs["auto"]
     assert a.accuracy.energy_balance < 1e-3  # 10 x rtol; measured 1.75e-4
+
+
+@pytest.mark.parametrize("method", ["auto", "modal", "direct"])
+def test_a_conveyance_held_at_the_anchors_is_not_a_blow_up(method, tmp_path):
+    """Standing at l = L the guides pin the conveyance: Y is round-off (1e-11 m).  Its errors
+    are judged against what counts as zero (atol), not against max|Y| ~ 0: no warning, no
+    'blow-up', and method = auto keeps the modal answer."""
+    case = tmp_path / "held.toml"
+    case.write_text(
+        "[system]\nrho1 = 1.8\nrho2 = 1.0\nm1 = 530.0\nL = 395.0\nT0 = 3.0e4\n"
+        "[motion]\nprofile = \"stationary\"\nl_start = 395.0\nduration = 3.0\n"
+        "[excitation]\nkind = \"sine\"\namplitude = 0.02\nfrequency = 3.141592653589793\n")
+    r = CliRunner().invoke(main, ["simulate", str(case), "--out", str(tmp_path / "h.nc"),
+                                  "--method", method])
+    assert r.exit_code == 0, r.output
+    assert "warning" not in r.output and "blow-up" not in r.output
+    res = hs.simulate(hs.load_case(case), method=method, progress=False)
+    assert res.accuracy.reliable
+    assert np.abs(res.mass_displacement).max() < 1e-8
+    if method == "auto":
+        assert res.settings["method"] == "modal"
+
+
+def test_errors_are_relative_to_the_larger_of_the_sway_and_what_counts_as_zero():
+    from hoistsim.analysis.accuracy import relative_error, sway_floor
+
+    hoist = hs.Hoist(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4)
+    t, l = np.linspace(0.0, 1.0, 11), np.full(11, 200.0)
+    Y, err = np.full(11, 1e-3), np.full(11, 1e-6)
+    assert relative_error(t, l, hoist, Y, err) == pytest.approx(1e-3)
+    assert relative_error(t, l, hoist, Y, err, floor=1e-2) == pytest.approx(1e-4)
+    assert relative_error(t, l, hoist, Y, err, floor=1e-4) == pytest.approx(1e-3)
+    case = _case()
+    kin = case.time_grid()
+    from hoistsim.model.initial import InitialState
+    from hoistsim.model.kinematics import Prescribed
+
+    k = Prescribed(case.motion, case.excitation, ())(kin)
+    s = case.solver
+    # default: rtol/10 of the 20 mm excitation, divided by rtol: 2 mm
+    assert sway_floor(s, case.hoist, k, InitialState()) == pytest.approx(2e-3)
+    assert sway_floor(s.replace(atol=1e-6), case.hoist, k, InitialState()) == pytest.approx(
+        1e-6 / s.rtol)

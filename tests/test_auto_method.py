@@ -110,6 +110,7 @@ def test_auto_keeps_the_modal_answer_when_the_direct_one_is_no_better(tmp_path):
     r = hs.simulate(_anchor(tmp_path), elements=2, progress=False)
     assert r.settings["method"] == "modal" and not r.accuracy.reliable
     assert "direct on 2 elements: 0.3" in r.settings["method_choice"]
+    assert any("the direct solver on 2 elements did no better" in w for w in r.warnings)
     r1 = hs.simulate(_anchor(tmp_path), elements=1, progress=False)
     assert r1.settings["method"] == "modal"
     assert "direct on 1 elements: not estimated" in r1.settings["method_choice"]

@@ -146,6 +146,13 @@ def test_stability_cli_table(tmp_path):
     assert lines[0].startswith(
         "direction,fraction_energy_rate_negative,energy_start,energy_end,verdict")
     assert [x.split(",")[0] for x in lines[1:]] == ["lowering", "hoisting"]
+    # each direction names the solver behind its verdict and that run's estimated error
+    header = lines[0].split(",")
+    assert header[-3:] == ["reliable", "method", "error_estimate"]
+    for row in lines[1:]:
+        cells = dict(zip(header, row.split(","), strict=True))
+        assert cells["method"] in ("modal", "direct")
+        assert 0.0 <= float(cells["error_estimate"]) < 1.0
     ds = xr.open_dataset(tmp_path / "s.nc")
     assert ds["energy_rate"].dims == ("direction", "time") and ds["energy"].attrs["units"] == "J"
     ds.close()

@@ -33,7 +33,7 @@ def test_table_reproduces_the_root_solve_between_its_nodes(hoist):
     exact = _exact(modes, l, v, a)
     got = table.jet(Jet(l[:, None], v[:, None], a[:, None]))
     # Θ, Θ' and Θ'' to their tolerances at the checked midpoints; between them the error
-    # of Θ'' reaches 10x (m1 = 1 kg, at the anchors), docs/theory.md §6.7
+    # of Θ'' reaches 10x (m1 = 1 kg, at the anchors), docs/theory.md §6.6
     scale = np.abs(table.values).max(axis=(1, 2))
     assert np.max(np.abs(got.f - exact.f)) <= 2 * TOLERANCES[0] * scale[0]
     assert np.max(np.abs(got.f1 - exact.f1) / np.abs(v)[:, None]) <= 5 * TOLERANCES[1] * scale[1]

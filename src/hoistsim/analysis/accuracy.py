@@ -1,11 +1,12 @@
 """How good an answer is: the self-check every run carries.
 
-A run is judged by two independent measures, both relative:
+A run is judged by three independent measures, all relative:
 
 ``time_error``
     the integrator's estimate of the global error of the conveyance's displacement,
-    ``max|ΔY| / max|Y|`` (Newmark-β: Richardson from the same run on every other step;
-    ``auto``: the same run on the bisected steps);
+    ``max|ΔY| / max(max|Y|, atol/rtol)`` (an error within what counts as zero, ``atol``, is
+    within ``rtol`` even where the conveyance hardly moves; Newmark-β: Richardson from the
+    same run on every other step; ``auto``: the same run on the bisected steps);
 ``truncation_error``
     the same for the truncation of the modal basis (the run on 2/3 of the modes);
 ``energy_balance``
@@ -31,9 +32,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SolverError
+from ..model.loads import sway_amplitude
+from ..solvers.stepping import zero_level
 
-__all__ = ["Accuracy", "assess", "merge_accuracy", "relative_error", "END_WINDOW",
-           "ENERGY_FACTOR"]
+__all__ = ["Accuracy", "assess", "merge_accuracy", "relative_error", "sway_floor",
+           "END_WINDOW", "ENERGY_FACTOR"]
 
 #: seconds before the end of a descent to the anchors that the self-check leaves out [s]
 END_WINDOW = 0.1
@@ -107,11 +110,21 @@ def resolved(time: np.ndarray, length: np.ndarray, hoist) -> np.ndarray:
     return 2.0 * omega_c * dt <= 1.0
 
 
-def relative_error(time, length, hoist, Y, error) -> float:
-    """``max|error| / max|Y|`` over the judged samples (:func:`judged`)."""
+def relative_error(time, length, hoist, Y, error, floor: float = 0.0) -> float:
+    """``max|error| / max(max|Y|, floor)`` over the judged samples (:func:`judged`).
+
+    ``floor`` [m] is :func:`sway_floor`: an error within what counts as zero is within
+    ``rtol`` even where the conveyance hardly moves (held at the guide anchors)."""
     keep = judged(time, length, hoist.L)
-    scale = float(np.max(np.abs(Y[keep]))) or 1.0
+    scale = max(float(np.max(np.abs(Y[keep]))), floor) or 1.0
     return float(np.max(np.abs(error[keep]))) / scale
+
+
+def sway_floor(settings, hoist, kin, initial) -> float:
+    """The least scale [m] errors of Y are judged against: what counts as zero in the sway
+    (``solver.atol``, by default rtol/10 of the excitation, initial or load amplitude)
+    divided by ``rtol``, so that an error of ``atol`` is an error of ``rtol``."""
+    return zero_level(settings, sway_amplitude(hoist, kin, initial)) / settings.rtol
 
 
 def largest_truncation(hoist, axes) -> float | None:
@@ -122,8 +135,9 @@ def largest_truncation(hoist, axes) -> float | None:
     for kin, model, traj in (a for a in axes if a is not None):
         if traj.truncation is None:
             return None
+        floor = sway_floor(model.settings, hoist, kin, model.initial)
         e = relative_error(kin.time, kin.l, hoist, model.mass_displacement(traj),
-                           traj.truncation)
+                           traj.truncation, floor)
         e = e if np.isfinite(e) else np.inf  # no number to trust
         worst = e if worst is None else max(worst, e)
     return worst
@@ -131,7 +145,7 @@ def largest_truncation(hoist, axes) -> float | None:
 
 def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
            modes_note: str = "", refine: str | None = None,
-           kind: str = "truncation") -> Accuracy:
+           kind: str = "truncation", floor: float = 0.0) -> Accuracy:
     """The self-check of a run (arrays ``(n_t,)``); raises SolverError on a blow-up.
 
     Parameters
@@ -148,8 +162,11 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
         or the direct solver).
     kind : str
         What that estimate is: "truncation" (in modes) or "discretisation" (in elements).
+    floor : float
+        [m] The least scale of Y the errors are relative to (:func:`sway_floor`).
     """
-    time_error, truncation = (None if e is None else relative_error(time, length, hoist, Y, e)
+    time_error, truncation = (None if e is None else
+                              relative_error(time, length, hoist, Y, e, floor)
                               for e in (Y_error, Y_truncation))
     keep = judged(time, length, hoist.L) & resolved(time, length, hoist)
     balance = quad = None

@@ -88,17 +88,20 @@ def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, ask
         The settings of the answer (``elements`` the number the direct solver used).
     note : str
         What ``"auto"`` did (the NetCDF attribute ``solver_method_choice``).
+    tried : tuple of int
+        The element counts of the direct runs tried (empty: no hand-over was tried).
     """
     rtol, asked = settings.rtol, asked or settings
     if not modes_auto or settings.formulation == "paper":
         why = "solver.modes given" if not modes_auto else "the printed formulation"
-        return first, "modal", settings, f'"auto": modal ({why})'
+        return first, "modal", settings, f'"auto": modal ({why})', ()
     modal = _estimate(hoist, first)
     unused = ("; " + " and ".join(f"solver.{k} not used" for k in ("elements", "order", "mesh")
                                   if getattr(asked, k) is not None)) \
         if any(getattr(asked, k) is not None for k in ("elements", "order", "mesh")) else ""
     if modal is None or modal <= rtol:
-        return first, "modal", settings, f'"auto": modal{" (" + unused[2:] + ")" if unused else ""}'
+        return (first, "modal", settings,
+                f'"auto": modal{" (" + unused[2:] + ")" if unused else ""}', ())
     from ..solvers.direct.solver import ELEMENTS
 
     fixed = asked.elements is not None
@@ -107,7 +110,7 @@ def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, ask
     axes = solve("direct", s, True)
     est = _estimate(hoist, axes)
     story = [f"modal truncation {modal:.2g} over rtol", f"direct on {e} elements: {_said(est)}"]
-    best = (axes, s, est)
+    best, tried = (axes, s, est), [e]
     while (not fixed and est is not None and est > rtol
            and math.ceil(1.5 * e) <= MAX_AUTO_ELEMENTS):
         m, e = e, math.ceil(1.5 * e)
@@ -115,9 +118,11 @@ def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, ask
         nxt = _against(axes, solve("direct", s_next, False), e, m)
         axes, s, est = nxt, s_next, _estimate(hoist, nxt)
         story.append(f"{e}: {_said(est)}")
+        tried.append(e)
         if best[2] is None or (est is not None and est < best[2]):
             best = (axes, s, est)
     axes, s, est = best  # the direct run with the smallest estimate
     if est is None or est > modal:  # the direct solver did no better: keep the modal
-        return first, "modal", settings, '"auto": modal (' + "; ".join(story) + ")"
-    return axes, "direct", s, '"auto": direct (' + "; ".join(story) + ")"
+        return first, "modal", settings, '"auto": modal (' + "; ".join(story) + ")", \
+            tuple(tried)
+    return axes, "direct", s, '"auto": direct (' + "; ".join(story) + ")", tuple(tried)

@@ -22,7 +22,7 @@ from ..model.loads import axis_loads, prepare_loads
 from ..model.spectrum import modified_frequencies
 from ..solvers import AUTO_METHOD, get_solver
 from ..solvers.base import Trajectory
-from .accuracy import Accuracy, assess, merge_accuracy
+from .accuracy import Accuracy, assess, merge_accuracy, sway_floor
 from .auto_method import choose_method
 from .auto_modes import choose_modes
 from .case import Case
@@ -286,16 +286,16 @@ def simulate(
         case = case.replace(solver=settings)
     elif auto:
         note = _projected(settings.modes, solver.name)
-    name, method_note = solver.name, ""
+    name, method_note, tried = solver.name, "", ()
     if method_auto:  # docs/theory.md §11.3
-        (x, y), name, settings, method_note = choose_method(case.hoist, settings, (x, y),
-                                                            auto, run_with, asked)
+        (x, y), name, settings, method_note, tried = choose_method(
+            case.hoist, settings, (x, y), auto, run_with, asked)
         case = case.replace(solver=settings)
         if name == "direct" and auto:  # the modal run's story is not this answer's
             note = _projected(settings.modes, name)
 
     return _result(case, settings, name, *x, y, modes_note=note, method_note=method_note,
-                   asked=asked.method)
+                   asked=asked.method, tried=tried)
 
 
 def _projected(n: int, name: str) -> str:
@@ -332,8 +332,9 @@ def _solve_axis(case, settings, solver, time, prescribed, initial, progress, wha
 
 
 def _axis_answer(case, settings, kin, model, traj, modes_note="", name="modal",
-                 method_note=""):
-    """Y, its time-error estimate, the energy and the self-check of one axis."""
+                 tried=()):
+    """Y, its time-error estimate, the energy and the self-check of one axis (``tried``: the
+    element counts of the direct runs ``method = "auto"`` tried before keeping the modal)."""
     terms = model.energy_terms(traj)
     energy = energy_history(case.hoist, kin, terms) if terms is not None else None
     Y = model.mass_displacement(traj)
@@ -343,29 +344,31 @@ def _axis_answer(case, settings, kin, model, traj, modes_note="", name="modal",
         Y_error = np.abs(model.mass_displacement(Trajectory(e, e, e, traj.beta, traj.gamma)))
     refine = (f"raise `solver.elements` (now {model.description['elements']})"
               if name == "direct" else None)
-    if name == "modal" and "direct on" in method_note:  # the direct solver did no better
-        refine = f"raise `solver.modes` (now {modes_note or settings.modes}); see " \
-                 "solver_method_choice for the direct runs tried"
+    if name == "modal" and tried:  # the direct solver did no better
+        refine = (f"raise `solver.modes` (now {modes_note or settings.modes}); the direct "
+                  f"solver on {', '.join(map(str, tried))} elements did no better (see "
+                  "solver_method_choice)")
     accuracy = assess(kin.time, kin.l, case.hoist, Y, Y_error, traj.truncation, energy,
                       settings, modes_note, refine,
-                      "discretisation" if name == "direct" else "truncation")
+                      "discretisation" if name == "direct" else "truncation",
+                      sway_floor(settings, case.hoist, kin, model.initial))
     return Y, Y_error, energy, accuracy
 
 
 def _result(case: Case, settings, name: str, kin: Kinematics, model, traj,
             y=None, modes_note: str = "", method_note: str = "",
-            asked: str | None = None) -> SimulationResult:
+            asked: str | None = None, tried=()) -> SimulationResult:
     """The frozen result of a finished integration, with its energy and self-check."""
     time = kin.time
     q, q_dot, phi = model.orders(traj)
     above = np.asarray(case.output.above_mass, dtype=float)
     depths = np.asarray(case.output.depths, dtype=float)
     Y, Y_error, energy, accuracy = _axis_answer(case, settings, kin, model, traj, modes_note,
-                                                name, method_note)
+                                                name, tried)
     Y_y, forces = None, np.stack([kin.F, np.zeros_like(kin.F)], axis=1)
     if y is not None:
         Y_y, _, energy_y, accuracy_y = _axis_answer(case, settings, *y, modes_note, name,
-                                                    method_note)
+                                                    tried)
         forces[:, 1] = y[0].F
         energy = add_energies(energy, energy_y)
         accuracy = merge_accuracy(accuracy, accuracy_y)

@@ -74,6 +74,20 @@ class DirectionResult:
         return self.result.warnings
 
     @property
+    def method(self) -> str:
+        """The solver behind this direction's numbers (``method = "auto"`` may choose the
+        modal solver for one direction and the direct one for the other)."""
+        return self.result.settings["method"]
+
+    @property
+    def error_estimate(self) -> float:
+        """The run's estimated relative error of Y, time integration and truncation (or
+        discretisation) together (NaN: not estimated)."""
+        a = self.result.accuracy
+        parts = [e for e in (a.time_error, a.truncation_error) if e is not None]
+        return float(sum(parts)) if parts else float("nan")
+
+    @property
     def stated_verdict(self) -> str:
         """The verdict as it may be printed: marked when the numbers behind it are not
         within the requested accuracy."""
@@ -98,7 +112,7 @@ class StabilityResult:
     #: the columns of the stability table (CSV), one row per direction
     COLUMNS = ("direction", "fraction_energy_rate_negative", "energy_start", "energy_end",
                "verdict", "energy_max", "work_top_flux", "work_jerk", "work_guide",
-               "fraction_energy_rate_paper_negative", "reliable")
+               "fraction_energy_rate_paper_negative", "reliable", "method", "error_estimate")
 
     def table(self) -> tuple[list[str], list[list]]:
         """``(header, rows)`` of the stability table; ``reliable`` is 1 or 0."""

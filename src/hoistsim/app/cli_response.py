@@ -144,8 +144,9 @@ def _csv(res, path, write_csv) -> None:
 @click.argument("case", type=click.Path(dir_okay=False))
 @click.option("--out", required=True, type=str,
               help="Output CSV, one row per direction: direction,fraction_energy_rate_negative,"
-                   "energy_start,energy_end,verdict,... [J]; the energy series go to the "
-                   "NetCDF file of the same name.")
+                   "energy_start,energy_end,verdict,... [J], ending reliable,method,"
+                   "error_estimate (the solver and the estimated relative error behind the "
+                   "verdict); the energy series go to the NetCDF file of the same name.")
 @click.option("--amplitude", type=float, default=0.01, show_default=True,
               help="Initial amplitude A [m] of y(x,0) = A sin(pi x/l(0)), at rest, e = 0.")
 @click.option("--method", type=click.Choice(list(METHODS)), default=None,

@@ -368,6 +368,14 @@ def axis_loads(loads, axis: str) -> tuple[Load, ...]:
     return tuple(load for load in loads if load.axis == axis)
 
 
+def sway_amplitude(hoist, kin, initial) -> float:
+    """The scale of the sway [m]: the largest of the head sheave's excitation, the initial
+    amplitude and the loads' :func:`static_sway` (with ``rtol`` it sets what counts as
+    zero, for the integrators and for the self-check)."""
+    return max(float(np.abs(kin.e).max()), abs(initial.amplitude or 0.0),
+               static_sway(hoist, kin))
+
+
 def static_sway(hoist, kin) -> float:
     """A scale of the sway the loads of ``kin`` cause [m]: the largest quasi-static
     ``(|F| + |f| l)/(k_g + k_r)`` along the grid (docs/loads.md §5; what counts as zero for

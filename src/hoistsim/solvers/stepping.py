@@ -21,7 +21,7 @@ import numpy as np
 from .base import Trajectory
 from .integrators import INTEGRATORS
 
-__all__ = ["INTEGRATORS", "H_MIN", "collocation_trajectory"]
+__all__ = ["INTEGRATORS", "H_MIN", "collocation_trajectory", "zero_level"]
 
 #: the shortest step [s]: where a mode's frequency grows without bound (the conveyance at
 #: the guide anchors) steps this short are accepted as they are and the L-stable method
@@ -29,6 +29,15 @@ __all__ = ["INTEGRATORS", "H_MIN", "collocation_trajectory"]
 H_MIN = 1e-3
 #: the integrator's tolerance as a fraction of ``solver.rtol``
 TOLERANCE_FRACTION = 0.1
+
+
+def zero_level(settings, amplitude: float) -> float:
+    """What counts as zero in the sway [m]: ``solver.atol``, by default the integrator's
+    tolerance times the sway's scale ``amplitude`` [m]
+    (:func:`hoistsim.model.loads.sway_amplitude`)."""
+    if settings.atol is not None:
+        return settings.atol
+    return TOLERANCE_FRACTION * settings.rtol * max(amplitude, 1e-12)
 
 
 def collocation_trajectory(system, time: np.ndarray, q0: np.ndarray, qd0: np.ndarray,
@@ -41,7 +50,7 @@ def collocation_trajectory(system, time: np.ndarray, q0: np.ndarray, qd0: np.nda
     from .integrators.collocation import integrate
 
     rtol = TOLERANCE_FRACTION * settings.rtol
-    atol = settings.atol if settings.atol is not None else rtol * max(amplitude, 1e-12)
+    atol = zero_level(settings, amplitude)
     t0, t1 = float(time[0]), float(time[-1])
     total = t1 - t0
     report = (lambda t: progress(int(time.size * (t - t0) / total))) if progress else None

@@ -10,7 +10,7 @@ import numpy as np
 from ...model.hoist import Hoist
 from ...model.initial import InitialState
 from ...model.kinematics import Kinematics
-from ...model.loads import static_sway
+from ...model.loads import sway_amplitude
 from ...model.modes import TrueModes
 from ..base import EnergyTerms, Trajectory
 from ..integrators import banded
@@ -67,8 +67,7 @@ class DirectRun:
         """Radau IIA with error control on the banded free-node system."""
         kin = self.kin
         u0, ud0 = self.model.initial_state(self.initial)
-        amplitude = max(np.abs(kin.e).max(), abs(self.initial.amplitude or 0.0),
-                        static_sway(self.hoist, kin))
+        amplitude = sway_amplitude(self.hoist, kin, self.initial)
         tr = collocation_trajectory(lambda t: self.model.banded_system(self.prescribed(t)),
                                     kin.time, u0, ud0, self.settings,
                                     self.prescribed.breakpoints(kin.time[0], kin.time[-1]),

@@ -22,8 +22,6 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from scipy.linalg import solve_banded
-from scipy.linalg.lapack import dgbtrf, dgbtrs
 
 from .banded import BandedStack
 from .tableaux import Tableau
@@ -156,6 +154,8 @@ class BandedStepMaps:
         ab = np.zeros((B, 3 * P + 1, s * n))
         ab[:, rows[..., None], cols[None, :, None, :]] = blk
         piv = np.empty((B, s * n), dtype=np.int32)
+        from scipy.linalg.lapack import dgbtrf  # banded systems only: keeps modal runs off scipy
+
         for k in range(B):
             ab[k], piv[k], info = dgbtrf(ab[k], P, P, overwrite_ab=1)
             if info != 0:
@@ -195,6 +195,8 @@ class BandedStepMaps:
         a, n, s = self.arrays, self.n, self.tab.stages
         q0, v0 = z[:n], z[n:2 * n]
         rhs = a["F"][k] - self._matvec(a["K"][k], q0) - self._matvec(a["C"][k], v0)
+        from scipy.linalg.lapack import dgbtrs
+
         x, _ = dgbtrs(a["lu"][k], self.P, self.P, rhs.T.reshape(-1), a["piv"][k])
         X = x.reshape(n, s).T  # (s, n)
         h = float(a["h"][k])
@@ -291,6 +293,8 @@ def step_maps(sys_: Counter, tab: Tableau, ts: np.ndarray, te: np.ndarray,
         M_, C_, K_, banded = M_.todense(), C_.todense(), K_.todense(), False
     with np.errstate(all="ignore"):
         if banded:
+            from scipy.linalg import solve_banded
+
             M0 = M_[i_left]
             rhs = np.concatenate([-K_[i_left].todense(), -C_[i_left].todense(),
                                   F_[i_left][:, None]], axis=1)

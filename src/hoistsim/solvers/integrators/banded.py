@@ -9,7 +9,6 @@ Storage is LAPACK's (``scipy.linalg.solve_banded`` with ``l = u = p``):
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import solve_banded
 
 __all__ = ["Banded", "BandedStack", "solve"]
 
@@ -62,6 +61,8 @@ class Banded:
 def solve(A, b: np.ndarray) -> np.ndarray:
     """Solve ``A x = b`` for a :class:`Banded` or dense ``A``."""
     if isinstance(A, Banded):
+        from scipy.linalg import solve_banded  # imported where used: modal runs need no scipy
+
         return solve_banded((A.p, A.p), A.ab, b, check_finite=False)
     return np.linalg.solve(A, b)
 
@@ -107,6 +108,8 @@ class BandedStack:
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         """``A_k x_k = b_k`` for every matrix of a one-axis stack; ``b (k, n)`` or ``(k, n, w)``."""
+        from scipy.linalg import solve_banded
+
         p = self.p
         return np.stack([solve_banded((p, p), self.ab[k], b[k], check_finite=False)
                          for k in range(self.ab.shape[0])])

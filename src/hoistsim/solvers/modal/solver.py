@@ -12,7 +12,7 @@ from ...model.hoist import Hoist
 from ...model.initial import InitialState
 from ...model.jet import Jet
 from ...model.kinematics import Kinematics
-from ...model.loads import static_sway
+from ...model.loads import sway_amplitude
 from ...model.modes import gauss_legendre
 from ..base import EnergyTerms, Trajectory
 from ..integrators.newmark import newmark, richardson_error
@@ -135,8 +135,7 @@ class ModalModel:
         t = self.kin.time
         M0 = self.system(t[:1])[0][0]
         q0, qd0 = self.initial_state(M0)
-        amplitude = max(np.abs(self.kin.e).max(), abs(self.initial.amplitude or 0.0),
-                        static_sway(self.hoist, self.kin))
+        amplitude = sway_amplitude(self.hoist, self.kin, self.initial)
         return collocation_trajectory(self.system, t, q0, qd0, self.settings,
                                       self.prescribed.breakpoints(t[0], t[-1]), amplitude,
                                       progress, estimate=self.estimate)
