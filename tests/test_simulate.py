@@ -203,6 +203,29 @@ def test_interrupt_that_python_swallows_still_interrupts(tmp_path, monkeypatch):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml"]
 
 
+def test_interrupt_that_turns_into_another_error_still_interrupts(tmp_path, monkeypatch):
+    """SIGINT while a class body is created (an import of matplotlib) comes out of
+    ``__set_name__`` as a RuntimeError: it is the user's Ctrl-C (exit 130), not an internal
+    error (exit 1)."""
+    import signal
+
+    import hoistsim.solvers.modal.solver as sim
+    from hoistsim.app import shell
+
+    class Descriptor:
+        def __set_name__(self, owner, name):
+            shell._on_signal(signal.SIGINT, None)  # what the signal does, there
+
+    def converted(*a, **k):
+        type("Formatter", (), {"locs": Descriptor()})  # raises RuntimeError from the interrupt
+
+    monkeypatch.setattr(sim, "collocation_trajectory", converted)
+    r = CliRunner().invoke(main, ["simulate", str(PAPER_TOML), "--out", str(tmp_path / "r.nc")])
+    assert r.exit_code == 130 and "interrupted; no output file was written" in r.stderr
+    assert "internal error" not in r.output
+    assert list(tmp_path.iterdir()) == []
+
+
 @pytest.mark.parametrize("method", ["modal", "direct"])
 def test_stored_field_matches_its_ends(method):
     """`output.field_points` stores y(ξ, t): y(1, t) = Y(t) and y(0, t) = e(t)."""

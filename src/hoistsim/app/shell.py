@@ -122,26 +122,36 @@ def _guarded(fn):
             out = fn(*args, **kwargs)
             _raise_pending()
             return out
-        except ParameterError as err:
-            _fail(str(err), 2)
-        except (SolverError, HoistsimError) as err:
-            _fail(str(err), 1)
         except KeyboardInterrupt as err:
             _interrupted(err)
-        except MemoryError:
-            _fail("out of memory; reduce the problem size (see --max-memory) or free memory", 2)
-        except OSError as err:
-            if debug:
-                raise
-            msg = _user_path_error(err)
-            _fail(msg or f"internal error: {err}; rerun with --debug", 2 if msg else 1)
-        except Exception as err:  # a bug of ours
-            if debug:
-                raise
-            _fail(f"internal error ({type(err).__name__}: {err}); this is a bug, rerun with "
-                  "--debug for the traceback", 1)
+        except Exception as err:
+            from .outputs import STATE
+
+            if STATE.get("pending") is not None:
+                # the interrupt surfaced as another error (raised inside a class body's
+                # __set_name__ it becomes a RuntimeError): it is still the user's Ctrl-C
+                _interrupted(STATE["pending"])
+            _report(err, debug)
 
     return wrapper
+
+
+def _report(err: Exception, debug: bool) -> None:
+    """One message and the exit status for a failure that is not an interrupt."""
+    if isinstance(err, ParameterError):
+        _fail(str(err), 2)
+    if isinstance(err, SolverError | HoistsimError):
+        _fail(str(err), 1)
+    if isinstance(err, MemoryError):
+        _fail("out of memory; reduce the problem size (see --max-memory) or free memory", 2)
+    if debug:
+        raise err
+    if isinstance(err, OSError):
+        msg = _user_path_error(err)
+        _fail(msg or f"internal error: {err}; rerun with --debug", 2 if msg else 1)
+    # a bug of ours
+    _fail(f"internal error ({type(err).__name__}: {err}); this is a bug, rerun with "
+          "--debug for the traceback", 1)
 
 
 def _store_meta(name):
