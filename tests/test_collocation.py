@@ -314,9 +314,38 @@ def test_banded_system_gives_the_dense_answer(method):
     rb = integrate(banded, (0.0, 4.0), q0, qd0, **kw)
     rd = integrate(dense, (0.0, 4.0), q0, qd0, **kw)
     assert rb.n_steps == rd.n_steps and rb.n_steps > 10
+    assert rb.n_rejected == rd.n_rejected
     scale = np.abs(rd.q).max()
     assert np.abs(rb.q - rd.q).max() <= 1e-11 * scale
     assert np.abs(rb.qd - rd.qd).max() <= 1e-10 * np.abs(rd.qd).max()
+
+
+def test_banded_filter_is_the_dense_filter():
+    """The factored filter of banded steps applies (M + γhC + γ²h²K)⁻¹ [M, −γhK] exactly as
+    the dense filter matrix does, also after indexing, emptying and assignment (what the
+    step subdivision does with it)."""
+    from hoistsim.solvers.integrators._banded_maps import BandedFilter
+    from hoistsim.solvers.integrators._collocation_maps import (
+        FILTER_GAMMA,
+        _filter_maps,
+        apply_filter,
+        empty_maps,
+    )
+
+    banded, _ = _banded_chain(n=14, p=2)
+    t = np.array([0.0, 0.7, 1.9, 3.1])
+    M, C, K, _ = banded(t)
+    h = np.array([0.05, 0.2, 0.01, 1.3])
+    dense = _filter_maps(h, M.todense(), C.todense(), K.todense())
+    fac = BandedFilter.build(FILTER_GAMMA * h, M, C, K)
+    x = np.random.default_rng(2).standard_normal((4, 28))
+    want = np.einsum("bij,bj->bi", dense, x)
+    np.testing.assert_allclose(apply_filter(fac, x), want, rtol=1e-12, atol=1e-12)
+    mixed = empty_maps(fac, 4)
+    mixed[[0, 1]] = fac[[2, 3]]
+    mixed[[2, 3]] = fac[[0, 1]]
+    np.testing.assert_allclose(apply_filter(mixed, x[[2, 3, 0, 1]]), want[[2, 3, 0, 1]],
+                               rtol=1e-12, atol=1e-12)
 
 
 def test_banded_stack_algebra():

@@ -159,7 +159,12 @@ class DirectModel:
         return np.concatenate([self.kin.e[:, None], u_free], axis=1)
 
     def displacement(self, xi: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """y [m] at relative positions ``xi (n_t, n_x)`` from nodal values ``u (n_t, n_dof)``."""
+        """y [m] at relative positions ``xi (n_t, n_x)`` from nodal values ``u (n_t, n_dof)``.
+
+        Positions the same at every time (quadrature points, a broadcast ξ) take one
+        interpolation matrix for all times; others one per column of ``xi``."""
+        if xi.shape[0] > 1 and np.all(xi == xi[:1]):
+            return u @ self.mesh.interpolation(xi[0]).T
         out = np.empty(xi.shape)
         for j in range(xi.shape[1]):
             B = self.mesh.interpolation(xi[:, j])

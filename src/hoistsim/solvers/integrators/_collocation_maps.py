@@ -23,6 +23,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ._banded_maps import BandedFilter, BandedStepMaps
 from .banded import BandedStack
 from .tableaux import Tableau
 
@@ -111,102 +112,10 @@ def _stage_accelerations(tab: Tableau, h, Ms, Cs, Ks, Fs) -> np.ndarray:
     return X
 
 
-class BandedStepMaps:
-    """The affine step maps of a block of banded steps, kept factored: ``G[k] @ z`` is
-    formed for the one state ``z`` it is applied to, never as a ``(5n, 2n + 1)`` matrix.
-
-    Block ``(i, j)`` of the stage matrix, ``δ_ij M_i + h A_ij C_i + h² (A²)_ij K_i``, has
-    entry ``(a, b)`` at row ``a s + i`` and column ``b s + j`` of the interleaved matrix
-    (half-bandwidth ``P = (p + 1) s − 1``), which is LU-factored once per step; applying a
-    map is one banded right-hand side, ``O(n P)``, instead of ``2n + 1`` of them.  Indexing
-    the first axis, :meth:`empty` and item assignment work as on the dense ``G``.
-
-    Attributes
-    ----------
-    arrays : dict of ndarray
-        Per step (first axis ``B``): ``lu (B, 3P + 1, s n)``, ``piv (B, s n)``, the stage
-        matrices ``K, C (B, s, 2p + 1, n)`` (banded), the loads ``F (B, s, n)`` and ``h (B,)``.
-    """
-
-    def __init__(self, tab: Tableau, p: int, arrays: dict) -> None:
-        self.tab, self.p, self.arrays = tab, p, arrays
-        s, n = tab.stages, arrays["F"].shape[-1]
-        self.n, self.P = n, (p + 1) * s - 1
-        self._bA, self._dA = tab.b @ tab.A, tab.d @ tab.A
-        # y_a = Σ_r ab[r, a − r + p] x_{a − r + p}: gather the padded products Z[r, a − r + 2p]
-        r = np.arange(2 * p + 1)[:, None]
-        self._rows, self._cols = r, np.arange(n)[None, :] - r + 2 * p
-
-    @classmethod
-    def build(cls, tab: Tableau, h, Ms: BandedStack, Cs: BandedStack, Ks: BandedStack,
-              Fs) -> BandedStepMaps:
-        """Factor the stage matrices of steps of lengths ``h (B,)`` [s] (``ab (B, s, 2p+1, n)``)."""
-        B, s, n, p = Ms.ab.shape[0], tab.stages, Ms.ab.shape[-1], Ms.p
-        A, A2 = tab.A, tab.A @ tab.A
-        hh = h[:, None, None, None, None]
-        blk = (np.eye(s)[None, :, :, None, None] * Ms.ab[:, :, None]
-               + hh * A[None, :, :, None, None] * Cs.ab[:, :, None]
-               + hh**2 * A2[None, :, :, None, None] * Ks.ab[:, :, None])  # (B, i, j, r, b)
-        P = (p + 1) * s - 1
-        i, j, r = np.ogrid[:s, :s, :2 * p + 1]
-        rows = 2 * P + (r - p) * s + i - j  # LAPACK's factored storage has P more rows
-        cols = np.arange(n)[None, :] * s + np.arange(s)[:, None]  # (s_j, n_b)
-        ab = np.zeros((B, 3 * P + 1, s * n))
-        ab[:, rows[..., None], cols[None, :, None, :]] = blk
-        piv = np.empty((B, s * n), dtype=np.int32)
-        from scipy.linalg.lapack import dgbtrf  # banded systems only: keeps modal runs off scipy
-
-        for k in range(B):
-            ab[k], piv[k], info = dgbtrf(ab[k], P, P, overwrite_ab=1)
-            if info != 0:
-                ab[k] = np.nan  # singular: the non-finite check of the recurrence reports it
-        ch = tab.c[None, :, None, None] * h[:, None, None, None]
-        return cls(tab, p, {"lu": ab, "piv": piv, "K": Ks.ab, "C": Cs.ab + ch * Ks.ab,
-                            "F": Fs, "h": h})
-
-    def __len__(self) -> int:
-        return self.arrays["h"].size
-
-    @property
-    def finite(self) -> bool:
-        return all(bool(np.all(np.isfinite(v))) for v in self.arrays.values())
-
-    def __getitem__(self, index) -> BandedStepMaps:
-        return BandedStepMaps(self.tab, self.p, {k: v[index] for k, v in self.arrays.items()})
-
-    def empty(self, size: int) -> BandedStepMaps:
-        """Maps of ``size`` steps to be assigned."""
-        return BandedStepMaps(self.tab, self.p, {k: np.empty((size,) + v.shape[1:], v.dtype)
-                                                 for k, v in self.arrays.items()})
-
-    def __setitem__(self, index, other: BandedStepMaps) -> None:
-        for k, v in self.arrays.items():
-            v[index] = other.arrays[k]
-
-    def _matvec(self, ab: np.ndarray, x: np.ndarray) -> np.ndarray:
-        """``A_i x`` for the banded stage matrices ``ab (s, 2p + 1, n)``: ``(s, n)``."""
-        p, n = self.p, self.n
-        Z = np.zeros(ab.shape[:2] + (n + 2 * p,))
-        np.multiply(ab, x, out=Z[:, :, p:p + n])
-        return Z[:, self._rows, self._cols].sum(axis=1)
-
-    def apply(self, k: int, z: np.ndarray) -> np.ndarray:
-        """``G[k] @ z`` for ``z = [q0; v0; 1]``: rows ``q1, v1, a1, e_q, e_v`` ``(5n,)``."""
-        a, n, s = self.arrays, self.n, self.tab.stages
-        q0, v0 = z[:n], z[n:2 * n]
-        rhs = a["F"][k] - self._matvec(a["K"][k], q0) - self._matvec(a["C"][k], v0)
-        from scipy.linalg.lapack import dgbtrs
-
-        x, _ = dgbtrs(a["lu"][k], self.P, self.P, rhs.T.reshape(-1), a["piv"][k])
-        X = x.reshape(n, s).T  # (s, n)
-        h = float(a["h"][k])
-        return np.concatenate([q0 + h * v0 + h * h * (self._bA @ X), v0 + h * (self.tab.b @ X),
-                               X[-1], h * h * (self._dA @ X), h * (self.tab.d @ X)])
-
-
 def empty_maps(G, size: int):
-    """Step maps of ``size`` steps shaped like ``G`` (dense or :class:`BandedStepMaps`)."""
-    if isinstance(G, BandedStepMaps):
+    """Step maps (or filters) of ``size`` steps shaped like ``G`` (dense, or the factored
+    :class:`BandedStepMaps` / :class:`BandedFilter`)."""
+    if isinstance(G, BandedStepMaps | BandedFilter):
         return G.empty(size)
     return np.empty((size,) + G.shape[1:])
 
@@ -214,6 +123,12 @@ def empty_maps(G, size: int):
 def apply_map(G, k: int, z: np.ndarray) -> np.ndarray:
     """``G[k] @ z`` for dense maps or :class:`BandedStepMaps`."""
     return G.apply(k, z) if isinstance(G, BandedStepMaps) else G[k] @ z
+
+
+def apply_filter(P, x: np.ndarray) -> np.ndarray:
+    """``P[k] @ x[k]`` for every step: the filtered velocity estimate ``(B, n)`` from
+    ``x = [e_v; e_q] (B, 2n)``, for dense filters or a :class:`BandedFilter`."""
+    return P.apply(x) if isinstance(P, BandedFilter) else np.einsum("bij,bj->bi", P, x)
 
 
 def _end_maps(tab: Tableau, h, X, Me, Ce, Ke, Fe) -> np.ndarray:
@@ -300,10 +215,7 @@ def step_maps(sys_: Counter, tab: Tableau, ts: np.ndarray, te: np.ndarray,
                                   F_[i_left][:, None]], axis=1)
             G0 = solve_banded((M0.p, M0.p), M0.ab, rhs, check_finite=False)
             G = BandedStepMaps.build(tab, h, M_[idx], C_[idx], K_[idx], F_[idx])
-            Me, Ce, Ke = M_[i_e], C_[i_e], K_[i_e]
-            gh = (FILTER_GAMMA * h)[:, None, None]
-            P = (Me + gh * Ce + gh**2 * Ke).solve(
-                np.concatenate([Me.todense(), -gh * Ke.todense()], axis=2))
+            P = BandedFilter.build(FILTER_GAMMA * h, M_[i_e], C_[i_e], K_[i_e])
         else:
             G0 = np.linalg.solve(M_[i_left], np.concatenate([-K_[i_left], -C_[i_left],
                                                               F_[i_left][:, None]], axis=1))
@@ -311,8 +223,11 @@ def step_maps(sys_: Counter, tab: Tableau, ts: np.ndarray, te: np.ndarray,
             Me, Ce, Ke = M_[i_e], C_[i_e], K_[i_e]
             G = _end_maps(tab, h, X, Me, Ce, Ke, F_[i_e])
             P = _filter_maps(h, Me, Ce, Ke)
-    finite = G.finite if isinstance(G, BandedStepMaps) else bool(np.all(np.isfinite(G)))
-    if not (finite and np.all(np.isfinite(G0)) and np.all(np.isfinite(P))):
+    def finite(x) -> bool:
+        return x.finite if isinstance(x, BandedStepMaps | BandedFilter) else bool(
+            np.all(np.isfinite(x)))
+
+    if not (finite(G) and finite(G0) and finite(P)):
         raise integration_error(
             f"the step maps are not finite on [{ts[0]:.6g}, {te[-1]:.6g}] s: a stage matrix "
             "is singular or `system` returned non-finite matrices"

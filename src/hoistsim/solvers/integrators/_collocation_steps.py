@@ -14,7 +14,14 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ._collocation_maps import FILTER_GAMMA, apply_map, empty_maps, integration_error, step_maps
+from ._collocation_maps import (
+    FILTER_GAMMA,
+    apply_filter,
+    apply_map,
+    empty_maps,
+    integration_error,
+    step_maps,
+)
 
 
 # ----------------------------------------------------------------------------
@@ -194,7 +201,7 @@ class Stepper:
         if tab.d_start != 0.0:
             ev = ev + (tab.d_start * h)[:, None] * a0s
         if self.filter:
-            ev = np.einsum("bij,bj->bi", P, np.concatenate([ev, eq], axis=1))
+            ev = apply_filter(P, np.concatenate([ev, eq], axis=1))
             eq = eq + (FILTER_GAMMA * h)[:, None] * ev
         qb = np.maximum(self.q_bar, np.maximum.accumulate(np.max(np.abs(qs), axis=1)))
         vb = np.maximum(self.v_bar, np.maximum.accumulate(np.max(np.abs(vs), axis=1)))
@@ -237,7 +244,7 @@ class Stepper:
         ts, te, src = np.concatenate(new_s), np.concatenate(new_e), np.concatenate(src)
         fresh = src < 0
         G_new = empty_maps(G, ts.size)
-        P_new = np.empty((ts.size,) + P.shape[1:])
+        P_new = empty_maps(P, ts.size)
         G_new[~fresh], P_new[~fresh] = G[src[~fresh]], P[src[~fresh]]
         G_new[fresh], _, P_new[fresh] = step_maps(self.sys_, self.tab, ts[fresh], te[fresh],
                                                   (float(ts[0]), self.shift(ts[0])), right)

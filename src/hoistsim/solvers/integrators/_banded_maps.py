@@ -1,0 +1,181 @@
+"""The factored step maps and estimate filters of banded (direct-solver) steps.
+
+The dense path of :mod:`._collocation_maps` forms each step's affine map ``G (5n, 2n + 1)``
+and the estimate's filter ``P (n, 2n)`` as matrices.  For a banded system that costs
+``2n + 1`` (and ``2n``) banded right-hand sides per step; kept LU-factored, each is applied
+to the one vector it meets, for one banded solve.  Both behave like the dense arrays where
+the stepper needs them to: indexing the first axis (the steps), :meth:`empty` and item
+assignment.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .banded import BandedStack
+from .tableaux import Tableau
+
+__all__ = ["BandedStepMaps", "BandedFilter"]
+
+
+def _band_matvec(ab: np.ndarray, x: np.ndarray, p: int) -> np.ndarray:
+    """``A x`` for matrices in LAPACK band storage ``ab (..., 2p + 1, n)`` (``A[i, j]`` at
+    ``ab[p + i − j, j]``) and ``x (..., n)``: ``(..., n)``.
+
+    ``y_i = Σ_r ab[r, i − r + p] x_{i − r + p}``: the products padded by ``p`` each side
+    and gathered along the diagonals."""
+    n = ab.shape[-1]
+    Z = np.zeros(ab.shape[:-1] + (n + 2 * p,))
+    np.multiply(ab, x[..., None, :], out=Z[..., p:p + n])
+    r = np.arange(2 * p + 1)[:, None]
+    return Z[..., r, np.arange(n)[None, :] - r + 2 * p].sum(axis=-2)
+
+
+def _factor(lu: np.ndarray, piv: np.ndarray, k: int, P: int) -> None:
+    """LU-factor ``lu[k]`` (LAPACK's storage with ``P`` extra rows) in place; NaN if singular
+    (the non-finite check of the recurrence then reports it)."""
+    from scipy.linalg.lapack import dgbtrf  # banded systems only: keeps modal runs off scipy
+
+    lu[k], piv[k], info = dgbtrf(lu[k], P, P, overwrite_ab=1)
+    if info != 0:
+        lu[k] = np.nan
+
+
+class _PerStep:
+    """Arrays with the steps on their first axis, indexed and assigned like one array."""
+
+    arrays: dict
+
+    def _like(self, arrays: dict):
+        raise NotImplementedError
+
+    def __len__(self) -> int:
+        return self.arrays["h"].size
+
+    @property
+    def finite(self) -> bool:
+        return all(bool(np.all(np.isfinite(v))) for v in self.arrays.values())
+
+    def __getitem__(self, index):
+        return self._like({k: v[index] for k, v in self.arrays.items()})
+
+    def empty(self, size: int):
+        """``size`` steps to be assigned."""
+        return self._like({k: np.empty((size,) + v.shape[1:], v.dtype)
+                           for k, v in self.arrays.items()})
+
+    def __setitem__(self, index, other) -> None:
+        for k, v in self.arrays.items():
+            v[index] = other.arrays[k]
+
+
+class BandedStepMaps(_PerStep):
+    """The affine step maps of a block of banded steps, kept factored: ``G[k] @ z`` is
+    formed for the one state ``z`` it is applied to, never as a ``(5n, 2n + 1)`` matrix.
+
+    Block ``(i, j)`` of the stage matrix, ``δ_ij M_i + h A_ij C_i + h² (A²)_ij K_i``, has
+    entry ``(a, b)`` at row ``a s + i`` and column ``b s + j`` of the interleaved matrix
+    (half-bandwidth ``P = (p + 1) s − 1``), which is LU-factored once per step; applying a
+    map is one banded right-hand side, ``O(n P)``, instead of ``2n + 1`` of them.  Indexing
+    the first axis, :meth:`empty` and item assignment work as on the dense ``G``.
+
+    Attributes
+    ----------
+    arrays : dict of ndarray
+        Per step (first axis ``B``): ``lu (B, 3P + 1, s n)``, ``piv (B, s n)``, the stage
+        matrices ``K, C (B, s, 2p + 1, n)`` (banded), the loads ``F (B, s, n)`` and ``h (B,)``.
+    """
+
+    def __init__(self, tab: Tableau, p: int, arrays: dict) -> None:
+        self.tab, self.p, self.arrays = tab, p, arrays
+        s, n = tab.stages, arrays["F"].shape[-1]
+        self.n, self.P = n, (p + 1) * s - 1
+        self._bA, self._dA = tab.b @ tab.A, tab.d @ tab.A
+
+    @classmethod
+    def build(cls, tab: Tableau, h, Ms: BandedStack, Cs: BandedStack, Ks: BandedStack,
+              Fs) -> BandedStepMaps:
+        """Factor the stage matrices of steps of lengths ``h (B,)`` [s] (``ab (B, s, 2p+1, n)``)."""
+        B, s, n, p = Ms.ab.shape[0], tab.stages, Ms.ab.shape[-1], Ms.p
+        A, A2 = tab.A, tab.A @ tab.A
+        hh = h[:, None, None, None, None]
+        blk = (np.eye(s)[None, :, :, None, None] * Ms.ab[:, :, None]
+               + hh * A[None, :, :, None, None] * Cs.ab[:, :, None]
+               + hh**2 * A2[None, :, :, None, None] * Ks.ab[:, :, None])  # (B, i, j, r, b)
+        P = (p + 1) * s - 1
+        i, j, r = np.ogrid[:s, :s, :2 * p + 1]
+        rows = 2 * P + (r - p) * s + i - j  # LAPACK's factored storage has P more rows
+        cols = np.arange(n)[None, :] * s + np.arange(s)[:, None]  # (s_j, n_b)
+        ab = np.zeros((B, 3 * P + 1, s * n))
+        ab[:, rows[..., None], cols[None, :, None, :]] = blk
+        piv = np.empty((B, s * n), dtype=np.int32)
+        for k in range(B):
+            _factor(ab, piv, k, P)
+        ch = tab.c[None, :, None, None] * h[:, None, None, None]
+        return cls(tab, p, {"lu": ab, "piv": piv, "K": Ks.ab, "C": Cs.ab + ch * Ks.ab,
+                            "F": Fs, "h": h})
+
+    def _like(self, arrays: dict) -> BandedStepMaps:
+        return BandedStepMaps(self.tab, self.p, arrays)
+
+    def _matvec(self, ab: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """``A_i x`` for the banded stage matrices ``ab (s, 2p + 1, n)``: ``(s, n)``."""
+        return _band_matvec(ab, x, self.p)
+
+    def apply(self, k: int, z: np.ndarray) -> np.ndarray:
+        """``G[k] @ z`` for ``z = [q0; v0; 1]``: rows ``q1, v1, a1, e_q, e_v`` ``(5n,)``."""
+        a, n, s = self.arrays, self.n, self.tab.stages
+        q0, v0 = z[:n], z[n:2 * n]
+        rhs = a["F"][k] - self._matvec(a["K"][k], q0) - self._matvec(a["C"][k], v0)
+        from scipy.linalg.lapack import dgbtrs
+
+        x, _ = dgbtrs(a["lu"][k], self.P, self.P, rhs.T.reshape(-1), a["piv"][k])
+        X = x.reshape(n, s).T  # (s, n)
+        h = float(a["h"][k])
+        return np.concatenate([q0 + h * v0 + h * h * (self._bA @ X), v0 + h * (self.tab.b @ X),
+                               X[-1], h * h * (self._dA @ X), h * (self.tab.d @ X)])
+
+
+class BandedFilter(_PerStep):
+    """The estimate's filter ``(I − γhJ)⁻¹`` of banded steps, kept factored (RADAU5's, as in
+    :func:`._collocation_maps._filter_maps`): ``x_v = (M + γhC + γ²h²K)⁻¹ (M e_v − γh K e_q)``
+    with the step-end matrices, one banded solve per step instead of a dense ``(n, 2n)``.
+
+    Attributes
+    ----------
+    arrays : dict of ndarray
+        Per step: ``lu (B, 3p + 1, n)``, ``piv (B, n)``, ``M, K (B, 2p + 1, n)`` (banded) and
+        ``h`` = ``γh (B,)`` [s].
+    """
+
+    def __init__(self, p: int, arrays: dict) -> None:
+        self.p, self.arrays = p, arrays
+
+    def _like(self, arrays: dict) -> BandedFilter:
+        return BandedFilter(self.p, arrays)
+
+    @classmethod
+    def build(cls, gh: np.ndarray, Me: BandedStack, Ce: BandedStack,
+              Ke: BandedStack) -> BandedFilter:
+        """Factor ``Me + γh Ce + (γh)² Ke`` for ``gh = γh (B,)`` [s]."""
+        p, B, n = Me.p, Me.ab.shape[0], Me.ab.shape[-1]
+        g = gh[:, None, None]
+        lu = np.zeros((B, 3 * p + 1, n))
+        lu[:, p:] = Me.ab + g * Ce.ab + g**2 * Ke.ab  # LAPACK's storage: p rows on top
+        piv = np.empty((B, n), dtype=np.int32)
+        for k in range(B):
+            _factor(lu, piv, k, p)
+        return cls(p, {"lu": lu, "piv": piv, "M": Me.ab, "K": Ke.ab, "h": gh})
+
+    def apply(self, x: np.ndarray) -> np.ndarray:
+        """The filtered velocity estimates ``(B, n)`` from ``x = [e_v; e_q] (B, 2n)``."""
+        from scipy.linalg.lapack import dgbtrs
+
+        a, p = self.arrays, self.p
+        n = a["M"].shape[-1]
+        rhs = (_band_matvec(a["M"], x[:, :n], p)
+               - a["h"][:, None] * _band_matvec(a["K"], x[:, n:], p))
+        out = np.empty_like(rhs)
+        for k in range(rhs.shape[0]):
+            out[k], _ = dgbtrs(a["lu"][k], p, p, rhs[k], a["piv"][k])
+        return out
