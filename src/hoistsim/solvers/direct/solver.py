@@ -131,8 +131,8 @@ class DirectRun:
         u, ud = traj.state, traj.state_dot
         l, v, a = kin.l, kin.v, kin.a
 
-        def form(x, A, y):
-            return np.einsum("ti,ij,tj->t", x, A, y)
+        def form(x, A, y):  # xᵀ A y at every time (one matrix product, not a triple loop)
+            return np.sum((x @ A) * y, axis=1)
 
         kinetic = (0.5 * h.rho1 * l * form(ud, m["P0"], ud) + h.rho1 * v * form(ud, m["P1"], u)
                    + 0.5 * h.rho1 * v * v / l * form(u, m["P2"], u))
