@@ -190,3 +190,62 @@ def test_table_motion_and_excitation_from_csv(tmp_path):
     np.savetxt(tmp_path / "l.csv", bad, delimiter=",")
     r = run(["profile", tmp_path / "case.toml", "--out", tmp_path / "p.csv"], tmp_path)
     assert r.exit_code == 2 and "`motion.file`: times must be strictly increasing" in r.stderr
+
+
+def _raw(path):
+    """Everything a NetCDF reader sees of a file: dimensions, and per variable its dtype,
+    dimensions, storage and attributes (in order), and the global attributes."""
+    import netCDF4
+
+    def attrs(obj):
+        return [(k, repr(obj.getncattr(k))) for k in obj.ncattrs()]
+
+    with netCDF4.Dataset(path) as nc:
+        return ({d: len(v) for d, v in nc.dimensions.items()},
+                [(n, str(v.dtype), v.dimensions, v.chunking(), attrs(v))
+                 for n, v in nc.variables.items()], attrs(nc))
+
+
+@pytest.mark.parametrize("extra", [
+    {},
+    {"output": {"depths": [50.0, 120.0], "field_points": 5, "above_mass": []}},
+    {"loads": [{"kind": "pulse", "peak": 200.0, "duration": 0.5, "depth": 20.0,
+                "axis": "y"}]},
+])
+def test_simulate_writes_the_file_xarray_would(tmp_path, extra):
+    """`simulate` writes its result with netCDF4 directly (no xarray, no dask at start-up):
+    the file is the one xarray.Dataset.to_netcdf writes — the same dimensions, variables,
+    dtypes, storage, fill values and attributes, and an identical dataset when read."""
+    import xarray as xr
+
+    from hoistsim import case_from_dict, simulate
+    from hoistsim.app.io import write_netcdf
+
+    base = {"system": dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4),
+            "motion": dict(profile="trapezoidal", l_start=5.0, l_end=80.0, v_max=6.0,
+                           a_max=0.75),
+            "excitation": dict(kind="sine", amplitude=0.02, frequency=np.pi),
+            "solver": dict(modes=6, dt=0.02)}
+    res = simulate(case_from_dict({**base, **extra}), progress=False)
+    ours, theirs = tmp_path / "ours.nc", tmp_path / "xr.nc"
+    write_netcdf(res.to_spec(), ours)
+    write_netcdf(res.to_xarray(), theirs)
+    assert _raw(ours) == _raw(theirs)
+    with xr.open_dataset(ours) as a, xr.open_dataset(theirs) as b:
+        assert a.identical(b)
+
+
+def test_simulate_cli_imports_neither_xarray_nor_dask(tmp_path):
+    """The end-to-end `simulate` stays light: its result goes to disk without xarray, whose
+    import brings dask (and distributed) with it."""
+    code = ("import sys; from hoistsim.app.cli import run; "
+            f"sys.argv = ['hoistsim', 'simulate', {str(PAPER_TOML)!r}, '--out', "
+            f"{str(tmp_path / 'r.nc')!r}, '--dt', '0.05']; "
+            "import atexit; atexit.register(lambda: print(sorted(m for m in sys.modules "
+            "if m.split('.')[0] in ('xarray', 'dask', 'distributed', 'pandas')), "
+            "file=sys.stderr)); run()")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.strip().splitlines()[-1] == "[]", r.stderr
+    assert (tmp_path / "r.nc").exists()

@@ -30,7 +30,7 @@ from .energy import EnergyHistory, add_energies, energy_history
 from .progress import progress_bar
 from .resonance import Crossing, resonance_crossings
 from .sanity import check_finite, check_pulses
-from .variables import ENERGY_VARIABLES, dataset
+from .variables import ENERGY_VARIABLES, spec
 
 __all__ = ["SimulationResult", "simulate"]
 
@@ -169,6 +169,11 @@ class SimulationResult:
 
     def to_xarray(self):
         """The result as an ``xarray.Dataset`` with units and long names (the NetCDF contract)."""
+        return self.to_spec().to_xarray()
+
+    def to_spec(self):
+        """The variables of :meth:`to_xarray` before they are a dataset (what
+        :func:`hoistsim.app.io.write_netcdf` writes without xarray)."""
         k = self.kin
         data = {
             "length": k.l, "velocity": k.v, "acceleration": k.a, "jerk": k.jerk,
@@ -206,7 +211,7 @@ class SimulationResult:
         }
         attrs.update({f"solver_{key}": val for key, val in self.settings.items()})
         attrs.update(self.accuracy.attributes())
-        return dataset(data, coords, attrs)
+        return spec(data, coords, attrs)
 
     def plot(self, kind: str = "response", ax=None, path=None):
         """Draw the result (``kind``: "response" Fig. 5, "coordinates" Fig. 6, "energy"

@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Variable", "VARIABLES", "ENERGY_VARIABLES", "SUMMARY_VARIABLES", "dataset", "attrs"]
+__all__ = ["Variable", "VARIABLES", "ENERGY_VARIABLES", "SUMMARY_VARIABLES", "DatasetSpec", "spec",
+           "dataset", "attrs"]
 
 
 @dataclass(frozen=True)
@@ -128,13 +129,43 @@ def attrs(name: str) -> dict[str, str]:
     return {"units": v.units, "long_name": v.long_name}
 
 
-def dataset(data: Mapping[str, np.ndarray], coords: Mapping[str, np.ndarray],
-            attrs_: Mapping | None = None, dims: Mapping[str, tuple[str, ...]] | None = None):
-    """An ``xarray.Dataset`` of registered variables (``dims`` overrides a variable's
-    dimensions, e.g. to stack a ``direction`` in front)."""
-    import xarray as xr
+@dataclass(frozen=True)
+class DatasetSpec:
+    """A dataset of registered variables before it is an ``xarray.Dataset``: what a NetCDF
+    writer needs and no more (so that the CLI can write it without importing xarray, and
+    xarray's import of dask with it: :func:`hoistsim.app.io.write_netcdf`).
 
+    Attributes
+    ----------
+    data, coords : dict
+        ``name -> (dims, array, attrs)``; every coordinate is a dimension coordinate.
+    attrs : dict
+        The global attributes.
+    """
+
+    data: dict
+    coords: dict
+    attrs: dict
+
+    def to_xarray(self):
+        """The ``xarray.Dataset``."""
+        import xarray as xr
+
+        return xr.Dataset(self.data, coords=self.coords, attrs=dict(self.attrs))
+
+
+def spec(data: Mapping[str, np.ndarray], coords: Mapping[str, np.ndarray],
+         attrs_: Mapping | None = None,
+         dims: Mapping[str, tuple[str, ...]] | None = None) -> DatasetSpec:
+    """The :class:`DatasetSpec` of registered variables (``dims`` overrides a variable's
+    dimensions, e.g. to stack a ``direction`` in front)."""
     dims = dims or {}
     out = {n: (dims.get(n, VARIABLES[n].dims), np.asarray(x), attrs(n)) for n, x in data.items()}
-    crd = {n: (n, np.asarray(x), attrs(n)) for n, x in coords.items()}
-    return xr.Dataset(out, coords=crd, attrs=dict(attrs_ or {}))
+    crd = {n: ((n,), np.asarray(x), attrs(n)) for n, x in coords.items()}
+    return DatasetSpec(out, crd, dict(attrs_ or {}))
+
+
+def dataset(data: Mapping[str, np.ndarray], coords: Mapping[str, np.ndarray],
+            attrs_: Mapping | None = None, dims: Mapping[str, tuple[str, ...]] | None = None):
+    """An ``xarray.Dataset`` of registered variables (:func:`spec`, as a dataset)."""
+    return spec(data, coords, attrs_, dims).to_xarray()

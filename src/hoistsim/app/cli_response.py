@@ -106,7 +106,7 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
             _plots(res, plan["--plot"])
         if csv:
             _csv(res, plan["--csv"], write_csv)
-        write_netcdf(res.to_xarray(), plan["--out"])
+        write_netcdf(res.to_spec(), plan["--out"])
     warn(res.warnings)
     Ymax, t_max = peak(res.time, res.mass_displacement)
     choice = res.settings.get("method_choice", "given")

@@ -55,9 +55,68 @@ def write_csv(path: str | Path, header: Sequence[str], columns: Sequence[np.ndar
 
 
 def write_netcdf(dataset, path: str | Path) -> None:
-    """Write an ``xarray.Dataset`` to NetCDF-4 atomically."""
+    """Write an ``xarray.Dataset`` (or a :class:`~hoistsim.analysis.variables.DatasetSpec`)
+    to NetCDF-4 atomically.
+
+    A spec of plain numbers and text is written with netCDF4 directly, as xarray would
+    write its dataset (the same variables, dimensions, fill values and attributes:
+    tests/test_cli.py), so that a CLI command that only writes its result imports neither
+    xarray nor the dask that xarray imports with it (0.7 s of a 2 s command)."""
     with atomic_path(path) as tmp:
-        dataset.to_netcdf(tmp, engine="netcdf4")
+        if hasattr(dataset, "to_netcdf"):
+            dataset.to_netcdf(tmp, engine="netcdf4")
+        elif _plain(dataset):
+            _write_plain(dataset, tmp)
+        else:
+            dataset.to_xarray().to_netcdf(tmp, engine="netcdf4")
+
+
+def _plain(spec) -> bool:
+    """Whether every variable of ``spec`` is floats, integers or text, and every attribute
+    a string, a number or a list of strings (what xarray writes without encoding)."""
+    def ok_attr(v) -> bool:
+        if isinstance(v, bool | np.bool_):
+            return False  # xarray refuses it: let it say so
+        if isinstance(v, str | int | float | np.integer | np.floating):
+            return True
+        return isinstance(v, list | tuple) and all(isinstance(x, str) for x in v)
+
+    variables = {**spec.data, **spec.coords}
+    return (all(a.dtype.kind in "fiU" for _, a, _ in variables.values())
+            and all(ok_attr(v) for _, _, at in variables.values() for v in at.values())
+            and all(ok_attr(v) for v in spec.attrs.values()))
+
+
+def _set_attribute(obj, key: str, value) -> None:
+    """As xarray's netCDF4 backend: a list of strings as NC_STRING, anything else as is."""
+    if isinstance(value, list | tuple):
+        obj.setncattr_string(key, list(value))
+    else:
+        obj.setncattr(key, value)
+
+
+def _write_plain(spec, path: Path) -> None:
+    """``spec`` to NetCDF-4 as ``xarray.Dataset.to_netcdf`` lays it out: data variables then
+    coordinates, dimensions in their order of first use, floats with ``_FillValue`` NaN."""
+    import netCDF4
+
+    variables = {**spec.data, **spec.coords}
+    with netCDF4.Dataset(path, "w", format="NETCDF4") as nc:
+        for dims, array, _ in variables.values():
+            for d, size in zip(dims, array.shape, strict=True):
+                if d not in nc.dimensions:
+                    nc.createDimension(d, size)
+        for name, (dims, array, attrs) in variables.items():
+            kind = array.dtype.kind
+            dtype = str if kind == "U" else array.dtype
+            fill = np.nan if kind == "f" else None
+            var = nc.createVariable(name, dtype, tuple(dims), fill_value=fill)
+            for key, value in attrs.items():
+                _set_attribute(var, key, value)
+            if array.size:
+                var[...] = array.astype(object) if kind == "U" else array
+        for key, value in spec.attrs.items():
+            _set_attribute(nc, key, value)
 
 
 def write_table(path: str | Path, header: Sequence[str], rows) -> None:
