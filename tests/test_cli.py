@@ -249,3 +249,15 @@ def test_simulate_cli_imports_neither_xarray_nor_dask(tmp_path):
     assert r.returncode == 0, r.stderr
     assert r.stderr.strip().splitlines()[-1] == "[]", r.stderr
     assert (tmp_path / "r.nc").exists()
+
+
+def test_version_is_the_installed_one():
+    """`hoistsim.__version__` (written once, in _version.py) is what the package metadata
+    says, which hatch reads from the same line."""
+    import importlib.metadata
+
+    import hoistsim
+
+    assert hoistsim.__version__ == importlib.metadata.version("hoistsim")
+    r = CliRunner().invoke(main, ["--version"])
+    assert hoistsim.__version__ in r.output

@@ -220,3 +220,24 @@ def test_contracted_field_equals_the_formed_derivatives(basis):
     ref = _WeakForm.field(b, kin, xi, theta, q, qd, qdd)
     for g, r in zip(got, ref, strict=True):
         assert np.allclose(g, r, rtol=1e-11, atol=1e-11 * np.abs(r).max())
+
+
+@pytest.mark.parametrize("n", [6, 20])
+def test_energy_rule_integrates_the_field_to_round_off(n):
+    """The modal energy is integrated on 2n + 12 Gauss points: the kinetic and strain
+    energies and the head-sheave pull agree with a 128-point rule to round-off."""
+    from hoistsim.model.modes import gauss_legendre
+    from hoistsim.solvers.modal.solver import _modal_field
+
+    case = hs.load_case(PAPER_TOML)
+    case = replace(case, solver=replace(case.solver, t_end=20.0, modes=n))
+    r = hs.simulate(case, method="modal", progress=False)
+    m, tr, h, kin = r.model, r.trajectory, case.hoist, r.kin
+    e = m.energy_terms(tr)
+    xi, w = gauss_legendre(128)
+    V, yx, F0, _, _, _ = _modal_field(m, tr, xi, w)
+    W = kin.l[:, None] * w[None, :]
+    T = h.tension(kin.l[:, None] * xi[None, :], kin.l[:, None], kin.a[:, None])
+    for got, ref in ((e.kinetic_rope, 0.5 * h.rho1 * np.sum(W * V**2, axis=1)),
+                     (e.strain_rope, 0.5 * np.sum(W * T * yx**2, axis=1)), (e.top_pull, F0)):
+        assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max()

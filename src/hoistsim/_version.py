@@ -1,10 +1,7 @@
-"""The installed version of hoistsim (one place, imported by every module that records it)."""
+"""The version of hoistsim: the one place it is written (``pyproject.toml`` reads it from
+here, so the installed metadata and ``hoistsim.__version__`` cannot disagree; reading it
+back through importlib.metadata cost 20 ms of every command's start-up)."""
 
-from importlib.metadata import PackageNotFoundError, version
-
-try:
-    __version__ = version("hoistsim")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree
-    __version__ = "0.0.0"
+__version__ = "0.1.0"
 
 __all__ = ["__version__"]
