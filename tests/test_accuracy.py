@@ -140,3 +140,26 @@ def test_errors_are_relative_to_the_larger_of_the_sway_and_what_counts_as_zero()
     assert sway_floor(s, case.hoist, k, InitialState()) == pytest.approx(2e-3)
     assert sway_floor(s.replace(atol=1e-6), case.hoist, k, InitialState()) == pytest.approx(
         1e-6 / s.rtol)
+
+
+def test_the_smaller_basis_takes_the_steps_of_the_full_one():
+    """The run on 2/3 of the modes (the truncation estimate) replays the full run's steps
+    instead of choosing its own: the same steps, and the same Y as when it chooses them, to
+    within the time tolerance."""
+    from hoistsim.model.kinematics import Prescribed
+    from hoistsim.solvers.modal.solver import ModalModel
+
+    case = _case()
+    pres = Prescribed(case.motion, case.excitation, ())
+    kin = pres(case.time_grid())
+    full = ModalModel(case.hoist, kin, case.solver, case.initial, pres, estimate=True)
+    traj = full.integrate()
+    assert traj.steps is not None and traj.steps.size > 50
+    small = ModalModel(case.hoist, kin, case.solver.replace(modes=13), case.initial, pres,
+                       estimate=False)
+    replayed, own = small.integrate(steps=traj.steps), small.integrate()
+    np.testing.assert_array_equal(replayed.steps, traj.steps)
+    assert replayed.integrator["steps"] == traj.steps.size - 1
+    assert own.steps.size != traj.steps.size  # it would have chosen others
+    Y1, Y2 = small.mass_displacement(replayed), small.mass_displacement(own)
+    assert np.abs(Y1 - Y2)[kin.time < kin.time[-1] - 0.1].max() < 1e-4 * np.abs(Y2).max()

@@ -50,6 +50,10 @@ class Trajectory:
         (what ``modes = "auto"`` predicts the size it needs from).
     truncation_sizes : tuple of int or None
         ``(n, m)``: the basis of the run and of the run its truncation is estimated from.
+    steps : ndarray or None
+        ``(n_steps + 1,)`` [s]: the step ends the error-controlled integrator chose (None
+        for a fixed-step run); the run on a smaller basis, for the truncation estimate,
+        takes the same steps instead of choosing its own.
     """
 
     state: np.ndarray
@@ -62,6 +66,7 @@ class Trajectory:
     truncation: np.ndarray | None = None
     truncation_rate: float | None = None
     truncation_sizes: tuple[int, int] | None = None
+    steps: np.ndarray | None = None
 
 
 @dataclass(frozen=True)

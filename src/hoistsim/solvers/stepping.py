@@ -42,11 +42,14 @@ def zero_level(settings, amplitude: float) -> float:
 
 def collocation_trajectory(system, time: np.ndarray, q0: np.ndarray, qd0: np.ndarray,
                            settings, breakpoints, amplitude: float,
-                           progress=None, estimate: bool = True) -> Trajectory:
+                           progress=None, estimate: bool = True,
+                           steps: np.ndarray | None = None) -> Trajectory:
     """Integrate ``system`` (``system(t (k,)) -> M, C, K (k, n, n), F (k, n)``) from
     ``q0, qd0`` over ``time`` with error control; the state on ``time`` with its estimated
     error (``estimate=False``: the coarse run alone, no estimate).  ``amplitude`` [units of
-    q] sets what counts as zero (``atol``)."""
+    q] sets what counts as zero (``atol``).  ``steps`` [s]: take these step ends (another
+    run's :attr:`Trajectory.steps`) instead of choosing them — a smaller model of the same
+    motion, run for a truncation estimate, needs no finer steps than the full one."""
     from .integrators.collocation import integrate
 
     rtol = TOLERANCE_FRACTION * settings.rtol
@@ -54,12 +57,18 @@ def collocation_trajectory(system, time: np.ndarray, q0: np.ndarray, qd0: np.nda
     t0, t1 = float(time[0]), float(time[-1])
     total = t1 - t0
     report = (lambda t: progress(int(time.size * (t - t0) / total))) if progress else None
-    coarse = integrate(system, (t0, t1), q0, qd0, rtol=rtol, atol=atol, t_eval=time,
-                       breakpoints=breakpoints, h_min=H_MIN, method="radau4",
-                       progress=report)
+    if steps is None:
+        coarse = integrate(system, (t0, t1), q0, qd0, rtol=rtol, atol=atol, t_eval=time,
+                           breakpoints=breakpoints, h_min=H_MIN, method="radau4",
+                           progress=report)
+    else:
+        coarse = integrate(system, (t0, t1), q0, qd0, rtol=rtol, atol=atol, t_eval=time,
+                           breakpoints=breakpoints, method="radau4", _mesh=steps,
+                           progress=report)
     if not estimate:
         return Trajectory(coarse.q, coarse.qd, coarse.qdd, 0.25, 0.5, None,
-                          {"integrator": "auto", "steps": coarse.n_steps})
+                          {"integrator": "auto", "steps": coarse.n_steps},
+                          steps=coarse.t_steps)
     fine_mesh = np.sort(np.concatenate([coarse.t_steps,
                                         0.5 * (coarse.t_steps[1:] + coarse.t_steps[:-1])]))
     fine = integrate(system, (t0, t1), q0, qd0, rtol=rtol, atol=atol, t_eval=time,
@@ -68,4 +77,5 @@ def collocation_trajectory(system, time: np.ndarray, q0: np.ndarray, qd0: np.nda
             "rejected_steps": coarse.n_rejected, "forced_steps": coarse.n_forced,
             "system_evaluations": coarse.n_system_evaluations + fine.n_system_evaluations,
             "integrator_rtol": rtol}
-    return Trajectory(fine.q, fine.qd, fine.qdd, 0.25, 0.5, fine.q - coarse.q, info)
+    return Trajectory(fine.q, fine.qd, fine.qdd, 0.25, 0.5, fine.q - coarse.q, info,
+                      steps=coarse.t_steps)

@@ -49,11 +49,13 @@ class DirectRun:
             "degrees_of_freedom": self.model.n_dof,
         }
 
-    def integrate(self, progress=None) -> Trajectory:
+    def integrate(self, progress=None, steps: np.ndarray | None = None) -> Trajectory:
         """March with the integrator the settings name (:mod:`hoistsim.solvers.stepping`),
-        and estimate the discretisation error from the same run on 2/3 of the elements."""
-        run = {"newmark": self._newmark, "auto": self._collocation}[self.settings.integrator]
-        traj = run(progress)
+        and estimate the discretisation error from the same run on 2/3 of the elements
+        (which takes this run's steps); ``steps`` [s]: the error-controlled integrator takes
+        these step ends instead of choosing its own."""
+        traj = (self._collocation(progress, steps) if self.settings.integrator == "auto"
+                else self._newmark(progress))
         e = self.model.mesh.elements
         if not self.estimate or e < 2:
             return traj
@@ -61,22 +63,25 @@ class DirectRun:
         coarse = DirectRun(self.hoist, self.kin, self.settings.replace(elements=m),
                            self.initial, self.prescribed, estimate=False)
         return discretisation_estimate(traj, self.mass_displacement(traj),
-                                       coarse.mass_displacement(coarse.integrate()), e, m)
+                                       coarse.mass_displacement(
+                                           coarse.integrate(steps=traj.steps)), e, m)
 
-    def _collocation(self, progress=None) -> Trajectory:
-        """Radau IIA with error control on the banded free-node system."""
+    def _collocation(self, progress=None, steps=None) -> Trajectory:
+        """Radau IIA with error control (or on the step ends ``steps``) on the banded
+        free-node system."""
         kin = self.kin
         u0, ud0 = self.model.initial_state(self.initial)
         amplitude = sway_amplitude(self.hoist, kin, self.initial)
         tr = collocation_trajectory(lambda t: self.model.banded_system(self.prescribed(t)),
                                     kin.time, u0, ud0, self.settings,
                                     self.prescribed.breakpoints(kin.time[0], kin.time[-1]),
-                                    amplitude, progress)
+                                    amplitude, progress, steps=steps)
         zero = 0.0 * kin.e[:, None]
         return Trajectory(self.model.full_state(tr.state),
                           np.concatenate([kin.ed[:, None], tr.state_dot], axis=1),
                           np.concatenate([kin.edd[:, None], tr.state_ddot], axis=1),
-                          tr.beta, tr.gamma, np.concatenate([zero, tr.error], 1), tr.integrator)
+                          tr.beta, tr.gamma, np.concatenate([zero, tr.error], 1), tr.integrator,
+                          steps=tr.steps)
 
     def _newmark(self, progress=None) -> Trajectory:
         """Newmark-β on the banded system of the free nodes."""

@@ -92,10 +92,12 @@ class ModalModel:
         }
 
     # ------------------------------------------------------------------
-    def integrate(self, progress=None) -> Trajectory:
-        """March with the integrator the settings name (:mod:`hoistsim.solvers.stepping`)."""
-        run = {"newmark": self._newmark, "auto": self._collocation}[self.settings.integrator]
-        traj = run(progress)
+    def integrate(self, progress=None, steps: np.ndarray | None = None) -> Trajectory:
+        """March with the integrator the settings name (:mod:`hoistsim.solvers.stepping`);
+        ``steps`` [s]: the error-controlled integrator takes these step ends (those of a run
+        on more modes) instead of choosing its own."""
+        traj = (self._collocation(progress, steps) if self.settings.integrator == "auto"
+                else self._newmark(progress))
         if not self.estimate or self.printed or self.galerkin.n < 3:
             return traj
         n = self.galerkin.n
@@ -111,13 +113,14 @@ class ModalModel:
         m = max(2, round(2 * n / 3))
         smaller = ModalModel(self.hoist, self.kin, self.settings.replace(modes=m),
                              self.initial, self.prescribed, estimate=False)
-        diff = self.mass_displacement(traj) - smaller.mass_displacement(smaller.integrate())
+        Y_m = smaller.mass_displacement(smaller.integrate(steps=traj.steps))
+        diff = self.mass_displacement(traj) - Y_m
         return np.abs(diff) / ((n / m) ** TRUNCATION_RATE - 1.0)
 
     def system(self, t: np.ndarray):
         """M, C, K ``(k, n, n)`` and F ``(k, n)`` at any times ``t (k,)`` [s].
 
-        The phases come from the table of the run's lengths (:meth:`_phase_table`) when
+        The phases come from the table of the run's lengths (:meth:`_phases`) when
         the basis has one and ``t`` stays on it, else from the root solve."""
         order = np.argsort(t)
         kin = self.prescribed(t[order])
@@ -134,15 +137,16 @@ class ModalModel:
             return None
         return self._table.jet(kin.length_jet())
 
-    def _collocation(self, progress=None) -> Trajectory:
-        """Radau IIA with error control, dense output on the grid."""
+    def _collocation(self, progress=None, steps=None) -> Trajectory:
+        """Radau IIA with error control (or on the step ends ``steps``), dense output on the
+        grid."""
         t = self.kin.time
         M0 = self.system(t[:1])[0][0]
         q0, qd0 = self.initial_state(M0)
         amplitude = sway_amplitude(self.hoist, self.kin, self.initial)
         return collocation_trajectory(self.system, t, q0, qd0, self.settings,
                                       self.prescribed.breakpoints(t[0], t[-1]), amplitude,
-                                      progress, estimate=self.estimate)
+                                      progress, estimate=self.estimate, steps=steps)
 
     def _newmark(self, progress=None) -> Trajectory:
         """Assemble M, C, K, F on the grid and march with Newmark-β."""
