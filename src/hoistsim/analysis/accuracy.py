@@ -33,9 +33,11 @@ import numpy as np
 
 from ..errors import SolverError
 from ..model.loads import sway_amplitude
+from ..solvers.base import Trajectory
 from ..solvers.stepping import zero_level
+from .energy import energy_history
 
-__all__ = ["Accuracy", "assess", "merge_accuracy", "relative_error", "sway_floor",
+__all__ = ["Accuracy", "assess", "axis_answer", "merge_accuracy", "relative_error", "sway_floor",
            "END_WINDOW", "ENERGY_FACTOR"]
 
 #: seconds before the end of a descent to the anchors that the self-check leaves out [s]
@@ -223,3 +225,28 @@ def merge_accuracy(x: Accuracy, y: Accuracy) -> Accuracy:
                     worse(x.energy_balance, y.energy_balance),
                     x.warnings + tuple(f"on axis y, {w}" for w in y.warnings),
                     worse(x.energy_quadrature, y.energy_quadrature))
+
+
+def axis_answer(case, settings, kin, model, traj, modes_note="", name="modal",
+                 tried=()):
+    """Y [m], its time-error estimate [m], the energy and the self-check of one axis
+    ``(kin, model, traj)`` of a finished run (``tried``: the element counts of the direct
+    runs ``method = "auto"`` tried before keeping the modal answer)."""
+    terms = model.energy_terms(traj)
+    energy = energy_history(case.hoist, kin, terms) if terms is not None else None
+    Y = model.mass_displacement(traj)
+    Y_error = None
+    if traj.error is not None:
+        e = traj.error
+        Y_error = np.abs(model.mass_displacement(Trajectory(e, e, e, traj.beta, traj.gamma)))
+    refine = (f"raise `solver.elements` (now {model.description['elements']})"
+              if name == "direct" else None)
+    if name == "modal" and tried:  # the direct solver did no better
+        refine = (f"raise `solver.modes` (now {modes_note or settings.modes}); the direct "
+                  f"solver on {', '.join(map(str, tried))} elements did no better (see "
+                  "solver_method_choice)")
+    accuracy = assess(kin.time, kin.l, case.hoist, Y, Y_error, traj.truncation, energy,
+                      settings, modes_note, refine,
+                      "discretisation" if name == "direct" else "truncation",
+                      sway_floor(settings, case.hoist, kin, model.initial))
+    return Y, Y_error, energy, accuracy

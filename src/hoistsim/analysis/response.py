@@ -22,11 +22,11 @@ from ..model.loads import axis_loads, prepare_loads
 from ..model.spectrum import modified_frequencies
 from ..solvers import AUTO_METHOD, get_solver
 from ..solvers.base import Trajectory
-from .accuracy import Accuracy, assess, merge_accuracy, sway_floor
+from .accuracy import Accuracy, axis_answer, merge_accuracy
 from .auto_method import choose_method
 from .auto_modes import choose_modes
 from .case import Case
-from .energy import EnergyHistory, add_energies, energy_history
+from .energy import EnergyHistory, add_energies
 from .progress import progress_bar
 from .resonance import Crossing, resonance_crossings
 from .sanity import check_finite, check_pulses
@@ -336,30 +336,6 @@ def _solve_axis(case, settings, solver, time, prescribed, initial, progress, wha
     return kin, model, traj
 
 
-def _axis_answer(case, settings, kin, model, traj, modes_note="", name="modal",
-                 tried=()):
-    """Y, its time-error estimate, the energy and the self-check of one axis (``tried``: the
-    element counts of the direct runs ``method = "auto"`` tried before keeping the modal)."""
-    terms = model.energy_terms(traj)
-    energy = energy_history(case.hoist, kin, terms) if terms is not None else None
-    Y = model.mass_displacement(traj)
-    Y_error = None
-    if traj.error is not None:
-        e = traj.error
-        Y_error = np.abs(model.mass_displacement(Trajectory(e, e, e, traj.beta, traj.gamma)))
-    refine = (f"raise `solver.elements` (now {model.description['elements']})"
-              if name == "direct" else None)
-    if name == "modal" and tried:  # the direct solver did no better
-        refine = (f"raise `solver.modes` (now {modes_note or settings.modes}); the direct "
-                  f"solver on {', '.join(map(str, tried))} elements did no better (see "
-                  "solver_method_choice)")
-    accuracy = assess(kin.time, kin.l, case.hoist, Y, Y_error, traj.truncation, energy,
-                      settings, modes_note, refine,
-                      "discretisation" if name == "direct" else "truncation",
-                      sway_floor(settings, case.hoist, kin, model.initial))
-    return Y, Y_error, energy, accuracy
-
-
 def _result(case: Case, settings, name: str, kin: Kinematics, model, traj,
             y=None, modes_note: str = "", method_note: str = "",
             asked: str | None = None, tried=()) -> SimulationResult:
@@ -368,11 +344,11 @@ def _result(case: Case, settings, name: str, kin: Kinematics, model, traj,
     q, q_dot, phi = model.orders(traj)
     above = np.asarray(case.output.above_mass, dtype=float)
     depths = np.asarray(case.output.depths, dtype=float)
-    Y, Y_error, energy, accuracy = _axis_answer(case, settings, kin, model, traj, modes_note,
+    Y, Y_error, energy, accuracy = axis_answer(case, settings, kin, model, traj, modes_note,
                                                 name, tried)
     Y_y, forces = None, np.stack([kin.F, np.zeros_like(kin.F)], axis=1)
     if y is not None:
-        Y_y, _, energy_y, accuracy_y = _axis_answer(case, settings, *y, modes_note, name,
+        Y_y, _, energy_y, accuracy_y = axis_answer(case, settings, *y, modes_note, name,
                                                     tried)
         forces[:, 1] = y[0].F
         energy = add_energies(energy, energy_y)
