@@ -113,6 +113,9 @@ class StabilityResult:
     COLUMNS = ("direction", "fraction_energy_rate_negative", "energy_start", "energy_end",
                "verdict", "energy_max", "work_top_flux", "work_jerk", "work_guide",
                "fraction_energy_rate_paper_negative", "reliable", "method", "error_estimate")
+    #: what every stability table hoistsim has written begins with (columns are only ever
+    #: appended): how an earlier result is recognised as one of ours, to be replaced
+    FIRST_COLUMNS = COLUMNS[:11]
 
     def table(self) -> tuple[list[str], list[list]]:
         """``(header, rows)`` of the stability table; ``reliable`` is 1 or 0."""

@@ -173,9 +173,9 @@ def stability(case, out, amplitude, method, modes, dt, integrator, rtol, plot_di
     from .outputs import Outputs
     from .runs import check_budget, load, run_settings
 
-    cols = list(StabilityResult.COLUMNS)
     with Outputs("stability") as plan:
-        plan.file("--out", out, "csv", header=",".join(cols))
+        # a table of an earlier version (fewer columns) is ours too
+        plan.file("--out", out, "csv", header=",".join(StabilityResult.FIRST_COLUMNS))
         plan.file("--out (its NetCDF sibling)", Path(out).with_suffix(".nc"), "nc")
         if plot_dir is not None:
             plan.folder("--plot", plot_dir, ["fig8.png"])
