@@ -163,3 +163,20 @@ def test_the_smaller_basis_takes_the_steps_of_the_full_one():
     assert own.steps.size != traj.steps.size  # it would have chosen others
     Y1, Y2 = small.mass_displacement(replayed), small.mass_displacement(own)
     assert np.abs(Y1 - Y2)[kin.time < kin.time[-1] - 0.1].max() < 1e-4 * np.abs(Y2).max()
+
+
+def test_a_warning_says_what_the_error_is_relative_to():
+    """Relative to max|Y| normally; to atol/rtol when that is larger, and the warning says so
+    (not "of its largest value", which would then be false)."""
+    from hoistsim.analysis.accuracy import assess
+
+    hoist = hs.Hoist(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4)
+    s = _case().solver
+    t, l = np.linspace(0.0, 1.0, 11), np.full(11, 200.0)
+    big = assess(t, l, hoist, np.full(11, 1.0), np.full(11, 1e-3), None, None, s, floor=1e-3)
+    assert "1e-03 of its largest value" in big.warnings[0].replace("0.001", "1e-03")
+    small = assess(t, l, hoist, np.full(11, 1e-4), np.full(11, 1e-6), None, None, s,
+                   floor=2e-3)
+    assert small.time_error == pytest.approx(5e-4)
+    assert "atol/rtol = 0.002 m" in small.warnings[0] and "largest value, 0.0001 m" in \
+        small.warnings[0]

@@ -32,10 +32,10 @@ def test_table_reproduces_the_root_solve_between_its_nodes(hoist):
     v, a = rng.uniform(-8.0, 8.0, l.size), rng.uniform(-1.0, 1.0, l.size)
     exact = _exact(modes, l, v, a)
     got = table.jet(Jet(l[:, None], v[:, None], a[:, None]))
-    # Θ, Θ' and Θ'' to their tolerances at the checked midpoints; between them the error
-    # of Θ'' reaches 10x (m1 = 1 kg, at the anchors), docs/theory.md §6.6
+    # Θ, Θ' and Θ'' to their tolerances at the checked points; between them the error
+    # reaches 2.5x (Θ), 1x (Θ') and 10x (Θ'': m1 = 1 kg, at the anchors), theory.md §6.6
     scale = np.abs(table.values).max(axis=(1, 2))
-    assert np.max(np.abs(got.f - exact.f)) <= 2 * TOLERANCES[0] * scale[0]
+    assert np.max(np.abs(got.f - exact.f)) <= 5 * TOLERANCES[0] * scale[0]
     assert np.max(np.abs(got.f1 - exact.f1) / np.abs(v)[:, None]) <= 5 * TOLERANCES[1] * scale[1]
     d2 = np.abs(got.f2 - exact.f2)  # Θ''v² + Θ'a
     assert np.max(d2) <= 20 * (TOLERANCES[2] * scale[2] * 64 + TOLERANCES[1] * scale[1])
@@ -48,6 +48,31 @@ def test_table_refines_where_the_phases_bend():
     h = np.diff(table.nodes)
     assert h[-1] < 1e-2 * h.max()
     assert table.nodes[0] == 5.0 and table.nodes[-1] == 395.0
+
+
+@pytest.mark.parametrize("lo, hi", [(100.0, 101.0), (390.0, 390.05), (5.0, 5.1)])
+def test_table_of_a_short_span_stops_at_the_rounding_of_its_data(lo, hi):
+    """On a span of a metre or less Θ'' is tiny, and the interpolant's Θ'' is set by the
+    rounding of Θ over h²: the table accepts that floor instead of refining to its node
+    limit (which made such runs slower than the root solve), and it is still close to the
+    root solve in absolute terms (θ̈ to 1e-6 rad/s² at v = 6 m/s)."""
+    modes = TrueModes(Hoist(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3.0e4), 20)
+    table = modes.table(lo, hi)
+    assert table is not None and table.nodes.size <= 600
+    l = np.linspace(lo, hi, 1001)
+    v, a = np.full(l.size, 6.0), np.full(l.size, 0.75)
+    exact, got = _exact(modes, l, v, a), table.jet(Jet(l[:, None], v[:, None], a[:, None]))
+    assert np.max(np.abs(got.f - exact.f)) < 1e-11
+    assert np.max(np.abs(got.f1 - exact.f1)) < 1e-8
+    assert np.max(np.abs(got.f2 - exact.f2)) < 1e-6
+
+
+def test_table_refuses_a_solve_that_is_not_finite():
+    def poisoned(l):
+        f = np.where((l > 2.0) & (l < 2.05), np.nan, np.sin(l))[:, None]
+        return np.stack([f, np.cos(l)[:, None], -np.sin(l)[:, None]])
+
+    assert LengthTable.build(poisoned, 0.0, 3.0) is None
 
 
 def test_table_gives_up_rather_than_guess():

@@ -177,19 +177,23 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
         q = energy.quadrature_error[keep]
         balance, quad = float(np.max(res)), float(np.max(q))
     rtol = settings.rtol
+    ymax = float(np.max(np.abs(Y[judged(time, length, hoist.L)])))
+    of = ("its largest value" if ymax >= floor else
+          f"atol/rtol = {floor:.3g} m (what counts as zero, over rtol: more than its largest "
+          f"value, {ymax:.3g} m)")
     step = (f"reduce `solver.dt` (now {settings.dt:g} s) or use integrator = \"auto\""
             if settings.integrator == "newmark" else
             f"lower `solver.rtol` (now {rtol:g})")
     what = []
     if time_error is not None and time_error > rtol:
         what.append(f"the estimated time-integration error of the conveyance's sway is "
-                    f"{time_error:.3g} of its largest value, over `solver.rtol` = {rtol:g}; "
+                    f"{time_error:.3g} of {of}, over `solver.rtol` = {rtol:g}; "
                     f"{step}")
     if truncation is not None and truncation > rtol:
         refine = refine or (f"raise `solver.modes` (now {modes_note or settings.modes}) or "
                             "use method = \"direct\"")
         what.append(f"the estimated {kind} error of the conveyance's sway is "
-                    f"{truncation:.3g} of its largest value, over `solver.rtol` = {rtol:g}; "
+                    f"{truncation:.3g} of {of}, over `solver.rtol` = {rtol:g}; "
                     f"{refine}")
     if balance is not None and balance > ENERGY_FACTOR * rtol:
         if quad >= 0.5 * balance:  # the output grid's quadrature explains most of it

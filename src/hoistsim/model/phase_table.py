@@ -4,9 +4,10 @@ The phases ``θ_i = κ_i l`` of the true modes are roots of a transcendental equ
 ``l`` alone (:mod:`hoistsim.model.modes`).  An error-controlled integrator asks for them
 at thousands of stage times, each a bracketed Newton solve and two implicit
 differentiations.  :class:`LengthTable` solves them once, on nodes of ``l`` placed by
-bisection until a quintic Hermite interpolant of ``(Θ, dΘ/dl, d²Θ/dl²)`` reproduces the
-solve at every interval's midpoint to :data:`TOLERANCES` (relative to each derivative's
-largest value), and then answers any length inside by interpolation (docs/theory.md
+subdivision until a quintic Hermite interpolant of ``(Θ, dΘ/dl, d²Θ/dl²)`` reproduces the
+solve at a point of every interval to :data:`TOLERANCES` (relative to each derivative's
+largest value, or to the rounding of the data where that is larger), and then answers any
+length inside by interpolation (docs/theory.md
 §6.6).  Along a motion ``θ̇ = Θ' v`` and ``θ̈ = Θ'' v² + Θ' a``.
 """
 
@@ -20,15 +21,22 @@ from .jet import Jet
 
 __all__ = ["LengthTable", "TOLERANCES", "MAX_NODES"]
 
-#: the accepted error of Θ, dΘ/dl and d²Θ/dl² at the midpoints, relative to each one's
-#: largest value on the table (far below any integrator tolerance: the matrices change
-#: by less than 1e-9 of their size)
+#: the accepted error of Θ, dΘ/dl and d²Θ/dl² at the checked points, relative to each
+#: one's largest value on the table (far below any integrator tolerance: the matrices of
+#: the paper's case change by 2.5e-8 of their largest entry, its sway by 3e-9)
 TOLERANCES = (1e-12, 1e-10, 1e-9)
 #: no table beyond this many nodes: the root solve is then used as it is
 MAX_NODES = 20_000
-_START_NODES = 33
+#: the most nodes to start from (one vectorised solve; intervals short enough for a
+#: single check point), fewer on a span shorter than what the rounding allows
+_START_NODES = 257
 #: the narrowest interval that may still be split, relative to the table's span
 _MIN_WIDTH = 1e-9
+#: where in an interval the interpolant is checked (and split): off-centre, so that the
+#: errors odd about the midpoint are seen as well as the even ones
+_CHECK = 1.0 / 3.0
+#: the largest weights of the quintic Hermite basis and its derivatives, with a margin
+_ROUNDING = 64.0
 
 # quintic Hermite basis on s ∈ [0, 1]: rows for (y0, h y0', h² y0'', y1, h y1', h² y1''),
 # columns the coefficients of s^0..s^5
@@ -40,6 +48,18 @@ _HERMITE = np.array([
     [0, 0, 0, -4, 7, -3],
     [0, 0, 0, 0.5, -1, 0.5],
 ], dtype=float)
+
+
+def _rounding(scale: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """How far the interpolant of rounded data can miss, ``(3, m)`` for intervals ``h (m,)``:
+    the data ``(Θ, hΘ', h²Θ'')`` carry rounding of ``ε`` times their size, and the d-th
+    derivative of the interpolant divides it by ``h^d`` (times the basis' largest weights,
+    :data:`_ROUNDING`).  On a short span, where the tolerance relative to a small ``Θ''``
+    is finer than that, refining further only makes the miss larger."""
+    s0, s1, s2 = scale
+    e = _ROUNDING * np.finfo(float).eps
+    return e * np.stack([s0 + h * (s1 + h * s2), s0 / h + s1 + h * s2,
+                         s0 / h**2 + s1 / h + s2])
 
 
 def _powers(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -85,28 +105,46 @@ class LengthTable:
     @classmethod
     def build(cls, solve: Callable[[np.ndarray], np.ndarray], lo: float, hi: float,
               tolerances=TOLERANCES, max_nodes: int = MAX_NODES) -> LengthTable | None:
-        """Tabulate ``solve(l (m,)) -> (3, m, n)`` on ``[lo, hi]`` by bisection.
+        """Tabulate ``solve(l (m,)) -> (3, m, n)`` on ``[lo, hi]`` by subdivision.
 
-        Every interval whose midpoint the interpolant misses by more than the tolerance
-        is split there (the solve at the midpoint becomes a node); the two halves are
-        checked again, the others are final.
+        Every interval is checked at ``s = 1/3`` (not at its midpoint, where the leading
+        error of ``Θ'`` vanishes and a part of the others does); one the interpolant
+        misses there by more than the tolerance — or by more than the rounding of its data
+        allows, whichever is larger (:func:`_rounding`) — is split at that point (the solve
+        there becomes a node) and both parts are checked again; the others are final.
         """
         if not hi > lo:
             return None
-        nodes = np.linspace(lo, hi, _START_NODES)
+        tolerances = np.asarray(tolerances, dtype=float)
+        nodes = np.linspace(lo, hi, 9)
         values = solve(nodes)
+        if not np.all(np.isfinite(values)):
+            return None
+        # start no finer than the spacing below which the rounding of Θ, over h², is larger
+        # than the tolerance of Θ'' (a short span, where Θ'' is small)
+        s0, _, s2 = np.max(np.abs(values), axis=(1, 2))
+        h_round = np.sqrt(_ROUNDING * np.finfo(float).eps * s0 / max(tolerances[2] * s2, 1e-300))
+        n0 = int(np.clip(np.ceil((hi - lo) / h_round), 8, _START_NODES - 1)) + 1
+        if n0 != nodes.size:
+            nodes = np.linspace(lo, hi, n0)
+            values = solve(nodes)
+            if not np.all(np.isfinite(values)):
+                return None
         scale = np.max(np.abs(values), axis=(1, 2))
-        tol = np.asarray(tolerances, dtype=float) * np.where(scale > 0, scale, 1.0)
+        tol = tolerances * np.where(scale > 0, scale, 1.0)
         open_ = np.ones(nodes.size - 1, dtype=bool)
         while open_.any():
             k = np.flatnonzero(open_)
-            mid = 0.5 * (nodes[k] + nodes[k + 1])
+            h = nodes[k + 1] - nodes[k]
+            mid = nodes[k] + _CHECK * h
             exact = solve(mid)
+            if not np.all(np.isfinite(exact)):
+                return None
             miss = np.abs(exact - _interpolate(nodes, values, mid)).max(axis=2)  # (3, m)
-            split = np.any(miss > tol[:, None], axis=0)
-            narrow = (nodes[k + 1] - nodes[k])[split] < _MIN_WIDTH * (hi - lo)
+            split = ~np.all(miss <= np.maximum(tol[:, None], _rounding(scale, h)), axis=0)
+            narrow = h[split] < _MIN_WIDTH * (hi - lo)
             if nodes.size + split.sum() > max_nodes or narrow.any():
-                return None  # a kink, or rounding that no node spacing gets below
+                return None  # a kink, or a function no node spacing resolves
             nodes = np.concatenate([nodes, mid[split]])
             values = np.concatenate([values, exact[:, split]], axis=1)
             order = np.argsort(nodes, kind="stable")

@@ -92,10 +92,12 @@ class SolverSettings:
     integrator: str = key("auto", kind=STRING, help="time integration",
                           choices=tuple(INTEGRATORS))
     rtol: float = key(1e-4, kind=NUMBER, help="requested accuracy of the sway, relative to "
-                      "its largest value (the self-check warns beyond it)")
+                      "its largest value, or to atol/rtol if that is larger (the self-check "
+                      "warns beyond it)")
     atol: float | None = key(None, kind=NUMBER, unit="m",
-                             help="what counts as zero in the sway (default: rtol/10 times "
-                                  "the excitation or initial amplitude)")
+                             help="what counts as zero in the sway: an error up to it is "
+                                  "accepted (default: rtol/10 times the excitation, initial "
+                                  "or load amplitude)")
     beta: float = key(0.25, kind=NUMBER, help="Newmark beta")
     gamma: float = key(0.5, kind=NUMBER, help="Newmark gamma")
     quadrature: int | None = key(None, kind=INTEGER,
