@@ -17,6 +17,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .._hermite import HERMITE5 as _HERMITE
 from .jet import Jet
 
 __all__ = ["LengthTable", "TOLERANCES", "MAX_NODES"]
@@ -37,17 +38,6 @@ _MIN_WIDTH = 1e-9
 _CHECK = 1.0 / 3.0
 #: the largest weights of the quintic Hermite basis and its derivatives, with a margin
 _ROUNDING = 64.0
-
-# quintic Hermite basis on s ∈ [0, 1]: rows for (y0, h y0', h² y0'', y1, h y1', h² y1''),
-# columns the coefficients of s^0..s^5
-_HERMITE = np.array([
-    [1, 0, 0, -10, 15, -6],
-    [0, 1, 0, -6, 8, -3],
-    [0, 0, 0.5, -1.5, 1.5, -0.5],
-    [0, 0, 0, 10, -15, 6],
-    [0, 0, 0, -4, 7, -3],
-    [0, 0, 0, 0.5, -1, 0.5],
-], dtype=float)
 
 
 def _rounding(scale: np.ndarray, h: np.ndarray) -> np.ndarray:

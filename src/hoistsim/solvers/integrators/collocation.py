@@ -38,6 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..._hermite import HERMITE5 as _HERMITE
 from ...errors import ParameterError, SolverError
 from ._collocation_maps import Counter, System, initial_acceleration
 from ._collocation_steps import Stepper, plan
@@ -99,17 +100,6 @@ class IntegrationResult:
     status: str = "success"
     message: str = "The integration reached t_end."
 
-
-# quintic Hermite basis on θ ∈ [0, 1]: rows H0..H5 (values y0, h y0', h² y0'', y1, h y1',
-# h² y1''), columns the coefficients of θ^0..θ^5
-_HERMITE = np.array([
-    [1, 0, 0, -10, 15, -6],
-    [0, 1, 0, -6, 8, -3],
-    [0, 0, 0.5, -1.5, 1.5, -0.5],
-    [0, 0, 0, 10, -15, 6],
-    [0, 0, 0, -4, 7, -3],
-    [0, 0, 0, 0.5, -1, 0.5],
-], dtype=float)
 
 _TOL_GAIN = 5.0  # calibrates the transformed tolerance: SDOF global error ≈ 0.25 rtol
 
