@@ -12,23 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .banded import BandedStack
+from .banded import BandedStack, band_matvec
 from .tableaux import Tableau
 
 __all__ = ["BandedStepMaps", "BandedFilter"]
-
-
-def _band_matvec(ab: np.ndarray, x: np.ndarray, p: int) -> np.ndarray:
-    """``A x`` for matrices in LAPACK band storage ``ab (..., 2p + 1, n)`` (``A[i, j]`` at
-    ``ab[p + i − j, j]``) and ``x (..., n)``: ``(..., n)``.
-
-    ``y_i = Σ_r ab[r, i − r + p] x_{i − r + p}``: the products padded by ``p`` each side
-    and gathered along the diagonals."""
-    n = ab.shape[-1]
-    Z = np.zeros(ab.shape[:-1] + (n + 2 * p,))
-    np.multiply(ab, x[..., None, :], out=Z[..., p:p + n])
-    r = np.arange(2 * p + 1)[:, None]
-    return Z[..., r, np.arange(n)[None, :] - r + 2 * p].sum(axis=-2)
 
 
 def _factor(lu: np.ndarray, piv: np.ndarray, k: int, P: int) -> None:
@@ -120,7 +107,7 @@ class BandedStepMaps(_PerStep):
 
     def _matvec(self, ab: np.ndarray, x: np.ndarray) -> np.ndarray:
         """``A_i x`` for the banded stage matrices ``ab (s, 2p + 1, n)``: ``(s, n)``."""
-        return _band_matvec(ab, x, self.p)
+        return band_matvec(ab, x, self.p)
 
     def apply(self, k: int, z: np.ndarray) -> np.ndarray:
         """``G[k] @ z`` for ``z = [q0; v0; 1]``: rows ``q1, v1, a1, e_q, e_v`` ``(5n,)``."""
@@ -173,8 +160,8 @@ class BandedFilter(_PerStep):
 
         a, p = self.arrays, self.p
         n = a["M"].shape[-1]
-        rhs = (_band_matvec(a["M"], x[:, :n], p)
-               - a["h"][:, None] * _band_matvec(a["K"], x[:, n:], p))
+        rhs = (band_matvec(a["M"], x[:, :n], p)
+               - a["h"][:, None] * band_matvec(a["K"], x[:, n:], p))
         out = np.empty_like(rhs)
         for k in range(rhs.shape[0]):
             out[k], _ = dgbtrs(a["lu"][k], p, p, rhs[k], a["piv"][k])

@@ -208,12 +208,10 @@ def step_maps(sys_: Counter, tab: Tableau, ts: np.ndarray, te: np.ndarray,
         M_, C_, K_, banded = M_.todense(), C_.todense(), K_.todense(), False
     with np.errstate(all="ignore"):
         if banded:
-            from scipy.linalg import solve_banded
-
-            M0 = M_[i_left]
-            rhs = np.concatenate([-K_[i_left].todense(), -C_[i_left].todense(),
-                                  F_[i_left][:, None]], axis=1)
-            G0 = solve_banded((M0.p, M0.p), M0.ab, rhs, check_finite=False)
+            start = slice(i_left, i_left + 1)  # the block's start, as a stack of one
+            rhs = np.concatenate([-K_[start].todense(), -C_[start].todense(),
+                                  F_[start][:, :, None]], axis=2)
+            G0 = M_[start].solve(rhs)[0]
             G = BandedStepMaps.build(tab, h, M_[idx], C_[idx], K_[idx], F_[idx])
             P = BandedFilter.build(FILTER_GAMMA * h, M_[i_e], C_[i_e], K_[i_e])
         else:
@@ -223,16 +221,19 @@ def step_maps(sys_: Counter, tab: Tableau, ts: np.ndarray, te: np.ndarray,
             Me, Ce, Ke = M_[i_e], C_[i_e], K_[i_e]
             G = _end_maps(tab, h, X, Me, Ce, Ke, F_[i_e])
             P = _filter_maps(h, Me, Ce, Ke)
-    def finite(x) -> bool:
-        return x.finite if isinstance(x, BandedStepMaps | BandedFilter) else bool(
-            np.all(np.isfinite(x)))
-
-    if not (finite(G) and finite(G0) and finite(P)):
+    if not (_finite(G) and _finite(G0) and _finite(P)):
         raise integration_error(
             f"the step maps are not finite on [{ts[0]:.6g}, {te[-1]:.6g}] s: a stage matrix "
             "is singular or `system` returned non-finite matrices"
         )
     return G, G0, P
+
+
+def _finite(x) -> bool:
+    """Whether maps (dense or factored) hold finite numbers only."""
+    if isinstance(x, BandedStepMaps | BandedFilter):
+        return x.finite
+    return bool(np.all(np.isfinite(x)))
 
 
 def _banded_ok(tab: Tableau) -> bool:

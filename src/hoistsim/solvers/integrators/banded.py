@@ -10,7 +10,20 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["Banded", "BandedStack", "solve"]
+__all__ = ["Banded", "BandedStack", "band_matvec", "solve"]
+
+
+def band_matvec(ab: np.ndarray, x: np.ndarray, p: int) -> np.ndarray:
+    """``A x`` for matrices in this storage, ``ab (..., 2p + 1, n)``, and ``x (..., n)``:
+    ``(..., n)``.
+
+    ``y_i = Σ_r ab[r, i − r + p] x_{i − r + p}``: the products padded by ``p`` each side
+    and gathered along the diagonals."""
+    n = ab.shape[-1]
+    Z = np.zeros(ab.shape[:-1] + (n + 2 * p,))
+    np.multiply(ab, x[..., None, :], out=Z[..., p:p + n])
+    r = np.arange(2 * p + 1)[:, None]
+    return Z[..., r, np.arange(n)[None, :] - r + 2 * p].sum(axis=-2)
 
 
 class Banded:
@@ -44,18 +57,7 @@ class Banded:
     __rmul__ = __mul__
 
     def __matmul__(self, x: np.ndarray) -> np.ndarray:
-        # y_i = Σ_r ab[r, i + p − r] x_{i + p − r}: sums along the shifted rows of ab·x
-        n, p = self.ab.shape[1], self.p
-        Z = np.zeros((2 * p + 1, n + 2 * p))
-        np.multiply(self.ab, x, out=Z[:, p : p + n])
-        r = np.arange(2 * p + 1)
-        windows = np.lib.stride_tricks.sliding_window_view(Z, n, axis=1)
-        return windows[r, 2 * p - r].sum(axis=0)
-
-    def add_to_diagonal(self, index: int, value: float) -> Banded:
-        ab = self.ab.copy()
-        ab[self.p, index] += value
-        return Banded(ab, self.p)
+        return band_matvec(self.ab, x, self.p)
 
 
 def solve(A, b: np.ndarray) -> np.ndarray:
