@@ -27,7 +27,7 @@ from collections.abc import Callable
 
 from .accuracy import largest_truncation as _estimate
 
-__all__ = ["choose_method", "direct_settings", "MAX_AUTO_ELEMENTS"]
+__all__ = ["choose_method", "direct_settings", "modal_settings", "MAX_AUTO_ELEMENTS"]
 
 #: the most elements ``method = "auto"`` grows the direct solver to (16 → 24 → 36)
 MAX_AUTO_ELEMENTS = 36
@@ -51,6 +51,12 @@ def _against(previous, axes, e: int, m: int):
         Y_m = b[1].mass_displacement(b[2])
         out.append((kin, model, discretisation_estimate(traj, Y, Y_m, e, m)))
     return tuple(out)
+
+
+def modal_settings(settings):
+    """The settings of the modal run that ``method = "auto"`` starts with (the direct
+    solver's options wait for a hand-over)."""
+    return dataclasses.replace(settings, method="modal", elements=None, order=None, mesh=None)
 
 
 def direct_settings(settings, elements: int, asked):
@@ -96,12 +102,10 @@ def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, ask
         why = "solver.modes given" if not modes_auto else "the printed formulation"
         return first, "modal", settings, f'"auto": modal ({why})', ()
     modal = _estimate(hoist, first)
-    unused = ("; " + " and ".join(f"solver.{k} not used" for k in ("elements", "order", "mesh")
-                                  if getattr(asked, k) is not None)) \
-        if any(getattr(asked, k) is not None for k in ("elements", "order", "mesh")) else ""
     if modal is None or modal <= rtol:
-        return (first, "modal", settings,
-                f'"auto": modal{" (" + unused[2:] + ")" if unused else ""}', ())
+        unused = " and ".join(f"solver.{k} not used" for k in ("elements", "order", "mesh")
+                              if getattr(asked, k) is not None)
+        return first, "modal", settings, '"auto": modal' + (f" ({unused})" if unused else ""), ()
     from ..solvers.direct.solver import ELEMENTS
 
     fixed = asked.elements is not None

@@ -8,7 +8,6 @@ solver's own energy terms — that converts itself to an ``xarray.Dataset``.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -23,7 +22,7 @@ from ..model.spectrum import modified_frequencies
 from ..solvers import AUTO_METHOD, get_solver
 from ..solvers.base import Trajectory
 from .accuracy import Accuracy, axis_answer, merge_accuracy
-from .auto_method import choose_method
+from .auto_method import choose_method, modal_settings
 from .auto_modes import choose_modes
 from .case import Case
 from .energy import EnergyHistory, add_energies
@@ -270,8 +269,7 @@ def simulate(
     auto, asked = settings.auto_modes, settings
     method_auto = settings.method == AUTO_METHOD
     if method_auto:  # the modal run first; the direct options wait for a hand-over
-        settings = dataclasses.replace(settings, method="modal", elements=None, order=None,
-                                       mesh=None)
+        settings = modal_settings(settings)
     settings = settings.replace(modes=settings.n_modes)  # a whole number from here on
     case = case.replace(solver=settings)
     solver = get_solver(settings.method)

@@ -21,7 +21,6 @@ key or option that makes the problem large, the estimate and the fix (exit 2).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 
@@ -183,15 +182,11 @@ def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float
     runs at once (the one before and the next, up to the most elements it may grow to):
     the modal run plus twice the largest direct one."""
     if settings.method == "auto":
-        from ..analysis.auto_method import MAX_AUTO_ELEMENTS
+        from ..analysis.auto_method import MAX_AUTO_ELEMENTS, direct_settings, modal_settings
 
-        modal = dataclasses.replace(settings, method="modal", elements=None, order=None,
-                                    mesh=None)
-        need = check_run(case, modal, names, limit, runs)
+        need = check_run(case, modal_settings(settings), names, limit, runs)
         if settings.auto_modes and settings.formulation != "paper":
-            direct = dataclasses.replace(settings, method="direct", formulation=None,
-                                         basis=None, quadrature=None,
-                                         elements=settings.elements or MAX_AUTO_ELEMENTS)
+            direct = direct_settings(settings, settings.elements or MAX_AUTO_ELEMENTS, settings)
             need += 2.0 * check_run(case, direct, names, limit, runs)
             if need > limit:
                 _refuse("solver.method", '"auto"', need, limit, 'use method = "modal" or '
