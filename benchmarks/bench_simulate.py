@@ -4,7 +4,7 @@
 
 Prints best-of-N wall times [s]: the whole command as a process (start-up, imports, solve,
 NetCDF), ``hoistsim --help``, and inside one process the parts of the solve: the modal
-model (basis and phase table), the error-controlled integration with its bisected-step
+model (basis, and the phases and matrices tabulated in the length), the error-controlled integration with its bisected-step
 check, the run on 2/3 of the modes (the truncation estimate), the energy, and the result
 written to NetCDF.  The case file gives 20 modes, so the modal solver answers.
 """
@@ -56,7 +56,7 @@ def parts(repeat: int) -> dict[str, float]:
     traj = m.integrate()
     out = {
         "simulate (one call)": best(lambda: hs.simulate(case, progress=False), repeat),
-        "  modal model: basis and phase table": best(model, repeat),
+        "  modal model: basis, phase and matrix tables": best(model, repeat),
         "  integration with its bisected-step check": best(
             lambda: m._collocation(), repeat),
         "  run on 2/3 of the modes (truncation)": best(

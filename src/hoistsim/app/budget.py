@@ -164,11 +164,13 @@ def _solver_build(settings) -> tuple[float, str | None, object]:
         if settings.integrator == "newmark":
             return 0.0, None, None
         # collocation: the basis on the quadrature points of one block of steps (64 steps
-        # × 5 evaluation times × U, U_x, DU, DDU)
+        # × 5 evaluation times × U, U_x, DU, DDU), and the matrices tabulated in the length
+        from ..solvers.modal.matrix_table import most_bytes
+
         n = float(settings.most_modes)
         q = float(settings.quadrature or (2 * n + 12))
         key = "quadrature" if settings.quadrature is not None else "modes"
-        return 8 * 4 * 320 * q * n, key, getattr(settings, key)
+        return 8 * 4 * 320 * q * n + most_bytes(n, q), key, getattr(settings, key)
     e = float(settings.elements or _DEFAULTS["elements"])
     p = float(settings.order or _DEFAULTS["order"])
     big = "elements" if e / _DEFAULTS["elements"] >= p / _DEFAULTS["order"] else "order"

@@ -121,7 +121,10 @@ class TrueModes:
         """
         h, nt = self.hoist, kin.l.size
         xi, weights = gauss_legendre(quadrature or 2 * self.n + 12)
-        theta = self.phases(kin)
+        # the phases on every output time: tabulated once when the lengths span a table
+        table = self.table(float(kin.l.min()), float(kin.l.max())) if nt > 256 else None
+        theta = (table.jet(kin.length_jet()) if table is not None and table.covers(kin.l)
+                 else self.phases(kin))
         XI = np.broadcast_to(xi, (nt, xi.size))
         y = displacement(XI)
         U = self.shape(theta, XI)

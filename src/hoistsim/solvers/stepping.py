@@ -21,7 +21,7 @@ import numpy as np
 from .base import Trajectory
 from .integrators import INTEGRATORS
 
-__all__ = ["INTEGRATORS", "H_MIN", "collocation_trajectory", "zero_level"]
+__all__ = ["INTEGRATORS", "H_MIN", "bisected", "collocation_trajectory", "zero_level"]
 
 #: the shortest step [s]: where a mode's frequency grows without bound (the conveyance at
 #: the guide anchors) steps this short are accepted as they are and the L-stable method
@@ -38,6 +38,12 @@ def zero_level(settings, amplitude: float) -> float:
     if settings.atol is not None:
         return settings.atol
     return TOLERANCE_FRACTION * settings.rtol * max(amplitude, 1e-12)
+
+
+def bisected(steps: np.ndarray) -> np.ndarray:
+    """The step ends ``steps`` [s] with every step halved: those of the finer run, which
+    is the answer of ``integrator = "auto"``."""
+    return np.sort(np.concatenate([steps, 0.5 * (steps[1:] + steps[:-1])]))
 
 
 def collocation_trajectory(system, time: np.ndarray, q0: np.ndarray, qd0: np.ndarray,
@@ -69,8 +75,7 @@ def collocation_trajectory(system, time: np.ndarray, q0: np.ndarray, qd0: np.nda
         return Trajectory(coarse.q, coarse.qd, coarse.qdd, 0.25, 0.5, None,
                           {"integrator": "auto", "steps": coarse.n_steps},
                           steps=coarse.t_steps)
-    fine_mesh = np.sort(np.concatenate([coarse.t_steps,
-                                        0.5 * (coarse.t_steps[1:] + coarse.t_steps[:-1])]))
+    fine_mesh = bisected(coarse.t_steps)
     fine = integrate(system, (t0, t1), q0, qd0, rtol=rtol, atol=atol, t_eval=time,
                      breakpoints=breakpoints, method="radau4", _mesh=fine_mesh)
     info = {"integrator": "auto", "integration_method": "radau4", "steps": coarse.n_steps,

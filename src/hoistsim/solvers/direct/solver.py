@@ -15,7 +15,7 @@ from ...model.modes import TrueModes
 from ..base import EnergyTerms, Trajectory
 from ..integrators import banded
 from ..integrators.newmark import newmark_stepwise, richardson_error
-from ..stepping import collocation_trajectory
+from ..stepping import bisected, collocation_trajectory
 from .model import DirectModel
 
 __all__ = ["DirectSolver", "DirectRun", "SOLVER", "ELEMENT_RATE", "discretisation_estimate"]
@@ -62,9 +62,12 @@ class DirectRun:
         m = max(1, round(2 * e / 3))
         coarse = DirectRun(self.hoist, self.kin, self.settings.replace(elements=m),
                            self.initial, self.prescribed, estimate=False)
+        # on the answer's own (bisected) steps, so that the difference is the elements'
+        # alone — and without bisecting them again
+        fine = None if traj.steps is None else bisected(traj.steps)
         return discretisation_estimate(traj, self.mass_displacement(traj),
                                        coarse.mass_displacement(
-                                           coarse.integrate(steps=traj.steps)), e, m)
+                                           coarse.integrate(steps=fine)), e, m)
 
     def _collocation(self, progress=None, steps=None) -> Trajectory:
         """Radau IIA with error control (or on the step ends ``steps``) on the banded
@@ -75,13 +78,13 @@ class DirectRun:
         tr = collocation_trajectory(lambda t: self.model.banded_system(self.prescribed(t)),
                                     kin.time, u0, ud0, self.settings,
                                     self.prescribed.breakpoints(kin.time[0], kin.time[-1]),
-                                    amplitude, progress, steps=steps)
-        zero = 0.0 * kin.e[:, None]
+                                    amplitude, progress, estimate=steps is None or
+                                    self.estimate, steps=steps)
+        error = None if tr.error is None else np.concatenate([0.0 * kin.e[:, None], tr.error], 1)
         return Trajectory(self.model.full_state(tr.state),
                           np.concatenate([kin.ed[:, None], tr.state_dot], axis=1),
                           np.concatenate([kin.edd[:, None], tr.state_ddot], axis=1),
-                          tr.beta, tr.gamma, np.concatenate([zero, tr.error], 1), tr.integrator,
-                          steps=tr.steps)
+                          tr.beta, tr.gamma, error, tr.integrator, steps=tr.steps)
 
     def _newmark(self, progress=None) -> Trajectory:
         """Newmark-β on the banded system of the free nodes."""

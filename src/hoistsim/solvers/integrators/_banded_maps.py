@@ -19,11 +19,15 @@ __all__ = ["BandedStepMaps", "BandedFilter"]
 
 
 def _factor(lu: np.ndarray, piv: np.ndarray, k: int, P: int) -> None:
-    """LU-factor ``lu[k]`` (LAPACK's storage with ``P`` extra rows) in place; NaN if singular
-    (the non-finite check of the recurrence then reports it)."""
+    """LU-factor the banded matrix ``lu[k]`` in place, stored transposed (``(columns, 2P + 1
+    + P rows)``, C-contiguous: LAPACK's Fortran-ordered storage with ``P`` extra rows, so
+    that LAPACK works on it without a copy); NaN if singular (the non-finite check of the
+    recurrence then reports it)."""
     from scipy.linalg.lapack import dgbtrf  # banded systems only: keeps modal runs off scipy
 
-    lu[k], piv[k], info = dgbtrf(lu[k], P, P, overwrite_ab=1)
+    out, piv[k], info = dgbtrf(lu[k].T, P, P, overwrite_ab=1)
+    if not np.shares_memory(out, lu[k]):
+        lu[k] = out.T
     if info != 0:
         lu[k] = np.nan
 
@@ -69,7 +73,8 @@ class BandedStepMaps(_PerStep):
     Attributes
     ----------
     arrays : dict of ndarray
-        Per step (first axis ``B``): ``lu (B, 3P + 1, s n)``, ``piv (B, s n)``, the stage
+        Per step (first axis ``B``): ``lu (B, s n, 3P + 1)`` (LAPACK's band storage,
+        transposed), ``piv (B, s n)``, the stage
         matrices ``K, C (B, s, 2p + 1, n)`` (banded), the loads ``F (B, s, n)`` and ``h (B,)``.
     """
 
@@ -85,16 +90,18 @@ class BandedStepMaps(_PerStep):
         """Factor the stage matrices of steps of lengths ``h (B,)`` [s] (``ab (B, s, 2p+1, n)``)."""
         B, s, n, p = Ms.ab.shape[0], tab.stages, Ms.ab.shape[-1], Ms.p
         A, A2 = tab.A, tab.A @ tab.A
-        hh = h[:, None, None, None, None]
-        blk = (np.eye(s)[None, :, :, None, None] * Ms.ab[:, :, None]
-               + hh * A[None, :, :, None, None] * Cs.ab[:, :, None]
-               + hh**2 * A2[None, :, :, None, None] * Ks.ab[:, :, None])  # (B, i, j, r, b)
-        P = (p + 1) * s - 1
-        i, j, r = np.ogrid[:s, :s, :2 * p + 1]
-        rows = 2 * P + (r - p) * s + i - j  # LAPACK's factored storage has P more rows
-        cols = np.arange(n)[None, :] * s + np.arange(s)[:, None]  # (s_j, n_b)
-        ab = np.zeros((B, 3 * P + 1, s * n))
-        ab[:, rows[..., None], cols[None, :, None, :]] = blk
+        h1, h2 = h[:, None, None], (h * h)[:, None, None]
+        P, w = (p + 1) * s - 1, (2 * p + 1) * s
+        # entry (r, b) of block (i, j) is at row 2P + (r − p)s + i − j and column b s + j of
+        # LAPACK's storage (P more rows for the factors), kept transposed: for the columns
+        # of stage j, rows (r, i) are one contiguous run starting at 2P − p s − j
+        Mt, Ct, Kt = (x.ab.transpose(0, 3, 2, 1) for x in (Ms, Cs, Ks))  # (B, b, r, i)
+        ab = np.zeros((B, s * n, 3 * P + 1))
+        for j in range(s):
+            blk = (Mt * (np.arange(s) == j) + h1[..., None] * Ct * A[:, j]
+                   + h2[..., None] * Kt * A2[:, j])
+            r0 = 2 * P - p * s - j
+            ab[:, j::s, r0:r0 + w] = blk.reshape(B, n, w)
         piv = np.empty((B, s * n), dtype=np.int32)
         for k in range(B):
             _factor(ab, piv, k, P)
@@ -116,7 +123,7 @@ class BandedStepMaps(_PerStep):
         rhs = a["F"][k] - self._matvec(a["K"][k], q0) - self._matvec(a["C"][k], v0)
         from scipy.linalg.lapack import dgbtrs
 
-        x, _ = dgbtrs(a["lu"][k], self.P, self.P, rhs.T.reshape(-1), a["piv"][k])
+        x, _ = dgbtrs(a["lu"][k].T, self.P, self.P, rhs.T.reshape(-1), a["piv"][k])
         X = x.reshape(n, s).T  # (s, n)
         h = float(a["h"][k])
         return np.concatenate([q0 + h * v0 + h * h * (self._bA @ X), v0 + h * (self.tab.b @ X),
@@ -131,8 +138,8 @@ class BandedFilter(_PerStep):
     Attributes
     ----------
     arrays : dict of ndarray
-        Per step: ``lu (B, 3p + 1, n)``, ``piv (B, n)``, ``M, K (B, 2p + 1, n)`` (banded) and
-        ``h`` = ``γh (B,)`` [s].
+        Per step: ``lu (B, n, 3p + 1)`` (transposed), ``piv (B, n)``,
+        ``M, K (B, 2p + 1, n)`` (banded) and ``h`` = ``γh (B,)`` [s].
     """
 
     def __init__(self, p: int, arrays: dict) -> None:
@@ -147,8 +154,8 @@ class BandedFilter(_PerStep):
         """Factor ``Me + γh Ce + (γh)² Ke`` for ``gh = γh (B,)`` [s]."""
         p, B, n = Me.p, Me.ab.shape[0], Me.ab.shape[-1]
         g = gh[:, None, None]
-        lu = np.zeros((B, 3 * p + 1, n))
-        lu[:, p:] = Me.ab + g * Ce.ab + g**2 * Ke.ab  # LAPACK's storage: p rows on top
+        lu = np.zeros((B, n, 3 * p + 1))  # LAPACK's storage (p rows on top), transposed
+        lu[:, :, p:] = (Me.ab + g * Ce.ab + g**2 * Ke.ab).transpose(0, 2, 1)
         piv = np.empty((B, n), dtype=np.int32)
         for k in range(B):
             _factor(lu, piv, k, p)
@@ -164,5 +171,5 @@ class BandedFilter(_PerStep):
                - a["h"][:, None] * band_matvec(a["K"], x[:, n:], p))
         out = np.empty_like(rhs)
         for k in range(rhs.shape[0]):
-            out[k], _ = dgbtrs(a["lu"][k], p, p, rhs[k], a["piv"][k])
+            out[k], _ = dgbtrs(a["lu"][k].T, p, p, rhs[k], a["piv"][k])
         return out

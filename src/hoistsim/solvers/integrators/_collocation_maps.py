@@ -168,8 +168,8 @@ def _filter_maps(h, Me, Ce, Ke) -> np.ndarray:
 
 
 def step_maps(sys_: Counter, tab: Tableau, ts: np.ndarray, te: np.ndarray,
-              left: tuple[float, float], right: tuple[float, float] | None
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+              left: tuple[float, float], right: tuple[float, float] | None,
+              estimate: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """Affine maps of the steps ``ts[k] → te[k]`` [s] applied to ``[q0; v0; 1]``.
 
     The steps need not be contiguous; the matrices at shared ends are evaluated once.
@@ -185,6 +185,9 @@ def step_maps(sys_: Counter, tab: Tableau, ts: np.ndarray, te: np.ndarray,
         The block's first time; it is evaluated at ``t + shift`` (a right limit) [s].
     right : (t, shift) or None
         A breakpoint ending the block, evaluated at ``t − shift`` (a left limit) [s].
+    estimate : bool
+        Build the estimate's filter ``P`` (False: a replayed step sequence, whose steps
+        are not judged; ``P`` is None).
 
     Returns
     -------
@@ -193,7 +196,7 @@ def step_maps(sys_: Counter, tab: Tableau, ts: np.ndarray, te: np.ndarray,
         ``e_q, e_v`` (the embedded error estimate without its start-derivative term).
     G0 : (n, 2n + 1) ndarray
         The acceleration at ``left[0]`` (the block's start).
-    P : (B, n, 2n) ndarray
+    P : (B, n, 2n) ndarray or None
         The estimate's filter: ``x_v = P [e_v; e_q]``, ``x_q = e_q + γh x_v``.
 
     Raises
@@ -213,15 +216,16 @@ def step_maps(sys_: Counter, tab: Tableau, ts: np.ndarray, te: np.ndarray,
                                   F_[start][:, :, None]], axis=2)
             G0 = M_[start].solve(rhs)[0]
             G = BandedStepMaps.build(tab, h, M_[idx], C_[idx], K_[idx], F_[idx])
-            P = BandedFilter.build(FILTER_GAMMA * h, M_[i_e], C_[i_e], K_[i_e])
+            P = (BandedFilter.build(FILTER_GAMMA * h, M_[i_e], C_[i_e], K_[i_e]) if estimate
+                 else None)
         else:
             G0 = np.linalg.solve(M_[i_left], np.concatenate([-K_[i_left], -C_[i_left],
                                                               F_[i_left][:, None]], axis=1))
             X = _stage_accelerations(tab, h, M_[idx], C_[idx], K_[idx], F_[idx])
             Me, Ce, Ke = M_[i_e], C_[i_e], K_[i_e]
             G = _end_maps(tab, h, X, Me, Ce, Ke, F_[i_e])
-            P = _filter_maps(h, Me, Ce, Ke)
-    if not (_finite(G) and _finite(G0) and _finite(P)):
+            P = _filter_maps(h, Me, Ce, Ke) if estimate else None
+    if not (_finite(G) and _finite(G0) and (P is None or _finite(P))):
         raise integration_error(
             f"the step maps are not finite on [{ts[0]:.6g}, {te[-1]:.6g}] s: a stage matrix "
             "is singular or `system` returned non-finite matrices"

@@ -151,7 +151,8 @@ class Stepper:
         left = (float(tk[0]), self.shift(tk[0]))
         right = (float(tk[-1]), self.shift(tk[-1])) if at_bp else None
         ts, te = tk[:-1].copy(), tk[1:].copy()
-        G, G0, P = step_maps(self.sys_, self.tab, ts, te, left, right)
+        G, G0, P = step_maps(self.sys_, self.tab, ts, te, left, right,
+                             estimate=not self.replay)
         self.a0 = G0 @ self.z
         for _ in range(40):
             B = ts.size
@@ -200,7 +201,7 @@ class Stepper:
         a0s = np.concatenate([self.a0[None, :], a1s[:-1]])
         if tab.d_start != 0.0:
             ev = ev + (tab.d_start * h)[:, None] * a0s
-        if self.filter:
+        if self.filter and P is not None:  # a replayed sequence is not judged: no filter
             ev = apply_filter(P, np.concatenate([ev, eq], axis=1))
             eq = eq + (FILTER_GAMMA * h)[:, None] * ev
         qb = np.maximum(self.q_bar, np.maximum.accumulate(np.max(np.abs(qs), axis=1)))

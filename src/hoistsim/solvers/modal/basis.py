@@ -145,25 +145,40 @@ class TrueModeBasis(_WeakForm):
         return (*_sine_field(theta / kin.length_jet(), xi, kin, q, qd, qdd), phi.f, phi.f1)
 
     def evaluate(self, kin: Kinematics, xi: np.ndarray, theta: Jet) -> BasisValues:
-        h = self.modal_hoist
         kappa = theta / kin.length_jet()
         U, Ux, DU, DDU = _sine_values(kappa, xi, kin)
         phi = theta.sin()
-        w = h.guide_compliance(kin.l)[:, None]
-        # s_i = U_i(l)/w_b, finite at w_b = 0: from α sinθ + β cosθ = 0 (docs/theory.md §6.3)
-        th, c = theta.f, h.wave_velocity(kin.l)[:, None]
-        alpha = 1.0 - h.end_mass * w * (th * c / kin.l[:, None]) ** 2
-        good = np.abs(alpha) >= 0.5
-        via_root = -(h.m1 * h.g * th / kin.l[:, None]) * np.cos(th) / np.where(good, alpha, 1.0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            direct = phi.f / w
-        s = np.where(good, via_root, direct)
-        # 2 ke U_i(l) U_j(l) = (w_b²/w) s_i s_j with the physical w, capped where the softened
-        # modes do not vanish at the pinned conveyance
-        if h is not self.hoist:
-            w = w**2 / self.hoist.pin_compliance(kin.l)[:, None]
-        spring = w[:, :, None] * s[:, :, None] * s[:, None, :]
+        W, s = self.spring_factors(kin.l, theta.f, phi.f)
+        spring = W[:, :, None] * s[:, :, None] * s[:, None, :]
         return BasisValues(U, Ux, DU, DDU, phi.f, phi.f1, phi.f2, spring)
+
+    def spring_factors(self, l: np.ndarray, theta: np.ndarray, phi: np.ndarray):
+        """The guide springs' term ``2 ke U_i(l) U_j(l) = W s_i s_j`` (docs/theory.md §6.3–6.4),
+        finite as ke → ∞: ``W (n_c, 1)`` [m/N] and ``s (n_c, n)`` [N/m] at lengths ``l (n_c,)``
+        [m] for the phases ``theta`` and ``phi = sin(theta)`` ``(n_c, n)``.
+
+        ``s`` depends on the basis alone (smooth in ``l`` for the softened modes); ``W``
+        carries the physical stiffness, which grows without bound at the anchors."""
+        h = self.modal_hoist
+        w = h.guide_compliance(l)[:, None]
+        # s_i = U_i(l)/w_b, finite at w_b = 0: from α sinθ + β cosθ = 0 (docs/theory.md §6.3)
+        c = h.wave_velocity(l)[:, None]
+        alpha = 1.0 - h.end_mass * w * (theta * c / l[:, None]) ** 2
+        good = np.abs(alpha) >= 0.5
+        via_root = -(h.m1 * h.g * theta / l[:, None]) * np.cos(theta) / np.where(good, alpha, 1.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            direct = phi / w
+        return self.spring_weight(l), np.where(good, via_root, direct)
+
+    def spring_weight(self, l: np.ndarray) -> np.ndarray:
+        """``W (n_c, 1)`` [m/N] of :meth:`spring_factors` at lengths ``l (n_c,)`` [m]:
+        ``2 ke U_i(l) U_j(l) = (w_b²/w) s_i s_j`` with the basis's compliance ``w_b`` and the
+        physical ``w`` (capped where the softened modes do not vanish at the pinned
+        conveyance); ``w_b`` itself for the unsoftened modes."""
+        w = self.modal_hoist.guide_compliance(l)[:, None]
+        if self.modal_hoist is not self.hoist:
+            w = w**2 / self.hoist.pin_compliance(l)[:, None]
+        return w
 
 
 class AssumedModeBasis(_WeakForm):

@@ -58,6 +58,17 @@ def _phase_table(basis, kin: Kinematics):
     return make(float(kin.l.min()), float(kin.l.max())) if make else None
 
 
+def _matrix_table(galerkin: GalerkinModel, phases, kin: Kinematics):
+    """The true modes' M, C, K, F tabulated in the length over the run
+    (:mod:`.matrix_table`); None without a phase table or for another basis."""
+    if phases is None or not isinstance(galerkin.basis, TrueModeBasis):
+        return None
+    from .matrix_table import MatrixTable
+
+    return MatrixTable.build(galerkin.basis, phases, galerkin.xi, galerkin.weights,
+                             float(kin.l.min()), float(kin.l.max()))
+
+
 class ModalModel:
     """The Galerkin discretisation of one run, integrated by Newmark-β.
 
@@ -79,6 +90,8 @@ class ModalModel:
         self._table = _phase_table(basis, kin) if settings.integrator == "auto" else None
         self.galerkin = GalerkinModel(hoist, kin, basis, settings.quadrature,
                                       self._phases(kin))
+        # ... and the matrices' parts on the same lengths (docs/theory.md §6.6)
+        self._matrices = _matrix_table(self.galerkin, self._table, kin)
         self.printed = isinstance(basis, PrintedModeBasis)
         if self.printed and kin.loaded:
             raise ParameterError("lateral loads need the consistent formulation (the printed "
@@ -124,6 +137,11 @@ class ModalModel:
         the basis has one and ``t`` stays on it, else from the root solve."""
         order = np.argsort(t)
         kin = self.prescribed(t[order])
+        if self._matrices is not None and self._matrices.covers(kin.l):
+            mats = self._matrices.system(kin)
+            back = np.empty_like(order)
+            back[order] = np.arange(order.size)
+            return tuple(x[back] for x in mats)
         g = GalerkinModel(self.hoist, kin, self.galerkin.basis, self.settings.quadrature,
                           self._phases(kin))
         back = np.empty_like(order)

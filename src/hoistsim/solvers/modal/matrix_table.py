@@ -1,0 +1,246 @@
+"""The weak form's matrices of the true modes, tabulated in the rope length
+(docs/theory.md §6.6).
+
+The true modes depend on ``l`` alone (§6.3), and the motion enters the weak form (6.4) only
+through factors of functions of ``l``.  With ``κ' = dκ/dl``, ``Q₁ = κ'x + κ`` and
+``P₂ = κ''x + 2κ'``, the material derivatives of ``U = sin(κx)`` are
+``DU/Dt = v cos(κx) Q₁`` and ``D²U/Dt² = v² [cos(κx) P₂ − sin(κx) Q₁²] + a cos(κx) Q₁``, and
+at the conveyance ``φ̇ = v φ'``, ``φ̈ = v² φ'' + a φ'``.  So
+
+    M = M(l)                                                      (6.4a)
+    C = v C₁(l)                                                   (6.4b)
+    K = W(l) s sᵀ + (g − a) K_T(l) + v² K_v(l) + (a/2) C₁(l)      (6.4c)
+    F = −χ F_χ(l) + (e/l)(g − a) F_T(l) + f F_f(l) + F φ(l)       (6.4d; docs/loads.md (2.2))
+
+``C₁`` and ``K_v`` are ``C`` and the inertia part of ``K`` at ``v = 1, a = 0``; ``K_T`` and
+``F_T`` carry the tension ``[m1 + ρ1 (l − x)]`` per unit ``g − a``; ``F_χ = ρ1 ∫ (1 − ξ) U_j``,
+``F_f = ∫ U_j``.  Every part but the guide springs' weight ``W`` (which grows without
+bound at the anchors, and is evaluated at each time) is smooth in ``l`` and is interpolated
+by Chebyshev polynomials on panels of ``l``, refined until the last coefficients are below
+:data:`TOLERANCES` of each part's size.  A stage time then costs one polynomial evaluation
+instead of the sines at every quadrature point.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...model.kinematics import Kinematics
+from .basis import _sine_values
+from .matrices import damping_matrix, mass_matrix, rope_integral
+from .values import BasisValues
+
+__all__ = ["MatrixTable", "PanelTable", "most_bytes"]
+
+#: the degree of the Chebyshev interpolant on each panel
+DEGREE = 24
+#: the largest of a panel's last two Chebyshev coefficients, relative to its part's size:
+#: per part of :attr:`MatrixTable.PARTS`, as the phase table's (Θ, Θ', Θ'') enter them
+TOLERANCES = {"M": 1e-11, "C1": 1e-10, "Kv": 1e-9, "KT": 1e-11, "s": 1e-11, "Fchi": 1e-11,
+              "FT": 1e-11, "Ff": 1e-11, "phi": 1e-11}
+#: the most panels, and the most memory [bytes] a table may take (beyond: no table)
+MAX_PANELS, MAX_BYTES = 512, 64 * 2**20
+#: the first panels, equal in length; the lengths evaluated at once while building
+FIRST_PANELS, CHUNK = 8, 256
+
+
+def _points(d: int) -> np.ndarray:
+    """Chebyshev points of the second kind on [−1, 1], ``cos(πj/d)``."""
+    return np.cos(np.pi * np.arange(d + 1) / d)
+
+
+def _to_coefficients(d: int) -> np.ndarray:
+    """The matrix taking values at :func:`_points` to Chebyshev coefficients (DCT-I)."""
+    j = np.arange(d + 1)
+    T = np.cos(np.pi * np.outer(j, j) / d) * (2.0 / d)
+    T[:, [0, d]] *= 0.5
+    T[[0, d], :] *= 0.5
+    return T
+
+
+def _chunked(f, x: np.ndarray) -> np.ndarray:
+    """``f(x)`` on :data:`CHUNK` points at a time (the basis arrays of a chunk are what an
+    evaluation holds), ``(m, N)``."""
+    return np.concatenate([f(x[k:k + CHUNK]) for k in range(0, x.size, CHUNK)])
+
+
+def most_bytes(n: int, quadrature: int) -> float:
+    """The most memory [bytes] a table of ``n`` modes on ``quadrature`` Gauss points takes
+    while it is built: its values and coefficients, and the basis arrays of one chunk."""
+    return 2.0 * MAX_BYTES + 8.0 * 12 * CHUNK * quadrature * n
+
+
+def _chebyshev(u: np.ndarray, d: int) -> np.ndarray:
+    """``T_k(u)``, ``(m, d + 1)``, for ``u (m,)`` in [−1, 1]."""
+    T = np.empty((u.size, d + 1))
+    T[:, 0] = 1.0
+    if d:
+        T[:, 1] = u
+    for k in range(2, d + 1):
+        T[:, k] = 2.0 * u * T[:, k - 1] - T[:, k - 2]
+    return T
+
+
+class PanelTable:
+    """Functions of one variable, ``(N,)`` values each, as Chebyshev interpolants on panels.
+
+    Attributes
+    ----------
+    edges : (P + 1,) ndarray
+        The panels' ends, ascending.
+    coefficients : (P, d + 1, N) ndarray
+        Each panel's Chebyshev coefficients (NaN on a panel that did not converge).
+    valid : (P,) ndarray of bool
+        Panels whose interpolant met the tolerance (elsewhere the caller evaluates exactly).
+    """
+
+    def __init__(self, edges: np.ndarray, coefficients: np.ndarray, valid: np.ndarray) -> None:
+        self.edges, self.coefficients, self.valid = edges, coefficients, valid
+        self.degree = coefficients.shape[1] - 1
+
+    @classmethod
+    def build(cls, f, lo: float, hi: float, groups, tolerance, degree: int = DEGREE,
+              max_panels: int = MAX_PANELS,
+              max_bytes: int = MAX_BYTES) -> PanelTable | None:
+        """Interpolate ``f(x (m,)) -> (m, N)`` on ``[lo, hi]``.
+
+        ``groups`` are slices of the ``N`` values that share a size (a matrix, a vector),
+        ``tolerance`` one number per group: a panel is final when its last two coefficients
+        are within ``tolerance`` of their group's largest value; otherwise it is halved.
+        A panel shorter than 10⁻⁶ of the span is kept as not valid.  None when ``f`` is
+        not finite, or the table would pass ``max_panels`` or ``max_bytes``.
+        """
+        if not hi > lo:
+            return None
+        d, x, to_c = degree, _points(degree), _to_coefficients(degree)
+        pending = np.linspace(lo, hi, FIRST_PANELS + 1)
+        pending = np.stack([pending[:-1], pending[1:]], axis=1)
+        done, scale, min_width = [], None, 1e-6 * (hi - lo)
+        while pending.size:
+            a, b = pending[:, :1], pending[:, 1:]
+            vals = _chunked(f, (0.5 * (a + b) + 0.5 * (b - a) * x[None, :]).ravel())
+            vals = vals.reshape(pending.shape[0], d + 1, -1)
+            if (len(done) + pending.shape[0] > max_panels
+                    or (len(done) + pending.shape[0]) * vals[0].nbytes > max_bytes):
+                return None
+            if not np.all(np.isfinite(vals)):
+                return None
+            if scale is None:
+                size = np.abs(vals).max(axis=(0, 1))
+                scale = np.empty_like(size)
+                for g, tol in zip(groups, tolerance, strict=True):
+                    scale[g] = tol * size[g].max()
+            coef = np.einsum("kj,pjn->pkn", to_c, vals)
+            tail = np.abs(coef[:, -2:]).max(axis=1)
+            ok = np.all(tail <= scale, axis=1)
+            short = (b - a)[:, 0] < min_width
+            for k in np.flatnonzero(ok | short):
+                done.append((pending[k, 0], pending[k, 1], coef[k], bool(ok[k])))
+            split = pending[~(ok | short)]
+            mid = 0.5 * split.sum(axis=1, keepdims=True)
+            pending = np.concatenate([np.concatenate([split[:, :1], mid], 1),
+                                      np.concatenate([mid, split[:, 1:]], 1)])
+        done.sort(key=lambda item: item[0])
+        edges = np.array([item[0] for item in done] + [done[-1][1]])
+        coefficients = np.stack([item[2] for item in done])
+        valid = np.array([item[3] for item in done])
+        coefficients[~valid] = np.nan
+        return cls(edges, coefficients, valid)
+
+    def _panels(self, x: np.ndarray) -> np.ndarray:
+        return np.clip(np.searchsorted(self.edges, x, side="right") - 1, 0, self.valid.size - 1)
+
+    def covers(self, x: np.ndarray) -> bool:
+        """True when every ``x`` lies on a valid panel."""
+        return (bool(x.size) and self.edges[0] <= np.min(x) and np.max(x) <= self.edges[-1]
+                and bool(np.all(self.valid[self._panels(x)])))
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        """The interpolated values at ``x (m,)``: ``(m, N)``."""
+        idx = self._panels(x)
+        out = np.empty((x.size, self.coefficients.shape[2]))
+        for p in np.unique(idx):
+            sel = idx == p
+            a, b = self.edges[p], self.edges[p + 1]
+            out[sel] = _chebyshev((2.0 * x[sel] - (a + b)) / (b - a), self.degree) \
+                @ self.coefficients[p]
+        return out
+
+
+class MatrixTable:
+    """``M, C, K, F`` of a :class:`~.basis.TrueModeBasis` at any times of a run, from its
+    parts tabulated on the run's lengths (module docstring).
+
+    Build with :meth:`build`; None when the parts cannot be tabulated (then the matrices
+    are assembled at each time, as without a table).
+    """
+
+    #: the parts of the module docstring, in the order of the table's values
+    PARTS = ("M", "C1", "Kv", "KT", "s", "Fchi", "FT", "Ff", "phi")
+
+    def __init__(self, basis, table: PanelTable) -> None:
+        self.basis, self.table, self.n = basis, table, basis.n
+
+    @classmethod
+    def build(cls, basis, phases, xi: np.ndarray, weights: np.ndarray, lo: float,
+              hi: float) -> MatrixTable | None:
+        """Tabulate the parts of ``basis`` (its phases from the length table ``phases``, the
+        Gauss rule ``xi, weights`` on [0, 1]) on ``[lo, hi]`` [m]."""
+        n = basis.n
+        sizes = (n * n,) * 4 + (n,) * 5
+        ends = np.cumsum((0,) + sizes)
+        groups = [slice(int(a), int(b)) for a, b in zip(ends[:-1], ends[1:], strict=True)]
+        table = PanelTable.build(lambda l: _parts(basis, phases, xi, weights, l), lo, hi,
+                                 groups, [TOLERANCES[p] for p in cls.PARTS], degree=DEGREE)
+        return None if table is None else cls(basis, table)
+
+    def covers(self, l: np.ndarray) -> bool:
+        """True when every length ``l`` [m] is on the table."""
+        return self.table.covers(l)
+
+    def system(self, kin: Kinematics):
+        """``M, C, K (k, n, n)`` and ``F (k, n)`` at the times of ``kin`` (lengths covered)."""
+        n, h = self.n, self.basis.hoist
+        vals = self.table(kin.l)
+        k = kin.l.size
+        mats = [vals[:, i * n * n:(i + 1) * n * n].reshape(k, n, n) for i in range(4)]
+        M, C1, Kv, KT = mats
+        s, Fchi, FT, Ff, phi = (vals[:, 4 * n * n + i * n:4 * n * n + (i + 1) * n]
+                                for i in range(5))
+        l, v, a = kin.l[:, None], kin.v[:, None], kin.a[:, None]
+        W = self.basis.spring_weight(kin.l)
+        C = v[:, :, None] * C1
+        K = (W[:, :, None] * s[:, :, None] * s[:, None, :] + (h.g - a)[:, :, None] * KT
+             + (v * v)[:, :, None] * Kv + (0.5 * a)[:, :, None] * C1)
+        e, ed, edd = kin.e[:, None], kin.ed[:, None], kin.edd[:, None]
+        chi = edd - 2.0 * v * ed / l - a * e / l + 2.0 * v * v * e / l**2
+        F = (-chi * Fchi + (e / l) * (h.g - a) * FT + kin.f[:, None] * Ff
+             + kin.F[:, None] * phi)
+        return M, C, K, F
+
+
+def _parts(basis, phases, xi: np.ndarray, weights: np.ndarray, l: np.ndarray) -> np.ndarray:
+    """The parts of the module docstring at lengths ``l (m,)``, flattened ``(m, N)``: the
+    basis at ``v = 1, a = 0`` (where ``DU/Dt = cos(κx) Q₁``, ``D²U/Dt² = cos(κx) P₂ −
+    sin(κx) Q₁²``) through the functions of :mod:`.matrices`."""
+    h, m = basis.hoist, l.size
+    zero = np.zeros(m)
+    kin = Kinematics(zero, l, zero + 1.0, zero, zero, zero, zero, zero)
+    theta = phases.jet(kin.length_jet())
+    U, Ux, DU, DDU = _sine_values(theta / kin.length_jet(), xi, kin)
+    phi = theta.sin()
+    _, s = basis.spring_factors(l, theta.f, phi.f)
+    b = BasisValues(U, Ux, DU, DDU, phi.f, phi.f1, phi.f2, None)
+    lc = l[:, None]
+    rho_w = h.rho1 * lc * weights[None, :]
+    tension_w = h.tension(lc * xi[None, :], lc, h.g - 1.0) * lc * weights[None, :]
+    M = mass_matrix(b, rho_w, h.end_mass)
+    C1 = damping_matrix(b, rho_w, h.end_mass)
+    Kv = rope_integral(rho_w, U, DDU) + h.end_mass * phi.f[:, :, None] * phi.f2[:, None, :]
+    KT = rope_integral(tension_w, Ux, Ux)
+    Fchi = np.einsum("cq,cqj->cj", rho_w * (1.0 - xi)[None, :], U)
+    FT = np.einsum("cq,cqj->cj", tension_w, Ux)
+    Ff = np.einsum("cq,cqj->cj", lc * weights[None, :], U)
+    return np.concatenate([M.reshape(m, -1), C1.reshape(m, -1), Kv.reshape(m, -1),
+                           KT.reshape(m, -1), s, Fchi, FT, Ff, phi.f], axis=1)
+

@@ -1,0 +1,188 @@
+"""The true modes' matrices tabulated in the length (hoistsim.solvers.modal.matrix_table):
+the decomposition into parts of l is exact, the interpolation meets its tolerance, and the
+run it feeds is the run without it."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import hoistsim as hs
+from hoistsim.model.kinematics import Kinematics, Prescribed
+from hoistsim.solvers.modal import matrix_table as mt
+from hoistsim.solvers.modal.solver import ModalModel
+
+from .conftest import PAPER_TOML
+
+
+@pytest.fixture(scope="module")
+def paper_case():
+    """The paper's case file (20 modes)."""
+    return hs.load_case(PAPER_TOML)
+
+
+def _model(case, **solver):
+    pres = Prescribed(case.motion, case.excitation, ())
+    kin = pres(case.time_grid())
+    settings = case.solver.replace(method="modal", **solver)
+    return ModalModel(case.hoist, kin, settings, case.initial, pres, False), pres
+
+
+def _times(t_end, rng):
+    """Random times of a run, dense in its last half second (the anchors)."""
+    return np.sort(np.concatenate([rng.uniform(0.0, t_end, 300),
+                                   t_end - rng.uniform(0.0, 0.5, 100), [0.0, t_end]]))
+
+
+def _untabulated(model, t):
+    saved, model._matrices = model._matrices, None
+    try:
+        return model.system(t)
+    finally:
+        model._matrices = saved
+
+
+class _Exact:
+    """The parts evaluated at each length instead of interpolated."""
+
+    def __init__(self, model):
+        g = model.galerkin
+        self.f = lambda l: mt._parts(g.basis, model._table, g.xi, g.weights, l)
+
+    def __call__(self, l):
+        return self.f(l)
+
+
+def _loaded(kin: Kinematics, rng) -> Kinematics:
+    """``kin`` with a rope load and a conveyance force varying in time (any values: the
+    decomposition must carry them whatever they are)."""
+    return dataclasses.replace(kin, F=rng.uniform(-200.0, 200.0, kin.l.size),
+                               f=rng.uniform(-3.0, 3.0, kin.l.size))
+
+
+@pytest.mark.parametrize("m1", [530.0, 1.0])
+def test_decomposition_in_parts_of_l_is_the_weak_form_to_round_off(paper_case, m1):
+    """M = M(l), C = v C₁, K = W s sᵀ + (g − a) K_T + v² K_v + (a/2) C₁ and
+    F = −χ F_χ + (e/l)(g − a) F_T + f F_f + F φ (theory §6.6) against Eqs. (6.4a–d)
+    assembled at each time, with loads, along the paper's descent into the anchors."""
+    case = dataclasses.replace(paper_case, hoist=dataclasses.replace(paper_case.hoist, m1=m1))
+    model, pres = _model(case)
+    assert model._matrices is not None
+    rng = np.random.default_rng(3)
+    t = _times(float(model.kin.time[-1]), rng)
+    kin = _loaded(pres(t), rng)
+    table = mt.MatrixTable(model.galerkin.basis, _Exact(model))
+    got = table.system(kin)
+    g = model.galerkin
+    from hoistsim.solvers.modal.model import GalerkinModel
+
+    exact = GalerkinModel(case.hoist, kin, g.basis, None, model._phases(kin)).matrices(slice(None))
+    for name, a, b in zip("MCKF", got, exact, strict=True):
+        # each time against its own size: K grows without bound at the anchors
+        axes = tuple(range(1, b.ndim))
+        size = np.maximum(np.abs(b).max(axis=axes), 1e-300)
+        err = np.abs(a - b).max(axis=axes) / size
+        assert np.all(err[size > 1e-12 * size.max()] < 1e-11), (name, err.max())
+
+
+def test_interpolated_matrices_meet_the_table_tolerance(paper_case):
+    """At random times the table's M, C, K, F are those assembled at each time, to the
+    tolerances of their parts (a few times the last coefficients' size)."""
+    model, pres = _model(paper_case)
+    t = _times(float(model.kin.time[-1]), np.random.default_rng(5))
+    got = model.system(t)
+    exact = _untabulated(model, t)
+    tol = {"M": 50 * mt.TOLERANCES["M"], "C": 50 * mt.TOLERANCES["C1"],
+           "K": 50 * mt.TOLERANCES["Kv"], "F": 50 * mt.TOLERANCES["FT"]}
+    for name, a, b in zip("MCKF", got, exact, strict=True):
+        err = np.abs(a - b).max() / np.abs(b).max()
+        assert err < tol[name], (name, err)
+        assert err > 0.0  # the table answered, not the exact assembly
+
+
+def test_the_run_on_the_table_is_the_run_without_it(paper_case):
+    """On the same steps, Y with and without the table agree far below the integrator's
+    tolerance (measured 1.8e-8 of max|Y|; the time-integration error is 8e-6)."""
+    model, _ = _model(paper_case)
+    traj = model.integrate()
+    Y = model.mass_displacement(traj)
+    model._matrices = None
+    Y0 = model.mass_displacement(model.integrate(steps=traj.steps))
+    assert np.abs(Y - Y0).max() / np.abs(Y0).max() < 1e-7
+
+
+def test_panels_refine_at_the_anchors_and_stay_long_mid_shaft(paper_case):
+    model, _ = _model(paper_case)
+    e = model._matrices.table.edges
+    assert e[0] == pytest.approx(5.0) and e[-1] == pytest.approx(395.0)
+    w = np.diff(e)
+    assert w[-1] < 1e-2 * w.max()
+    assert w.max() > 20.0
+
+
+def test_other_bases_and_newmark_assemble_at_each_time(paper_case):
+    """The printed formulation, the assumed modes and Newmark-β have no table."""
+    for solver in ({"formulation": "paper"}, {"basis": "amm"}, {"integrator": "newmark"}):
+        model, _ = _model(paper_case, **solver)
+        assert model._matrices is None, solver
+
+
+# --------------------------------------------------------------------------------------
+# the panel interpolation on functions with known answers
+# --------------------------------------------------------------------------------------
+def test_panel_table_of_a_smooth_function_meets_its_tolerance():
+    f = lambda x: np.stack([np.sin(3 * x), np.exp(x)], axis=1)  # noqa: E731
+    groups = [slice(0, 1), slice(1, 2)]
+    table = mt.PanelTable.build(f, 0.0, 2.0, groups, [1e-12, 1e-12])
+    x = np.linspace(0.0, 2.0, 1001)
+    err = np.abs(table(x) - f(x)).max(axis=0) / np.abs(f(x)).max(axis=0)
+    assert np.all(err < 1e-11)
+    assert table.valid.all() and table.covers(x)
+    assert table.valid.size == mt.FIRST_PANELS  # degree 24 needs no refinement here
+
+
+def test_panel_table_refines_towards_a_near_singularity():
+    """1/(2.001 − x): the panels shrink towards x = 2 and the values meet the tolerance."""
+    f = lambda x: (1.0 / (2.001 - x))[:, None]  # noqa: E731
+    table = mt.PanelTable.build(f, 0.0, 2.0, [slice(0, 1)], [1e-12])
+    x = np.linspace(0.0, 2.0, 4001)
+    assert np.abs(table(x) - f(x)).max() / np.abs(f(x)).max() < 1e-10
+    w = np.diff(table.edges)
+    assert w[-1] < 1e-2 * w[0]
+
+
+def test_panel_table_refuses_what_it_cannot_interpolate():
+    """A jump cannot be interpolated: its panel ends short and not valid, so that the
+    caller assembles there; outside the span nothing is covered; NaN gives no table."""
+    f = lambda x: np.where(x < 1.0 / 3.0, 0.0, 1.0)[:, None]  # noqa: E731
+    table = mt.PanelTable.build(f, 0.0, 1.0, [slice(0, 1)], [1e-12])
+    assert table is not None and not table.valid.all()
+    assert not table.covers(np.array([1.0 / 3.0]))
+    assert table.covers(np.array([0.9]))
+    assert not table.covers(np.array([1.5]))
+    assert mt.PanelTable.build(lambda x: np.full((x.size, 1), np.nan), 0.0, 1.0,
+                               [slice(0, 1)], [1e-12]) is None
+    assert mt.PanelTable.build(f, 1.0, 1.0, [slice(0, 1)], [1e-12]) is None
+
+
+def test_a_table_over_its_memory_limit_is_not_built():
+    f = lambda x: np.tile(np.sin(x)[:, None], (1, 1000))  # noqa: E731
+    assert mt.PanelTable.build(f, 0.0, 1.0, [slice(0, 1000)], [1e-12],
+                               max_bytes=1000) is None
+
+
+def test_simulate_uses_the_table_and_keeps_its_answer(paper_case):
+    """End to end: the tabulated run's Y is the untabulated one's within the integration
+    error it states."""
+    res = hs.simulate(paper_case, progress=False)
+    import hoistsim.solvers.modal.solver as ms
+
+    saved = ms._matrix_table
+    ms._matrix_table = lambda *a: None
+    try:
+        ref = hs.simulate(paper_case, progress=False)
+    finally:
+        ms._matrix_table = saved
+    Y, Y0 = res.mass_displacement, ref.mass_displacement
+    ds = res.to_xarray()
+    assert np.abs(Y - Y0).max() / np.abs(Y0).max() < ds.attrs["error_estimate"]
