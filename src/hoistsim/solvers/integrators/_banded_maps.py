@@ -95,13 +95,16 @@ class BandedStepMaps(_PerStep):
         # entry (r, b) of block (i, j) is at row 2P + (r − p)s + i − j and column b s + j of
         # LAPACK's storage (P more rows for the factors), kept transposed: for the columns
         # of stage j, rows (r, i) are one contiguous run starting at 2P − p s − j
+        # (every other row is set to zero once, not the whole array first)
         Mt, Ct, Kt = (x.ab.transpose(0, 3, 2, 1) for x in (Ms, Cs, Ks))  # (B, b, r, i)
-        ab = np.zeros((B, s * n, 3 * P + 1))
+        ab = np.empty((B, s * n, 3 * P + 1))
         for j in range(s):
             blk = (Mt * (np.arange(s) == j) + h1[..., None] * Ct * A[:, j]
                    + h2[..., None] * Kt * A2[:, j])
             r0 = 2 * P - p * s - j
             ab[:, j::s, r0:r0 + w] = blk.reshape(B, n, w)
+            ab[:, j::s, :r0] = 0.0
+            ab[:, j::s, r0 + w:] = 0.0
         piv = np.empty((B, s * n), dtype=np.int32)
         for k in range(B):
             _factor(ab, piv, k, P)
