@@ -4,9 +4,10 @@
 
 Prints best-of-N wall times [s]: the whole command as a process (start-up, imports, solve,
 NetCDF), ``hoistsim --help``, and inside one process the parts of the solve: the modal
-model (basis, and the phases and matrices tabulated in the length), the error-controlled integration with its bisected-step
-check, the run on 2/3 of the modes (the truncation estimate), the energy, and the result
-written to NetCDF.  The case file gives 20 modes, so the modal solver answers.
+model (basis, and the phases and matrices tabulated in the length), the error-controlled
+integration with its bisected-step check, the run on 2/3 of the modes (the truncation
+estimate), the energy, and the result written to NetCDF.  The case file gives 20 modes,
+so the modal solver answers.
 """
 
 from __future__ import annotations

@@ -1,9 +1,11 @@
 """Work–precision study (on demand, not a test): error of the conveyance's sway against wall
 time, Newmark-β against the error-controlled Radau IIA collocation, both solvers.
 
-    python benchmarks/work_precision.py [--quick]
+    python benchmarks/work_precision.py [--quick | --ratio]
 
-Writes docs/figures/work_precision.png and prints the table of docs/verification.md §7.
+Writes docs/figures/work_precision.png and prints the table of docs/verification.md §7;
+``--ratio`` times Newmark-β at the step that reaches the issue's accuracy instead (about
+three minutes and 6 GB: the grid of 0.2 ms steps holds M, C, K at every step).
 The error is max|ΔY| / max|Y| on the 0.01 s output grid against a truth, leaving out the
 last 0.1 s of a run that ends at the guide anchors.  To separate the time error from the
 spatial one, every run is measured against the same discretisation at tight tolerance:
@@ -125,7 +127,29 @@ def figure(curves, path):
     fig.savefig(path, dpi=130)
 
 
+def ratios():
+    """Timed, not extrapolated: Newmark-β at the step that reaches the issue's accuracy
+    (10⁻⁴ on the paper's case, 5·10⁻⁴ hoisting), against the error-controlled run at
+    ``rtol`` = 1e-4 — both modal on 20 modes, against the modal truth at rtol = 1e-9."""
+    out = []
+    for name, dt, target in (("paper's case (lowering 5 → 395 m)", 5e-4, 1e-4),
+                             ("paper's hoist hoisting 395 → 5 m", 2e-4, 5e-4)):
+        case = with_solver(cases()[name], modes=20, dt=0.01)
+        truth = run(with_solver(case, rtol=1e-9), method="modal")[0]
+        nm, w_nm = run(with_solver(case, integrator="newmark", dt=dt), method="modal")
+        au, w_au = run(with_solver(case, rtol=1e-4), method="modal")
+        e_nm, e_au = error(nm, truth), error(au, truth)
+        out.append((name, target, dt, e_nm, w_nm, e_au, w_au))
+        print(f"{name}: Newmark dt = {dt:g} s: {e_nm:.2g} in {w_nm:.1f} s; auto rtol = 1e-4: "
+              f"{e_au:.2g} in {w_au:.2f} s; ratio {w_nm / w_au:.0f}x "
+              f"(target {target:g})", flush=True)
+    return out
+
+
 if __name__ == "__main__":
+    if "--ratio" in sys.argv:
+        ratios()
+        sys.exit(0)
     rows, curves = study("--quick" in sys.argv)
     print("| case | solver | integrator | error | wall [s] | self-estimate |")
     print("|---|---|---|---|---|---|")

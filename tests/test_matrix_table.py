@@ -102,11 +102,12 @@ def test_interpolated_matrices_meet_the_table_tolerance(paper_case):
 
 def test_the_run_on_the_table_is_the_run_without_it(paper_case):
     """On the same steps, Y with and without the table agree far below the integrator's
-    tolerance (measured 1.8e-8 of max|Y|; the time-integration error is 8e-6)."""
+    tolerance (measured 1.8e-8 of max|Y|; the time-integration error is 8e-6); the model
+    lets go of its table after the march."""
     model, _ = _model(paper_case)
     traj = model.integrate()
+    assert model._matrices is None
     Y = model.mass_displacement(traj)
-    model._matrices = None
     Y0 = model.mass_displacement(model.integrate(steps=traj.steps))
     assert np.abs(Y - Y0).max() / np.abs(Y0).max() < 1e-7
 
@@ -183,6 +184,86 @@ def test_simulate_uses_the_table_and_keeps_its_answer(paper_case):
         ref = hs.simulate(paper_case, progress=False)
     finally:
         ms._matrix_table = saved
-    Y, Y0 = res.mass_displacement, ref.mass_displacement
+    from hoistsim.analysis.accuracy import judged
+
+    keep = judged(ref.time, ref.kin.l, paper_case.hoist.L)  # where the estimate speaks
+    Y, Y0 = res.mass_displacement[keep], ref.mass_displacement[keep]
     ds = res.to_xarray()
-    assert np.abs(Y - Y0).max() / np.abs(Y0).max() < ds.attrs["error_estimate"]
+    assert np.abs(Y - Y0).max() / np.abs(Y0).max() < 0.1 * ds.attrs["error_estimate"]
+
+
+# --------------------------------------------------------------------------------------
+# what review found: a table tried and refused must cost little; the budget counts it
+# as it is; a block that touches a panel the table could not converge on
+# --------------------------------------------------------------------------------------
+def _counting(monkeypatch):
+    count = [0]
+    parts = mt._parts
+
+    def counted(*args):
+        count[0] += args[-1].size
+        return parts(*args)
+
+    monkeypatch.setattr(mt, "_parts", counted)
+    return count
+
+
+def test_rigid_rails_are_tabulated_with_the_conveyance_judged_against_one(paper_case,
+                                                                          monkeypatch):
+    """With rigid rails U_i(l) is round-off (1e-13): judged against its own size it never
+    converged, and the table was refused after 3 s of refinement; against |U| = 1 it is a
+    table like any other."""
+    count = _counting(monkeypatch)
+    hoist = dataclasses.replace(paper_case.hoist, rail_stiffness=float("inf"))
+    model, _ = _model(dataclasses.replace(paper_case, hoist=hoist))
+    assert model._matrices is not None and model._matrices.table.valid.all()
+    assert count[0] <= 3000
+    t = _times(float(model.kin.time[-1]), np.random.default_rng(2))
+    for a, b in zip(model.system(t), _untabulated(model, t), strict=True):
+        assert np.abs(a - b).max() <= 1e-8 * np.abs(b).max()
+
+
+def test_a_run_over_less_than_a_metre_of_rope_is_not_tabulated(paper_case, monkeypatch):
+    """0.05 s of the paper's descent (0.9 mm of rope): the phases' derivatives are at their
+    rounding floor there, and the table was refused after 2.8 s; now it is not tried."""
+    count = _counting(monkeypatch)
+    case = paper_case.replace(solver=paper_case.solver.replace(t_end=0.05, dt=0.01))
+    model, _ = _model(case)
+    assert model._matrices is None and count[0] == 0
+
+
+def test_a_table_that_cannot_converge_is_refused_within_its_evaluation_limit():
+    """Noise never converges: refused after at most MAX_EVALUATIONS evaluations."""
+    count = [0]
+    rng = np.random.default_rng(0)
+
+    def noise(x):
+        count[0] += x.size
+        return rng.normal(size=(x.size, 1))
+
+    assert mt.PanelTable.build(noise, 0.0, 1.0, [slice(0, 1)], [1e-12]) is None
+    assert count[0] <= mt.MAX_EVALUATIONS
+
+
+def test_the_budget_counts_the_table_it_may_build():
+    """3 modes: a few MB, not the 128 MiB of a cap (which refused `--modes 3` at 120 MB);
+    never more than MAX_BYTES and one chunk."""
+    assert mt.most_bytes(3, 18) < 6e6
+    assert mt.most_bytes(50, 112) <= mt.MAX_BYTES + 8 * 12 * mt.CHUNK * 112 * 50
+
+
+def test_a_block_reaching_an_unconverged_panel_assembles_those_times_only(paper_case):
+    """m1 = 10 t: the last panels before the anchors do not converge; a block of times
+    across them takes the table where it is valid and the assembly elsewhere."""
+    hoist = dataclasses.replace(paper_case.hoist, m1=1.0e4)
+    model, pres = _model(dataclasses.replace(paper_case, hoist=hoist))
+    table = model._matrices
+    assert table is not None and not table.table.valid.all()
+    t = _times(float(model.kin.time[-1]), np.random.default_rng(4))
+    valid = table.valid_at(pres(t).l)
+    assert valid.any() and not valid.all()
+    for a, b in zip(model.system(t), _untabulated(model, t), strict=True):
+        axes = tuple(range(1, b.ndim))
+        err = np.abs(a - b).max(axis=axes) / np.maximum(np.abs(b).max(axis=axes), 1e-300)
+        assert np.all(err[~valid] == 0.0)  # assembled exactly there
+        assert err.max() < 1e-6

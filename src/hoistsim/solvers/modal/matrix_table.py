@@ -38,10 +38,14 @@ DEGREE = 24
 #: per part of :attr:`MatrixTable.PARTS`, as the phase table's (Θ, Θ', Θ'') enter them
 TOLERANCES = {"M": 1e-11, "C1": 1e-10, "Kv": 1e-9, "KT": 1e-11, "s": 1e-11, "Fchi": 1e-11,
               "FT": 1e-11, "Ff": 1e-11, "phi": 1e-11}
-#: the most panels, and the most memory [bytes] a table may take (beyond: no table)
-MAX_PANELS, MAX_BYTES = 512, 64 * 2**20
+#: the most panels, memory [bytes] and evaluations of the parts a table may take (beyond:
+#: no table, and the matrices are assembled at each time)
+MAX_PANELS, MAX_BYTES, MAX_EVALUATIONS = 512, 64 * 2**20, 6000
+#: the shortest span of lengths [m] tabulated: on less the phases' derivatives are at their
+#: rounding floor (theory §6.6), and a run that short has few stage times to save
+MIN_SPAN = 1.0
 #: the first panels, equal in length; the lengths evaluated at once while building
-FIRST_PANELS, CHUNK = 8, 256
+FIRST_PANELS, CHUNK = 8, 64
 
 
 def _points(d: int) -> np.ndarray:
@@ -66,8 +70,10 @@ def _chunked(f, x: np.ndarray) -> np.ndarray:
 
 def most_bytes(n: int, quadrature: int) -> float:
     """The most memory [bytes] a table of ``n`` modes on ``quadrature`` Gauss points takes
-    while it is built: its values and coefficients, and the basis arrays of one chunk."""
-    return 2.0 * MAX_BYTES + 8.0 * 12 * CHUNK * quadrature * n
+    while it is built (its values and coefficients, at most :data:`MAX_EVALUATIONS` of them
+    and :data:`MAX_BYTES`) and the basis arrays of one chunk of lengths."""
+    values = 8.0 * MAX_EVALUATIONS * (4 * n * n + 5 * n)
+    return min(float(MAX_BYTES), 2.0 * values) + 8.0 * 12 * CHUNK * quadrature * n
 
 
 def _chebyshev(u: np.ndarray, d: int) -> np.ndarray:
@@ -99,37 +105,44 @@ class PanelTable:
         self.degree = coefficients.shape[1] - 1
 
     @classmethod
-    def build(cls, f, lo: float, hi: float, groups, tolerance, degree: int = DEGREE,
-              max_panels: int = MAX_PANELS,
-              max_bytes: int = MAX_BYTES) -> PanelTable | None:
+    def build(cls, f, lo: float, hi: float, groups, tolerance, floors=None,
+              degree: int = DEGREE, max_panels: int = MAX_PANELS, max_bytes: int = MAX_BYTES,
+              max_evaluations: int = MAX_EVALUATIONS) -> PanelTable | None:
         """Interpolate ``f(x (m,)) -> (m, N)`` on ``[lo, hi]``.
 
         ``groups`` are slices of the ``N`` values that share a size (a matrix, a vector),
         ``tolerance`` one number per group: a panel is final when its last two coefficients
-        are within ``tolerance`` of their group's largest value; otherwise it is halved.
-        A panel shorter than 10⁻⁶ of the span is kept as not valid.  None when ``f`` is
-        not finite, or the table would pass ``max_panels`` or ``max_bytes``.
+        are within ``tolerance`` of their group's largest value (at least ``floors``, one
+        number per group, default 0: the size of a quantity whose values may all be
+        round-off); otherwise it is halved.  A panel shorter than 10⁻⁶ of the span is kept
+        as not valid.  None when ``f`` is not finite, or the table would pass
+        ``max_panels``, ``max_bytes`` (its values and coefficients while it is built) or
+        ``max_evaluations`` of ``f`` — each checked before the evaluations that would.
         """
         if not hi > lo:
             return None
         d, x, to_c = degree, _points(degree), _to_coefficients(degree)
+        per_panel = 8.0 * (d + 1) * groups[-1].stop  # the bytes of one panel's values
+        floors = [0.0] * len(groups) if floors is None else floors
         pending = np.linspace(lo, hi, FIRST_PANELS + 1)
         pending = np.stack([pending[:-1], pending[1:]], axis=1)
-        done, scale, min_width = [], None, 1e-6 * (hi - lo)
+        done, scale, min_width, evaluated = [], None, 1e-6 * (hi - lo), 0
         while pending.size:
+            m = pending.shape[0]
+            evaluated += m * (d + 1)
+            if (len(done) + m > max_panels or evaluated > max_evaluations
+                    or (len(done) + 2 * m) * per_panel > max_bytes):
+                return None
             a, b = pending[:, :1], pending[:, 1:]
             vals = _chunked(f, (0.5 * (a + b) + 0.5 * (b - a) * x[None, :]).ravel())
-            vals = vals.reshape(pending.shape[0], d + 1, -1)
-            if (len(done) + pending.shape[0] > max_panels
-                    or (len(done) + pending.shape[0]) * vals[0].nbytes > max_bytes):
-                return None
+            vals = vals.reshape(m, d + 1, -1)
             if not np.all(np.isfinite(vals)):
                 return None
             if scale is None:
                 size = np.abs(vals).max(axis=(0, 1))
                 scale = np.empty_like(size)
-                for g, tol in zip(groups, tolerance, strict=True):
-                    scale[g] = tol * size[g].max()
+                for g, tol, floor in zip(groups, tolerance, floors, strict=True):
+                    scale[g] = tol * max(size[g].max(), floor)
             coef = np.einsum("kj,pjn->pkn", to_c, vals)
             tail = np.abs(coef[:, -2:]).max(axis=1)
             ok = np.all(tail <= scale, axis=1)
@@ -146,6 +159,11 @@ class PanelTable:
         valid = np.array([item[3] for item in done])
         coefficients[~valid] = np.nan
         return cls(edges, coefficients, valid)
+
+    def valid_at(self, x: np.ndarray) -> np.ndarray:
+        """``(m,)`` bool: which ``x`` lie in the span on a valid panel."""
+        inside = (self.edges[0] <= x) & (x <= self.edges[-1])
+        return inside & self.valid[self._panels(x)]
 
     def _panels(self, x: np.ndarray) -> np.ndarray:
         return np.clip(np.searchsorted(self.edges, x, side="right") - 1, 0, self.valid.size - 1)
@@ -190,13 +208,23 @@ class MatrixTable:
         sizes = (n * n,) * 4 + (n,) * 5
         ends = np.cumsum((0,) + sizes)
         groups = [slice(int(a), int(b)) for a, b in zip(ends[:-1], ends[1:], strict=True)]
+        if hi - lo < MIN_SPAN:
+            return None
+        # U = sin(κx) is of size 1 whatever its values at the conveyance: φ of a conveyance
+        # held by rigid rails is round-off, and is judged against 1
+        floors = [1.0 if p == "phi" else 0.0 for p in cls.PARTS]
         table = PanelTable.build(lambda l: _parts(basis, phases, xi, weights, l), lo, hi,
-                                 groups, [TOLERANCES[p] for p in cls.PARTS], degree=DEGREE)
+                                 groups, [TOLERANCES[p] for p in cls.PARTS], floors)
         return None if table is None else cls(basis, table)
 
     def covers(self, l: np.ndarray) -> bool:
         """True when every length ``l`` [m] is on the table."""
         return self.table.covers(l)
+
+    def valid_at(self, l: np.ndarray) -> np.ndarray:
+        """``(k,)`` bool: which lengths ``l`` [m] the table answers (the others are
+        assembled)."""
+        return self.table.valid_at(l)
 
     def system(self, kin: Kinematics):
         """``M, C, K (k, n, n)`` and ``F (k, n)`` at the times of ``kin`` (lengths covered)."""

@@ -108,9 +108,11 @@ class ModalModel:
     def integrate(self, progress=None, steps: np.ndarray | None = None) -> Trajectory:
         """March with the integrator the settings name (:mod:`hoistsim.solvers.stepping`);
         ``steps`` [s]: the error-controlled integrator takes these step ends (those of a run
-        on more modes) instead of choosing its own."""
+        on more modes) instead of choosing its own.  The matrix table is released after
+        the march (later calls of :meth:`system` assemble)."""
         traj = (self._collocation(progress, steps) if self.settings.integrator == "auto"
                 else self._newmark(progress))
+        self._matrices = None  # the result keeps the model: not its table (up to 64 MiB)
         if not self.estimate or self.printed or self.galerkin.n < 3:
             return traj
         n = self.galerkin.n
@@ -137,16 +139,28 @@ class ModalModel:
         the basis has one and ``t`` stays on it, else from the root solve."""
         order = np.argsort(t)
         kin = self.prescribed(t[order])
-        if self._matrices is not None and self._matrices.covers(kin.l):
-            mats = self._matrices.system(kin)
-            back = np.empty_like(order)
-            back[order] = np.arange(order.size)
-            return tuple(x[back] for x in mats)
-        g = GalerkinModel(self.hoist, kin, self.galerkin.basis, self.settings.quadrature,
-                          self._phases(kin))
         back = np.empty_like(order)
         back[order] = np.arange(order.size)
-        return tuple(x[back] for x in g.matrices(slice(None)))
+        tab = (self._matrices.valid_at(kin.l) if self._matrices is not None
+               else np.zeros(t.size, dtype=bool))
+        if tab.all():
+            return tuple(x[back] for x in self._matrices.system(kin))
+        if not tab.any():
+            return tuple(x[back] for x in self._assembled(kin))
+        # a block that reaches a panel the table could not converge on: those times only
+        # are assembled
+        mats = [np.empty((t.size,) + x.shape[1:]) for x in self._matrices.system(kin[:1])]
+        for part, use in ((self._matrices.system, tab), (self._assembled, ~tab)):
+            sub = kin[np.flatnonzero(use)]
+            for out, x in zip(mats, part(sub), strict=True):
+                out[use] = x
+        return tuple(x[back] for x in mats)
+
+    def _assembled(self, kin: Kinematics):
+        """M, C, K, F assembled at the times of ``kin`` (sorted)."""
+        g = GalerkinModel(self.hoist, kin, self.galerkin.basis, self.settings.quadrature,
+                          self._phases(kin))
+        return g.matrices(slice(None))
 
     def _phases(self, kin: Kinematics) -> Jet | None:
         """The basis's phases along ``kin`` from the table, or None (the root solve) when
