@@ -58,8 +58,9 @@ def parts(repeat: int) -> dict[str, float]:
     out = {
         "simulate (one call)": best(lambda: hs.simulate(case, progress=False), repeat),
         "  modal model: basis, phase and matrix tables": best(model, repeat),
+        # the model lets go of its matrix table after a march: each repetition builds one
         "  integration with its bisected-step check": best(
-            lambda: m._collocation(), repeat),
+            lambda: model()._collocation(), repeat) - best(model, repeat),
         "  run on 2/3 of the modes (truncation)": best(
             lambda: m._truncation(traj), repeat),
         "  energy of the field": best(lambda: m.energy_terms(traj), repeat),

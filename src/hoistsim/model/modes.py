@@ -127,11 +127,14 @@ class TrueModes:
                  else self.phases(kin))
         XI = np.broadcast_to(xi, (nt, xi.size))
         y = displacement(XI)
-        U = self.shape(theta, XI)
         phi = self.shape(theta, np.ones((nt, 1)))[:, 0, :]
         W = h.rho1 * kin.l[:, None] * weights[None, :]
-        b = np.einsum("tq,tqj->tj", W * (y - kin.e[:, None] * (1.0 - XI)), U)
-        b += h.end_mass * phi * displacement(np.ones((nt, 1)))
-        M = np.swapaxes(U * W[:, :, None], 1, 2) @ U
-        M += h.end_mass * phi[:, :, None] * phi[:, None, :]
+        r = W * (y - kin.e[:, None] * (1.0 - XI))
+        b = h.end_mass * phi * displacement(np.ones((nt, 1)))
+        M = h.end_mass * phi[:, :, None] * phi[:, None, :]
+        for s in range(0, nt, 512):  # the modes on the nodes in chunks: (512, n_q, n) at most
+            sl = slice(s, min(s + 512, nt))
+            U = self.shape(Jet.constant(theta.f[sl]), XI[sl])
+            b[sl] += np.einsum("tq,tqj->tj", r[sl], U)
+            M[sl] += np.swapaxes(U * W[sl, :, None], 1, 2) @ U
         return np.linalg.solve(M, b[..., None])[..., 0], phi

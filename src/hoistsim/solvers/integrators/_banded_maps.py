@@ -96,11 +96,14 @@ class BandedStepMaps(_PerStep):
         # LAPACK's storage (P more rows for the factors), kept transposed: for the columns
         # of stage j, rows (r, i) are one contiguous run starting at 2P − p s − j
         # (every other row is set to zero once, not the whole array first)
-        Mt, Ct, Kt = (x.ab.transpose(0, 3, 2, 1) for x in (Ms, Cs, Ks))  # (B, b, r, i)
+        Mt = Ms.ab.transpose(0, 3, 2, 1)  # (B, b, r, i)
+        hC = (h1[..., None] * Cs.ab).transpose(0, 3, 2, 1)
+        h2K = (h2[..., None] * Ks.ab).transpose(0, 3, 2, 1)
         ab = np.empty((B, s * n, 3 * P + 1))
         for j in range(s):
-            blk = (Mt * (np.arange(s) == j) + h1[..., None] * Ct * A[:, j]
-                   + h2[..., None] * Kt * A2[:, j])
+            blk = hC * A[:, j]
+            blk += h2K * A2[:, j]
+            blk[..., j] += Mt[..., j]
             r0 = 2 * P - p * s - j
             ab[:, j::s, r0:r0 + w] = blk.reshape(B, n, w)
             ab[:, j::s, :r0] = 0.0
