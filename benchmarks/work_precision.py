@@ -4,8 +4,8 @@ time, Newmark-β against the error-controlled Radau IIA collocation, both solver
     python benchmarks/work_precision.py [--quick | --ratio]
 
 Writes docs/figures/work_precision.png and prints the table of docs/verification.md §7;
-``--ratio`` times Newmark-β at the step that reaches the issue's accuracy instead (about
-three minutes and 6 GB: the grid of 0.2 ms steps holds M, C, K at every step).
+``--ratio [case words]`` times Newmark-β at the step that reaches the issue's accuracy
+instead (about ten minutes and 6 GB: a grid of 0.2 ms steps holds M, C, K at every step).
 The error is max|ΔY| / max|Y| on the 0.01 s output grid against a truth, leaving out the
 last 0.1 s of a run that ends at the guide anchors.  To separate the time error from the
 spatial one, every run is measured against the same discretisation at tight tolerance:
@@ -130,10 +130,15 @@ def figure(curves, path):
 def ratios():
     """Timed, not extrapolated: Newmark-β at the step that reaches the issue's accuracy
     (10⁻⁴ on the paper's case, 5·10⁻⁴ hoisting), against the error-controlled run at
-    ``rtol`` = 1e-4 — both modal on 20 modes, against the modal truth at rtol = 1e-9."""
+    ``rtol`` = 1e-4 — both modal on 20 modes, against the modal truth at rtol = 1e-9.
+    Words after ``--ratio`` pick cases by a part of their names (e.g. ``deep``)."""
     out = []
+    only = [a for a in sys.argv[2:] if not a.startswith("-")]
     for name, dt, target in (("paper's case (lowering 5 → 395 m)", 5e-4, 1e-4),
-                             ("paper's hoist hoisting 395 → 5 m", 2e-4, 5e-4)):
+                             ("paper's hoist hoisting 395 → 5 m", 2e-4, 5e-4),
+                             ("deep hoist hoisting 980 → 20 m", 6.25e-4, 5e-4)):
+        if only and not any(o in name for o in only):
+            continue
         case = with_solver(cases()[name], modes=20, dt=0.01)
         truth = run(with_solver(case, rtol=1e-9), method="modal")[0]
         nm, w_nm = run(with_solver(case, integrator="newmark", dt=dt), method="modal")

@@ -102,7 +102,7 @@ def test_interpolated_matrices_meet_the_table_tolerance(paper_case):
 
 def test_the_run_on_the_table_is_the_run_without_it(paper_case):
     """On the same steps, Y with and without the table agree far below the integrator's
-    tolerance (measured 1.8e-8 of max|Y|; the time-integration error is 8e-6); the model
+    tolerance (measured 2e-8 of max|Y|; the time-integration error is 8e-6); the model
     lets go of its table after the march."""
     model, _ = _model(paper_case)
     traj = model.integrate()

@@ -75,11 +75,12 @@ class DirectRun:
         kin = self.kin
         u0, ud0 = self.model.initial_state(self.initial)
         amplitude = sway_amplitude(self.hoist, kin, self.initial)
+        # a replay of another run's steps for that run's estimate has no check of its own
+        own_check = steps is None or self.estimate
         tr = collocation_trajectory(lambda t: self.model.banded_system(self.prescribed(t)),
                                     kin.time, u0, ud0, self.settings,
                                     self.prescribed.breakpoints(kin.time[0], kin.time[-1]),
-                                    amplitude, progress, estimate=steps is None or
-                                    self.estimate, steps=steps)
+                                    amplitude, progress, estimate=own_check, steps=steps)
         error = None if tr.error is None else np.concatenate([0.0 * kin.e[:, None], tr.error], 1)
         return Trajectory(self.model.full_state(tr.state),
                           np.concatenate([kin.ed[:, None], tr.state_dot], axis=1),
