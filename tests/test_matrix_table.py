@@ -267,3 +267,18 @@ def test_a_block_reaching_an_unconverged_panel_assembles_those_times_only(paper_
         err = np.abs(a - b).max(axis=axes) / np.maximum(np.abs(b).max(axis=axes), 1e-300)
         assert np.all(err[~valid] == 0.0)  # assembled exactly there
         assert err.max() < 1e-6
+
+
+def test_a_table_is_built_once_per_basis_and_span(paper_case, monkeypatch):
+    """The two axes of a loaded run and the two directions of a clearance check ask for
+    the same tables: the second ask evaluates nothing and gets the same (read-only) phase
+    table and matrix table; another span is another table."""
+    model, pres = _model(paper_case)
+    count = _counting(monkeypatch)
+    again, _ = _model(paper_case)
+    assert count[0] == 0
+    assert again._matrices is model._matrices and again._table is model._table
+    assert not again._table.values.flags.writeable
+    g = model.galerkin
+    other = mt.MatrixTable.build(g.basis, model._table, g.xi, g.weights, 5.0, 300.0)
+    assert other is not model._matrices and count[0] > 0

@@ -43,6 +43,22 @@ def gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
     return xi, weights
 
 
+@functools.lru_cache(maxsize=8)
+def _length_table(modal_hoist: Hoist, n: int, lo: float, hi: float) -> LengthTable | None:
+    """:meth:`TrueModes.table` of the modes of ``modal_hoist`` (already softened), read-only."""
+    modes = TrueModes(modal_hoist, n, soften=False)
+
+    def solve(l):
+        one = np.ones((l.size, 1))
+        j = modes._phases(l, Jet(l[:, None], one, np.zeros_like(one)))
+        return np.stack([j.f, j.f1, j.f2])
+
+    table = LengthTable.build(solve, lo, hi)
+    if table is not None:
+        table.nodes.flags.writeable = table.values.flags.writeable = False
+    return table
+
+
 class TrueModes:
     """The first ``n_modes`` true modes of ``hoist`` along a motion.
 
@@ -86,14 +102,11 @@ class TrueModes:
 
     def table(self, lo: float, hi: float) -> LengthTable | None:
         """The phases tabulated on ``[lo, hi]`` [m] (:mod:`hoistsim.model.phase_table`):
-        ``Θ_i(l)``, ``dΘ_i/dl`` and ``d²Θ_i/dl²`` from the root solve at ``v = 1, a = 0``."""
+        ``Θ_i(l)``, ``dΘ_i/dl`` and ``d²Θ_i/dl²`` from the root solve at ``v = 1, a = 0``.
 
-        def solve(l):
-            one = np.ones((l.size, 1))
-            j = self._phases(l, Jet(l[:, None], one, np.zeros_like(one)))
-            return np.stack([j.f, j.f1, j.f2])
-
-        return LengthTable.build(solve, lo, hi)
+        Built once per basis and span in a process (:func:`_length_table`): the two axes of
+        a loaded run, and the two directions of a clearance check, share it."""
+        return _length_table(self.modal_hoist, self.n, float(lo), float(hi))
 
     @staticmethod
     def shape(theta: Jet, xi: np.ndarray) -> np.ndarray:

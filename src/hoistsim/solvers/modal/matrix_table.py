@@ -23,6 +23,9 @@ instead of the sines at every quadrature point.
 
 from __future__ import annotations
 
+import threading
+from collections import OrderedDict
+
 import numpy as np
 
 from ...model.kinematics import Kinematics
@@ -47,6 +50,12 @@ MIN_SPAN = 1.0
 #: the first panels when there are no phase-table nodes to place them by (then equal in
 #: length, and the fewest placed by the nodes); the lengths evaluated at once while building
 FIRST_PANELS, CHUNK = 8, 64
+
+
+#: the tables (or refusals) kept for the next run of the same basis and span
+CACHED = 2
+_CACHE: OrderedDict = OrderedDict()
+_LOCK = threading.Lock()
 
 
 def _points(d: int) -> np.ndarray:
@@ -204,13 +213,31 @@ class MatrixTable:
     def build(cls, basis, phases, xi: np.ndarray, weights: np.ndarray, lo: float,
               hi: float) -> MatrixTable | None:
         """Tabulate the parts of ``basis`` (its phases from the length table ``phases``, the
-        Gauss rule ``xi, weights`` on [0, 1]) on ``[lo, hi]`` [m]."""
+        Gauss rule ``xi, weights`` on [0, 1]) on ``[lo, hi]`` [m].
+
+        The last :data:`CACHED` tables (or refusals) are kept, by basis and span: the two
+        axes of a loaded run, its run on fewer modes, and the two directions of a clearance
+        check build each table once."""
+        if hi - lo < MIN_SPAN:
+            return None
+        key = (basis.hoist, basis.modal_hoist, basis.n, xi.size, float(lo), float(hi))
+        with _LOCK:
+            if key in _CACHE:
+                _CACHE.move_to_end(key)
+                return _CACHE[key]
+        made = cls._build(basis, phases, xi, weights, lo, hi)
+        with _LOCK:
+            _CACHE[key] = made
+            while len(_CACHE) > CACHED:
+                _CACHE.popitem(last=False)
+        return made
+
+    @classmethod
+    def _build(cls, basis, phases, xi, weights, lo: float, hi: float) -> MatrixTable | None:
         n = basis.n
         sizes = (n * n,) * 4 + (n,) * 5
         ends = np.cumsum((0,) + sizes)
         groups = [slice(int(a), int(b)) for a, b in zip(ends[:-1], ends[1:], strict=True)]
-        if hi - lo < MIN_SPAN:
-            return None
         # U = sin(κx) is of size 1 whatever its values at the conveyance: φ of a conveyance
         # held by rigid rails is round-off, and is judged against 1
         floors = [1.0 if p == "phi" else 0.0 for p in cls.PARTS]
