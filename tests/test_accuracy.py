@@ -180,3 +180,22 @@ def test_a_warning_says_what_the_error_is_relative_to():
     assert small.time_error == pytest.approx(5e-4)
     assert "atol/rtol = 0.002 m" in small.warnings[0] and "largest value, 0.0001 m" in \
         small.warnings[0]
+
+
+def test_the_samples_no_accuracy_is_claimed_for_are_marked_in_the_netcdf():
+    """The last 0.1 s before the guide anchors (l = L: the guide spring unbounded, where
+    solvers and versions disagree by a factor of 4 in E at the final instant) carry
+    accuracy_claimed = 0; every other sample 1, and a run that stops short of the anchors
+    is claimed throughout."""
+    case = _case()
+    ds = hs.simulate(case, progress=False).to_xarray()
+    claimed, t = ds["accuracy_claimed"].values, ds["time"].values
+    assert ds["accuracy_claimed"].attrs["units"] == "1"
+    assert np.array_equal(claimed == 0, t > t[-1] - 0.1 + 1e-9)
+    short = hs.case_from_dict({
+        "system": dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4),
+        "motion": dict(profile="trapezoidal", l_start=330.0, l_end=390.0, v_max=6.0,
+                       a_max=0.75),
+        "excitation": dict(kind="sine", amplitude=0.02, frequency=np.pi),
+        "solver": dict(modes=20)})
+    assert hs.simulate(short, progress=False).to_xarray()["accuracy_claimed"].values.all()

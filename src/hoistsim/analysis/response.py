@@ -21,7 +21,7 @@ from ..model.loads import axis_loads, prepare_loads
 from ..model.spectrum import modified_frequencies
 from ..solvers import AUTO_METHOD, get_solver
 from ..solvers.base import Trajectory
-from .accuracy import Accuracy, axis_answer, merge_accuracy
+from .accuracy import Accuracy, axis_answer, judged, merge_accuracy
 from .auto_method import choose_method, modal_settings
 from .auto_modes import choose_modes
 from .case import Case
@@ -194,6 +194,7 @@ class SimulationResult:
             data.update({name: energy[name] for name in ENERGY_VARIABLES})
         if self.mass_displacement_error is not None:
             data["mass_displacement_error"] = self.mass_displacement_error
+        data["accuracy_claimed"] = judged(self.time, k.l, self.case.hoist.L).astype(np.int8)
         n_field = self.case.output.field_points
         if n_field:
             coords["xi"], data["field"] = self.field(n_field)

@@ -129,6 +129,9 @@ class StabilityResult:
         data = {name: np.stack([d.history.variables()[name] for d in self.directions])
                 for name in ENERGY_VARIABLES}
         data["length"] = np.stack([d.result.kin.l for d in self.directions])
+        data["accuracy_claimed"] = np.stack([
+            judged(d.result.time, d.result.kin.l, d.result.case.hoist.L).astype(np.int8)
+            for d in self.directions])
         two = {name: ("direction", "time") for name in data}
         ds = dataset(data, {"time": first.time},
                      {"initial_amplitude_m": self.amplitude,

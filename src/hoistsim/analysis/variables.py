@@ -73,6 +73,10 @@ _ALL = (
              "estimated error of Y(t) from the time integration"),
     Variable("energy_balance_residual", _T, "1",
              "(E(t) - E(0) - integral of dE/dt - corner jumps) / max E"),
+    Variable("accuracy_claimed", _T, "1",
+             "1 where the run's error estimates cover the sample; 0 in the last 0.1 s of a "
+             "run that ends at the guide anchors, where the guide spring grows without bound "
+             "and no accuracy is claimed"),
     # the energy balance
     Variable("energy", _T, "J", "vibration energy E(t), Eq. (24)"),
     Variable("energy_kinetic_rope", _T, "J", "kinetic energy of the rope"),
