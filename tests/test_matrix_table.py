@@ -138,7 +138,7 @@ def test_panel_table_of_a_smooth_function_meets_its_tolerance():
     x = np.linspace(0.0, 2.0, 1001)
     err = np.abs(table(x) - f(x)).max(axis=0) / np.abs(f(x)).max(axis=0)
     assert np.all(err < 1e-11)
-    assert table.valid.all() and table.covers(x)
+    assert table.valid.all() and table.valid_at(x).all()
     assert table.valid.size == mt.FIRST_PANELS  # degree 24 needs no refinement here
 
 
@@ -158,9 +158,9 @@ def test_panel_table_refuses_what_it_cannot_interpolate():
     f = lambda x: np.where(x < 1.0 / 3.0, 0.0, 1.0)[:, None]  # noqa: E731
     table = mt.PanelTable.build(f, 0.0, 1.0, [slice(0, 1)], [1e-12])
     assert table is not None and not table.valid.all()
-    assert not table.covers(np.array([1.0 / 3.0]))
-    assert table.covers(np.array([0.9]))
-    assert not table.covers(np.array([1.5]))
+    assert not table.valid_at(np.array([1.0 / 3.0])).any()
+    assert table.valid_at(np.array([0.9])).all()
+    assert not table.valid_at(np.array([1.5])).any()
     assert mt.PanelTable.build(lambda x: np.full((x.size, 1), np.nan), 0.0, 1.0,
                                [slice(0, 1)], [1e-12]) is None
     assert mt.PanelTable.build(f, 1.0, 1.0, [slice(0, 1)], [1e-12]) is None

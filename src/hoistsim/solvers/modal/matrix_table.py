@@ -27,10 +27,20 @@ import threading
 from collections import OrderedDict
 
 import numpy as np
+from numpy.polynomial.chebyshev import chebvander
 
 from ...model.kinematics import Kinematics
 from .basis import _sine_values
-from .matrices import damping_matrix, mass_matrix, rope_integral
+from .matrices import (
+    boundary_load,
+    damping_matrix,
+    inertia_load,
+    inertia_stiffness,
+    lift_acceleration,
+    mass_matrix,
+    rope_load,
+    tension_stiffness,
+)
 from .values import BasisValues
 
 __all__ = ["MatrixTable", "PanelTable", "most_bytes"]
@@ -78,23 +88,23 @@ def _chunked(f, x: np.ndarray) -> np.ndarray:
     return np.concatenate([f(x[k:k + CHUNK]) for k in range(0, x.size, CHUNK)])
 
 
+def _layout(n: int) -> dict[str, tuple[slice, tuple[int, ...]]]:
+    """Where each part of :attr:`MatrixTable.PARTS` sits in a table's values of ``n`` modes,
+    and its shape: ``{name: (slice, shape)}``."""
+    out, start = {}, 0
+    for name in MatrixTable.PARTS:
+        shape = (n, n) if name in MatrixTable.MATRICES else (n,)
+        size = int(np.prod(shape))
+        out[name], start = (slice(start, start + size), shape), start + size
+    return out
+
+
 def most_bytes(n: int, quadrature: int) -> float:
     """The most memory [bytes] a table of ``n`` modes on ``quadrature`` Gauss points takes
     while it is built (its values and coefficients, at most :data:`MAX_EVALUATIONS` of them
     and :data:`MAX_BYTES`) and the basis arrays of one chunk of lengths."""
-    values = 8.0 * MAX_EVALUATIONS * (4 * n * n + 5 * n)
+    values = 8.0 * MAX_EVALUATIONS * (4 * n * n + 5 * n)  # the sizes of _layout(n)
     return min(float(MAX_BYTES), 2.0 * values) + 8.0 * 12 * CHUNK * quadrature * n
-
-
-def _chebyshev(u: np.ndarray, d: int) -> np.ndarray:
-    """``T_k(u)``, ``(m, d + 1)``, for ``u (m,)`` in [−1, 1]."""
-    T = np.empty((u.size, d + 1))
-    T[:, 0] = 1.0
-    if d:
-        T[:, 1] = u
-    for k in range(2, d + 1):
-        T[:, k] = 2.0 * u * T[:, k - 1] - T[:, k - 2]
-    return T
 
 
 class PanelTable:
@@ -178,11 +188,6 @@ class PanelTable:
     def _panels(self, x: np.ndarray) -> np.ndarray:
         return np.clip(np.searchsorted(self.edges, x, side="right") - 1, 0, self.valid.size - 1)
 
-    def covers(self, x: np.ndarray) -> bool:
-        """True when every ``x`` lies on a valid panel."""
-        return (bool(x.size) and self.edges[0] <= np.min(x) and np.max(x) <= self.edges[-1]
-                and bool(np.all(self.valid[self._panels(x)])))
-
     def __call__(self, x: np.ndarray) -> np.ndarray:
         """The interpolated values at ``x (m,)``: ``(m, N)``."""
         idx = self._panels(x)
@@ -190,7 +195,7 @@ class PanelTable:
         for p in np.unique(idx):
             sel = idx == p
             a, b = self.edges[p], self.edges[p + 1]
-            out[sel] = _chebyshev((2.0 * x[sel] - (a + b)) / (b - a), self.degree) \
+            out[sel] = chebvander((2.0 * x[sel] - (a + b)) / (b - a), self.degree) \
                 @ self.coefficients[p]
         return out
 
@@ -205,6 +210,7 @@ class MatrixTable:
 
     #: the parts of the module docstring, in the order of the table's values
     PARTS = ("M", "C1", "Kv", "KT", "s", "Fchi", "FT", "Ff", "phi")
+    MATRICES = ("M", "C1", "Kv", "KT")
 
     def __init__(self, basis, table: PanelTable) -> None:
         self.basis, self.table, self.n = basis, table, basis.n
@@ -234,21 +240,15 @@ class MatrixTable:
 
     @classmethod
     def _build(cls, basis, phases, xi, weights, lo: float, hi: float) -> MatrixTable | None:
-        n = basis.n
-        sizes = (n * n,) * 4 + (n,) * 5
-        ends = np.cumsum((0,) + sizes)
-        groups = [slice(int(a), int(b)) for a, b in zip(ends[:-1], ends[1:], strict=True)]
+        layout = _layout(basis.n)
+        groups = [layout[p][0] for p in cls.PARTS]
         # U = sin(κx) is of size 1 whatever its values at the conveyance: φ of a conveyance
         # held by rigid rails is round-off, and is judged against 1
         floors = [1.0 if p == "phi" else 0.0 for p in cls.PARTS]
         table = PanelTable.build(lambda l: _parts(basis, phases, xi, weights, l), lo, hi,
                                  groups, [TOLERANCES[p] for p in cls.PARTS], floors,
-                                 first=_first_edges(phases, lo, hi, int(ends[-1])))
+                                 first=_first_edges(phases, lo, hi, groups[-1].stop))
         return None if table is None else cls(basis, table)
-
-    def covers(self, l: np.ndarray) -> bool:
-        """True when every length ``l`` [m] is on the table."""
-        return self.table.covers(l)
 
     def valid_at(self, l: np.ndarray) -> np.ndarray:
         """``(k,)`` bool: which lengths ``l`` [m] the table answers (the others are
@@ -256,24 +256,20 @@ class MatrixTable:
         return self.table.valid_at(l)
 
     def system(self, kin: Kinematics):
-        """``M, C, K (k, n, n)`` and ``F (k, n)`` at the times of ``kin`` (lengths covered)."""
-        n, h = self.n, self.basis.hoist
-        vals = self.table(kin.l)
-        k = kin.l.size
-        mats = [vals[:, i * n * n:(i + 1) * n * n].reshape(k, n, n) for i in range(4)]
-        M, C1, Kv, KT = mats
-        s, Fchi, FT, Ff, phi = (vals[:, 4 * n * n + i * n:4 * n * n + (i + 1) * n]
-                                for i in range(5))
-        l, v, a = kin.l[:, None], kin.v[:, None], kin.a[:, None]
-        W = self.basis.spring_weight(kin.l)
-        C = v[:, :, None] * C1
-        K = (W[:, :, None] * s[:, :, None] * s[:, None, :] + (h.g - a)[:, :, None] * KT
-             + (v * v)[:, :, None] * Kv + (0.5 * a)[:, :, None] * C1)
-        e, ed, edd = kin.e[:, None], kin.ed[:, None], kin.edd[:, None]
-        chi = edd - 2.0 * v * ed / l - a * e / l + 2.0 * v * v * e / l**2
-        F = (-chi * Fchi + (e / l) * (h.g - a) * FT + kin.f[:, None] * Ff
-             + kin.F[:, None] * phi)
-        return M, C, K, F
+        """``M, C, K (k, n, n)`` and ``F (k, n)`` at the times of ``kin`` (lengths on valid
+        panels)."""
+        h, vals = self.basis.hoist, self.table(kin.l)
+        p = {name: vals[:, sl].reshape((-1,) + shape)
+             for name, (sl, shape) in _layout(self.n).items()}
+        v, a = kin.v[:, None], kin.a[:, None]
+        W, s = self.basis.spring_weight(kin.l), p["s"]
+        C = v[:, :, None] * p["C1"]
+        K = (W[:, :, None] * s[:, :, None] * s[:, None, :] + (h.g - a)[:, :, None] * p["KT"]
+             + (v * v)[:, :, None] * p["Kv"] + (0.5 * a)[:, :, None] * p["C1"])
+        F = (-lift_acceleration(kin)[:, None] * p["Fchi"]
+             + (kin.e / kin.l * (h.g - kin.a))[:, None] * p["FT"]
+             + kin.f[:, None] * p["Ff"] + kin.F[:, None] * p["phi"])
+        return p["M"], C, K, F
 
 
 def _first_edges(phases, lo: float, hi: float, size: int) -> np.ndarray | None:
@@ -281,10 +277,7 @@ def _first_edges(phases, lo: float, hi: float, size: int) -> np.ndarray | None:
     the phases bend (28 % fewer evaluations of the parts than equal panels on the paper's
     hoist and at m1 = 1 kg): up to 32 panels, fewer when their values would take more than a
     quarter of :data:`MAX_BYTES`."""
-    nodes = getattr(phases, "nodes", None)
-    if nodes is None:
-        return None
-    nodes = nodes[(nodes >= lo) & (nodes <= hi)]
+    nodes = phases.nodes[(phases.nodes >= lo) & (phases.nodes <= hi)]
     count = int(np.clip(MAX_BYTES // (4 * 8 * (DEGREE + 1) * size), FIRST_PANELS, 32))
     if nodes.size < 2 * count:
         return None
@@ -296,7 +289,8 @@ def _first_edges(phases, lo: float, hi: float, size: int) -> np.ndarray | None:
 def _parts(basis, phases, xi: np.ndarray, weights: np.ndarray, l: np.ndarray) -> np.ndarray:
     """The parts of the module docstring at lengths ``l (m,)``, flattened ``(m, N)``: the
     basis at ``v = 1, a = 0`` (where ``DU/Dt = cos(κx) Q₁``, ``D²U/Dt² = cos(κx) P₂ −
-    sin(κx) Q₁²``) through the functions of :mod:`.matrices`."""
+    sin(κx) Q₁²``, and ``dU(l)/dt = φ'``, ``d²U(l)/dt² = φ''``) through the functions of
+    :mod:`.matrices`."""
     h, m = basis.hoist, l.size
     zero = np.zeros(m)
     kin = Kinematics(zero, l, zero + 1.0, zero, zero, zero, zero, zero)
@@ -308,13 +302,9 @@ def _parts(basis, phases, xi: np.ndarray, weights: np.ndarray, l: np.ndarray) ->
     lc = l[:, None]
     rho_w = h.rho1 * lc * weights[None, :]
     tension_w = h.tension(lc * xi[None, :], lc, h.g - 1.0) * lc * weights[None, :]
-    M = mass_matrix(b, rho_w, h.end_mass)
-    C1 = damping_matrix(b, rho_w, h.end_mass)
-    Kv = rope_integral(rho_w, U, DDU) + h.end_mass * phi.f[:, :, None] * phi.f2[:, None, :]
-    KT = rope_integral(tension_w, Ux, Ux)
-    Fchi = np.einsum("cq,cqj->cj", rho_w * (1.0 - xi)[None, :], U)
-    FT = np.einsum("cq,cqj->cj", tension_w, Ux)
-    Ff = np.einsum("cq,cqj->cj", lc * weights[None, :], U)
-    return np.concatenate([M.reshape(m, -1), C1.reshape(m, -1), Kv.reshape(m, -1),
-                           KT.reshape(m, -1), s, Fchi, FT, Ff, phi.f], axis=1)
+    parts = {"M": mass_matrix(b, rho_w, h.end_mass), "C1": damping_matrix(b, rho_w, h.end_mass),
+             "Kv": inertia_stiffness(b, rho_w, h.end_mass), "KT": tension_stiffness(b, tension_w),
+             "s": s, "Fchi": inertia_load(b, xi, rho_w), "FT": boundary_load(b, tension_w),
+             "Ff": rope_load(b, lc * weights[None, :]), "phi": phi.f}
+    return np.concatenate([parts[p].reshape(m, -1) for p in MatrixTable.PARTS], axis=1)
 

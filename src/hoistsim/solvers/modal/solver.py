@@ -18,6 +18,7 @@ from ..base import EnergyTerms, Trajectory
 from ..integrators.newmark import newmark, richardson_error
 from ..stepping import collocation_trajectory
 from .basis import AssumedModeBasis, TrueModeBasis
+from .matrices import lift_acceleration
 from .model import GalerkinModel
 from .printed import PrintedModeBasis
 
@@ -149,10 +150,10 @@ class ModalModel:
             return tuple(x[back] for x in self._assembled(kin))
         # a block that reaches a panel the table could not converge on: those times only
         # are assembled
-        mats = [np.empty((t.size,) + x.shape[1:]) for x in self._matrices.system(kin[:1])]
-        for part, use in ((self._matrices.system, tab), (self._assembled, ~tab)):
-            sub = kin[np.flatnonzero(use)]
-            for out, x in zip(mats, part(sub), strict=True):
+        assembled = self._assembled(kin[~tab])
+        mats = tuple(np.empty((t.size,) + x.shape[1:]) for x in assembled)
+        for parts, use in ((self._matrices.system(kin[tab]), tab), (assembled, ~tab)):
+            for out, x in zip(mats, parts, strict=True):
                 out[use] = x
         return tuple(x[back] for x in mats)
 
@@ -289,8 +290,7 @@ def _modal_field(model: ModalModel, traj: Trajectory, xi: np.ndarray, weights: n
         Ydot[sl] = np.einsum("tn,tn->t", phi, qds) + np.einsum("tn,tn->t", dphi, qs)
         # the weak form tested with φ = 1 − ξ (φ(0) = 1, φ(l) = 0):
         #   T1(0) y_x(0) = −∫ ρ1 φ D²y/Dt² dx + (1/l) ∫ T1 y_x dx
-        chi = k.edd - 2.0 * k.v * k.ed / k.l - k.a * k.e / k.l + 2.0 * k.v**2 * k.e / k.l**2
-        acc = one_m * chi[:, None] + modal_acc
+        acc = one_m * lift_acceleration(k)[:, None] + modal_acc
         T = h.tension(k.l[:, None] * nodes[None, :], k.l[:, None], k.a[:, None])
         W = k.l[:, None] * w_all[None, :]
         #   + ∫ f (1 − x/l) dx = f l/2 for the uniform rope load (docs/loads.md §3)
