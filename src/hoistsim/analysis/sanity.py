@@ -1,9 +1,10 @@
 """Checks of a whole case and of a result: inputs beyond any hoist, outputs never finite.
 
 ``check_case`` refuses (``ParameterError``, naming the key) an excitation or initial
-amplitude larger than the shaft and a requested rope point that the motion never pays
-out.  ``check_finite`` runs at the end of a computation and turns a non-finite result into
-an error naming the input that most likely caused it, instead of a file of NaN.
+amplitude larger than the shaft, an excitation table that ends inside the run off rest (a
+head sheave that jumps) and a requested rope point that the motion never pays out.
+``check_finite`` runs at the end of a computation and turns a non-finite result into an
+error naming the input that most likely caused it, instead of a file of NaN.
 """
 
 from __future__ import annotations
@@ -30,14 +31,47 @@ def _amplitudes(case) -> list[tuple[str, float]]:
     return out
 
 
+#: an excitation table ending inside the run must end at rest: |e| within this fraction of
+#: the table's largest |e|, |de/dt| within this fraction of its largest |de/dt|
+END_VALUE, END_RATE = 1e-3, 1e-2
+
+
+def check_excitation_ends(excitation, t_end: float) -> None:
+    """Raise if a tabulated excitation ends inside the run ``(0, t_end)`` [s] off rest.
+
+    Outside its table e = 0: a table that ends at e ≠ 0 makes the head sheave jump (an
+    infinite velocity, and a step in the rope whose strain energy is infinite), one that
+    ends at de/dt ≠ 0 changes its velocity at once (an infinite force).  Neither is a
+    motion a head sheave can make, and the homogenised equations cannot carry the jump
+    of state it would cause: the answer would be silently wrong.
+    """
+    ends = getattr(excitation, "interior_ends", None)
+    if ends is None:
+        return
+    for tb, e, ed, e_max, ed_max in ends(t_end):
+        jump = abs(e) > END_VALUE * e_max + 1e-12
+        kink = abs(ed) > END_RATE * ed_max + 1e-12
+        if jump or kink:
+            what = (f"e = {e:.3g} m" if jump else f"de/dt = {ed:.3g} m/s")
+            raise ParameterError(
+                f"`excitation.file`: the table ends inside the run at t = {tb:g} s with "
+                f"{what}, and e = 0 outside it: the head sheave would "
+                f"{'jump' if jump else 'change its velocity at once'}, which no sheave can "
+                f"do; extend the table over the whole run (t from 0 to {t_end:g} s) or let "
+                "it come to rest at that end (e = 0 and de/dt = 0: five rows of zeros or "
+                "more, through which the spline settles)")
+
+
 def check_case(case) -> None:
-    """Raise for amplitudes beyond the shaft and rope points that are never paid out."""
+    """Raise for amplitudes beyond the shaft, an excitation table that ends inside the run
+    off rest, and rope points that are never paid out."""
     L = case.hoist.L
     for key, a in _amplitudes(case):
         if a > L:
             raise ParameterError(
                 f"`{key}` = {a:g} m is larger than the shaft (L = {L:g} m): the sway would "
                 "not be small and the numbers overflow; use an amplitude of centimetres")
+    check_excitation_ends(case.excitation, float(case.t_end))
     given = (case.source.get("output") or {}).get("above_mass") if isinstance(
         case.source.get("output"), dict) else None
     if given is None or not case.output.above_mass:

@@ -35,6 +35,11 @@ class Excitation:
     def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         raise NotImplementedError
 
+    def breakpoints(self) -> tuple[float, ...]:
+        """Times [s] where e(t) or its derivatives may jump (step ends of an adaptive
+        integrator); none for a smooth excitation."""
+        return ()
+
 
 @dataclass(frozen=True)
 class NoExcitation(Excitation):
@@ -135,6 +140,26 @@ class TableExcitation(Excitation):
         tc = np.clip(t, self.t[0], self.t[-1])
         sp = self._spline
         return tuple(np.where(inside, sp(tc, k), 0.0) for k in range(3))
+
+    def breakpoints(self) -> tuple[float, ...]:
+        """The table's ends [s]: outside it e = 0, so its derivatives jump there."""
+        return (float(self.t[0]), float(self.t[-1]))
+
+    def interior_ends(self, t_end: float) -> list[tuple[float, float, float, float, float]]:
+        """The table's ends inside the run ``(0, t_end)`` [s], where e(t) meets the zero
+        outside, as ``(t [s], e [m], de/dt [m/s], max|e| [m], max|de/dt| [m/s])``; the
+        maxima are over the table (the scales a jump is judged against)."""
+        ends = [tb for tb in self.breakpoints() if 0.0 < tb < t_end]
+        if not ends:
+            return []
+        grid = np.linspace(self.t[0], self.t[-1], 4001)
+        e, ed, _ = self.evaluate(grid)
+        e_max, ed_max = float(np.max(np.abs(e))), float(np.max(np.abs(ed)))
+        out = []
+        for tb in ends:
+            v, vd, _ = self.evaluate(np.array([tb]))
+            out.append((tb, float(v[0]), float(vd[0]), e_max, ed_max))
+        return out
 
 
 # ----------------------------------------------------------------------------

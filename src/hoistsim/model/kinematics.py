@@ -70,9 +70,9 @@ class Prescribed:
     """The prescribed motion, excitation and loads, to be evaluated at any times.
 
     A solver with its own time steps (an error-controlled integrator) asks for the
-    kinematics at its stage times; ``breakpoints`` are the corners of the motion and of
-    the loads [s], which its steps must not straddle.  ``loads`` are prepared loads of
-    one axis (:func:`hoistsim.model.loads.prepare_loads`).
+    kinematics at its stage times; ``breakpoints`` are the corners of the motion, of the
+    excitation and of the loads [s], which its steps must not straddle.  ``loads`` are
+    prepared loads of one axis (:func:`hoistsim.model.loads.prepare_loads`).
     """
 
     motion: object
@@ -83,8 +83,10 @@ class Prescribed:
         return kinematics(self.motion, self.excitation, time, self.loads)
 
     def breakpoints(self, t0: float, t1: float) -> np.ndarray:
-        """The corners of the motion and the loads strictly inside ``(t0, t1)`` [s]."""
+        """The corners of the motion, the excitation and the loads strictly inside
+        ``(t0, t1)`` [s]."""
         b = list(getattr(self.motion, "breakpoints", ()))
+        b += list(getattr(self.excitation, "breakpoints", tuple)())
         for load in self.loads:
             b += list(load.breakpoints())
         b = np.unique(np.asarray(b, dtype=float))
