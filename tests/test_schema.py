@@ -136,3 +136,17 @@ def test_outputs_follow_the_umask(tmp_path):
         os.umask(old)
     assert r.exit_code == 0
     assert (tmp_path / "p.csv").stat().st_mode & 0o777 == 0o644
+
+
+@pytest.mark.parametrize("rtol, ok", [(1e-12, False), (9.9e-11, False), (1e-10, True),
+                                      (0.5, True), (1.0, False)])
+def test_rtol_beyond_double_precision_is_refused(rtol, ok):
+    """Below 1e-10 the round-off of a run's thousands of steps (measured: 7.7e-11 of max|Y|
+    on the paper's case at rtol = 1e-12) exceeds the tolerance, and the self-check's advice
+    "lower solver.rtol" could not help: refused, naming the key, the value and the floor."""
+    if ok:
+        assert hs.SolverSettings(rtol=rtol).rtol == rtol
+        return
+    with pytest.raises(hs.ParameterError, match=r"`solver.rtol` = [0-9.e-]+ ") as err:
+        hs.SolverSettings(rtol=rtol)
+    assert ("rtol >= 1e-10" in str(err.value)) == (rtol < 1.0)

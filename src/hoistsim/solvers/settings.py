@@ -16,6 +16,9 @@ __all__ = ["SolverSettings", "FORMULATIONS", "BASES", "MESHES", "AUTO_MODES", "M
 
 #: ``modes = "auto"``: the basis size a run starts from, and the most it grows to
 #: (docs/theory.md §11.2)
+#: the smallest ``solver.rtol``: below it the round-off of a run's thousands of steps
+#: (about 1e-11 of the sway) is larger than the tolerance
+MIN_RTOL = 1e-10
 AUTO_MODES = 20
 MAX_AUTO_MODES = 50
 
@@ -93,7 +96,7 @@ class SolverSettings:
                           choices=tuple(INTEGRATORS))
     rtol: float = key(1e-4, kind=NUMBER, help="requested accuracy of the sway, relative to "
                       "its largest value, or to atol/rtol if that is larger (the self-check "
-                      "warns beyond it)")
+                      "warns beyond it); 1e-10 to below 1")
     atol: float | None = key(None, kind=NUMBER, unit="m",
                              help="what counts as zero in the sway: an error up to it is "
                                   "accepted (default: rtol/10 times the excitation, initial "
@@ -140,6 +143,11 @@ class SolverSettings:
         if rtol >= 1.0:
             raise ParameterError(f"`solver.rtol` = {rtol:g} must be below 1 (it is relative to "
                                  "the largest sway); e.g. rtol = 1e-4")
+        if rtol < MIN_RTOL:
+            raise ParameterError(
+                f"`solver.rtol` = {rtol:g} is below what time integration in double precision "
+                "can reach over a run of thousands of steps (its round-off is about 1e-11 of "
+                f"the sway, and the self-check could only fail); use rtol >= {MIN_RTOL:g}")
         object.__setattr__(self, "rtol", rtol)
         if self.atol is not None:
             object.__setattr__(self, "atol", val.positive("solver.atol", self.atol, "m"))
