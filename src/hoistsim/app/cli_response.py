@@ -110,7 +110,11 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
     warn(res.warnings)
     Ymax, t_max = peak(res.time, res.mass_displacement)
     choice = res.settings.get("method_choice", "given")
-    click.echo(f"wrote {out}: {res.time.size} steps, {res.settings['method']} "
+    steps = res.settings.get("steps")
+    march = ("" if steps is None or res.settings.get("integrator") != "auto"
+             else f" ({steps} integrator steps, halved for the answer)")
+    click.echo(f"wrote {out}: {res.time.size} samples every {res.settings['dt']:g} s{march}, "
+               f"{res.settings['method']} "
                f"({res.settings['formulation']}, {res.settings['basis']})"
                + ("" if choice == "given" else f"; method {choice}"), err=True)
     click.echo(f"max |Y| = {Ymax:.6g} m at t = {t_max:.2f} s, "
