@@ -249,3 +249,36 @@ def test_deep_shaft_coriolis_sway_follows_the_closed_form():
         assert Y[i] / closed[i] == pytest.approx(1.0, abs=tol), depth
     assert np.abs(Y).max() == pytest.approx(closed.max(), rel=0.05)
     assert k.l[np.argmax(closed)] == pytest.approx(1217.0, abs=2.0)  # below mid-shaft, §6
+
+
+@pytest.mark.parametrize("hoisting", [False, True], ids=["lowering", "hoisting"])
+def test_a_passage_exactly_on_the_search_grid_is_found(hoisting):
+    """l = 105 m is reached exactly on a grid point of the crossing search (100 -> 110 m at
+    2 m/s, step 5e-4 s): found in both directions, at the time a fine bisection gives
+    (before, a lowering conveyance missed it and the pulse was silently dropped)."""
+    motion = (hs.trapezoidal(110.0, 100.0, 2.0, 0.75) if hoisting
+              else hs.trapezoidal(100.0, 110.0, 2.0, 0.75))
+    (tp,) = passages(motion, 105.0, 0.01)
+    t = np.linspace(0.0, motion.duration, 200001)
+    l = motion(t).length
+    want = t[np.argmin(np.abs(l - 105.0))]
+    assert abs(tp - want) < 1e-4
+    assert passages(motion, 105.0 + 1e-9, 0.01)[0] == pytest.approx(tp, abs=1e-6)
+
+
+def test_a_motion_resting_at_the_depth_then_going_on_is_one_passage():
+    from hoistsim.model.loads import passages as find
+
+    class Rest:  # 100 -> 105 m, 2 s at 105 m, on to 110 m (l exactly 105 on grid points)
+        duration = 6.0
+
+        def __call__(self, t):
+            t = np.asarray(t, dtype=float)
+            l = np.where(t < 2.0, 100.0 + 2.5 * t, np.where(t < 4.0, 105.0,
+                                                            105.0 + 2.5 * (t - 4.0)))
+            return type("S", (), {"length": l})()
+
+    assert find(Rest(), 105.0, 0.5) == pytest.approx((3.0,))
+    touch = Rest()
+    touch.duration = 4.0  # stops at 105 m: touches, does not cross
+    assert find(touch, 105.0, 0.5) == ()

@@ -217,25 +217,28 @@ class Pulse(Load):
 def passages(motion, depth: float, duration: float) -> tuple[float, ...]:
     """The times [s] at which ``l(t) = depth`` is crossed: sign changes of ``l − depth`` on a
     fine grid (step ``min(duration/20, 0.01 s)``), each refined by bisection to round-off.
-    A motion that only touches ``depth`` without crossing it (e.g. stops there) does not
-    count."""
+    A crossing that falls on grid points (``l = depth`` exactly there, in either direction)
+    is the time of that point, or the middle of the points if the motion rests at ``depth``
+    before going on.  A motion that only touches ``depth`` without crossing it (e.g. stops
+    there) does not count."""
     from scipy.optimize import brentq
 
     T = float(motion.duration)
     n = int(min(max(np.ceil(T / min(duration / 20.0, 0.01)), 2), 2_000_000))
     t = np.linspace(0.0, T, n + 1)
-    s = np.asarray(motion(t).length, dtype=float) - depth
-    above = s > 0.0
-    nz = s != 0.0
+    sign = np.sign(np.asarray(motion(t).length, dtype=float) - depth)
     out = []
-    for k in np.flatnonzero(above[1:] != above[:-1]):
-        lo, hi = t[k], t[k + 1]
-        if nz[k] and nz[k + 1]:
-            out.append(brentq(lambda x: float(motion(np.array([x])).length[0]) - depth, lo, hi,
-                              xtol=1e-13, rtol=4 * np.finfo(float).eps))
-        elif not nz[k + 1] and k + 2 < s.size and nz[k] and (s[k] > 0) != (s[k + 2] > 0):
-            out.append(float(hi))  # crosses exactly on a grid point
-    return tuple(out)
+    for k in np.flatnonzero(sign[:-1] * sign[1:] < 0.0):  # strictly between grid points
+        out.append(brentq(lambda x: float(motion(np.array([x])).length[0]) - depth,
+                          t[k], t[k + 1], xtol=1e-13, rtol=4 * np.finfo(float).eps))
+    zero = sign == 0.0
+    if zero.any():  # runs of grid points exactly at depth
+        edges = np.diff(np.concatenate([[False], zero, [False]]).astype(int))
+        for i, j in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1,
+                        strict=True):
+            if i > 0 and j < sign.size - 1 and sign[i - 1] * sign[j + 1] < 0.0:
+                out.append(float(0.5 * (t[i] + t[j])))
+    return tuple(sorted(out))
 
 
 @dataclass(frozen=True, kw_only=True)
