@@ -6,16 +6,36 @@ import math
 
 from .errors import ParameterError
 
+#: whole numbers beyond this are beyond any hoist or model (and beyond a float's exact range)
+LARGEST_WHOLE = 10**15
+
+
+def shown(value) -> str:
+    """``repr(value)``, or "a 401-digit number" for an integer too long to print."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**20:
+        return f"a {len(str(abs(value)))}-digit number"
+    return repr(value)
+
+
+def not_huge(name: str, value, unit: str = "") -> None:
+    """Raise naming ``name`` if ``value`` is an integer beyond :data:`LARGEST_WHOLE` (a
+    401-digit literal would otherwise overflow a float deep inside numpy)."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > LARGEST_WHOLE:
+        raise ParameterError(f"`{name}` = {shown(value)}{_sp(unit)} is beyond any hoist or "
+                             f"model (at most {LARGEST_WHOLE:.0e}); check the value and its "
+                             "units")
+
 
 def finite(name: str, value, unit: str = "") -> float:
     """Return ``value`` as a finite float or raise naming ``name``."""
     if isinstance(value, bool):
         raise ParameterError(f"`{name}` = {value!r} must be a number{_u(unit)}, not a boolean")
+    not_huge(name, value, unit)
     try:
         x = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ParameterError(
-            f"`{name}` = {value!r} must be a number{_u(unit)}"
+            f"`{name}` = {shown(value)} must be a number{_u(unit)}"
         ) from None
     if not math.isfinite(x):
         raise ParameterError(f"`{name}` = {value!r} must be a finite number{_u(unit)}")

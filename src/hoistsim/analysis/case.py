@@ -57,6 +57,7 @@ class OutputSettings:
         object.__setattr__(self, "above_mass", above)
         object.__setattr__(self, "depths", depths)
         n = self.field_points
+        val.not_huge("output.field_points", n)
         if isinstance(n, bool) or not isinstance(n, int) or n < 0 or n == 1:
             raise ParameterError(
                 f"`output.field_points` = {n!r} must be 0 (no field) or a whole number >= 2"

@@ -207,9 +207,11 @@ def check_type(name: str, value, spec: KeySpec) -> None:
     elif spec.kind == INTEGER:
         if isinstance(value, bool) or not isinstance(value, int):
             raise CaseFileError(f"`{name}` = {value!r} must be a whole number")
+        _not_huge(name, value, u)
     elif spec.kind == INTEGER_OR_AUTO:
         if value != "auto" and (isinstance(value, bool) or not isinstance(value, int)):
             raise CaseFileError(f"`{name}` = {value!r} must be a whole number or \"auto\"")
+        _not_huge(name, value, u)
     elif spec.kind == NUMBER:
         _check_number(name, value, u)
     elif spec.kind == NUMBER_OR_LIST:
@@ -231,9 +233,20 @@ def check_type(name: str, value, spec: KeySpec) -> None:
             _check_number(f"{name}[{k}]", item, u)
 
 
+def _not_huge(name: str, value, u: str) -> None:
+    """A whole number of hundreds of digits is refused before anything turns it into a
+    float (an OverflowError deep inside numpy otherwise)."""
+    from .._validate import LARGEST_WHOLE, shown
+
+    if isinstance(value, int) and abs(value) > LARGEST_WHOLE:
+        raise CaseFileError(f"`{name}` = {shown(value)}{u} is beyond any hoist or model (at "
+                            f"most {LARGEST_WHOLE:.0e}); check the value and its units")
+
+
 def _check_number(name: str, value, u: str) -> None:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise CaseFileError(f"`{name}` = {value!r} must be a number{u}")
+    _not_huge(name, value, u)
     if not math.isfinite(value):
         raise CaseFileError(f"`{name}` = {value!r} must be a finite number{u}")
 

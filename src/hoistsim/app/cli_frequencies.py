@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import click
 
+from .._validate import not_huge
 from ..errors import ParameterError
 from .shell import FREQUENCY_METHODS, _guarded, main, output_options
 
@@ -98,6 +99,7 @@ def frequencies(case, lengths, modes, method, accel, rail, rail_stiffness, const
         plan.ready()
         if modes is None:
             modes = c.solver.n_modes if "modes" in c.source.get("solver", {}) else 6
+        not_huge("--modes", modes)
         if lengths is not None:
             _at_lengths(c, lengths, modes, method, accel, rail, rail_stiffness,
                         constant_tension, plot, out, plan)

@@ -17,7 +17,9 @@ class _Modes(click.ParamType):
     name = "N|auto"
 
     def convert(self, value, param, ctx):
-        if value == "auto" or isinstance(value, int):
+        if isinstance(value, str) and value.strip().lower() == "auto":
+            return "auto"
+        if isinstance(value, int):
             return value
         try:
             n = int(value)

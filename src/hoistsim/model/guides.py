@@ -57,6 +57,7 @@ class GuideLayout:
 
     def __post_init__(self) -> None:
         c = self.count
+        v.not_huge("guides.count", c)
         if isinstance(c, bool) or not isinstance(c, int | float) or not (
                 math.isfinite(float(c)) and float(c).is_integer()):
             raise ParameterError(f"`guides.count` = {c!r} must be a whole number of ropes, "

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _validate as val
 from ..errors import ParameterError, SolverError
 from .hoist import Hoist
 from .jet import Jet
@@ -133,6 +134,7 @@ def implicit_jet(residual, x0: np.ndarray, *jets: Jet) -> Jet:
 
 
 def check_modes(n_modes) -> int:
+    val.not_huge("modes", n_modes)
     if isinstance(n_modes, bool) or int(n_modes) != n_modes or int(n_modes) < 1:
         raise ParameterError(f"`modes` = {n_modes!r} must be a whole number >= 1")
     return int(n_modes)

@@ -1,0 +1,58 @@
+"""Whole numbers of hundreds of digits, in a case file or on the command line.
+
+TOML and click read them as exact Python integers; anything that turns one into a float
+overflowed deep inside numpy or the size budget ("internal error", exit 1).  The contract:
+exit 2, one message naming the key or option, no traceback, nothing created.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from ._support import TINY, case_with, clean, invoke, snapshot, user_error, write_case
+
+HUGE = 10**400
+SIMULATE = ["simulate", "case.toml", "--out", "r.nc"]
+
+
+@pytest.mark.parametrize("key", ["system.m1", "system.L", "motion.v_max", "solver.modes",
+                                 "solver.elements", "output.field_points",
+                                 "excitation.amplitude", "solver.dt"])
+def test_a_huge_integer_in_the_case_file(cli_main, tmp_path, key):
+    over = {key: HUGE}
+    if key == "solver.elements":
+        over["solver.method"] = "direct"
+        over["solver.modes"] = 2
+    write_case(tmp_path / "case.toml", case_with(over))
+    before = snapshot(tmp_path)
+    out = invoke(cli_main, SIMULATE, tmp_path)
+    user_error(out, key, before=before, after=snapshot(tmp_path))
+    assert "401-digit" in out.text and "0000000000" not in out.text
+
+
+def test_a_huge_guide_count(cli_main, tmp_path):
+    data = case_with({"guides": {"count": HUGE, "T0": 3.0e4, "rho2": 1.0}})
+    for k in ("rho2", "T0"):
+        data["system"].pop(k)
+    write_case(tmp_path / "case.toml", data)
+    before = snapshot(tmp_path)
+    out = invoke(cli_main, SIMULATE, tmp_path)
+    user_error(out, "guides.count", before=before, after=snapshot(tmp_path))
+
+
+@pytest.mark.parametrize("args, option", [
+    (SIMULATE + ["--modes", str(HUGE)], "--modes"),
+    (SIMULATE + ["--method", "direct", "--elements", str(HUGE)], "--elements"),
+    (["frequencies", "case.toml", "--modes", str(HUGE), "--out", "f.csv"], "--modes"),
+], ids=["simulate --modes", "simulate --elements", "frequencies --modes"])
+def test_a_huge_integer_option(cli_main, tmp_path, args, option):
+    write_case(tmp_path / "case.toml", TINY)
+    before = snapshot(tmp_path)
+    out = invoke(cli_main, args, tmp_path)
+    user_error(out, option, before=before, after=snapshot(tmp_path))
+
+
+def test_modes_auto_in_capitals_as_the_help_shows_it(cli_main, tmp_path):
+    write_case(tmp_path / "case.toml", TINY)
+    out = invoke(cli_main, SIMULATE + ["--modes", "AUTO"], tmp_path, timeout=120)
+    clean(out, allowed=(0,))
