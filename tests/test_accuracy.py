@@ -199,3 +199,37 @@ def test_the_samples_no_accuracy_is_claimed_for_are_marked_in_the_netcdf():
         "excitation": dict(kind="sine", amplitude=0.02, frequency=np.pi),
         "solver": dict(modes=20)})
     assert hs.simulate(short, progress=False).to_xarray()["accuracy_claimed"].values.all()
+
+
+def _mid_shaft(**solver):
+    """10 m of travel mid-shaft (l = 100 -> 110 m), 7.7 s."""
+    return hs.case_from_dict({
+        "system": dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4),
+        "motion": dict(profile="trapezoidal", l_start=100.0, l_end=110.0, v_max=2.0,
+                       a_max=0.75),
+        "excitation": dict(kind="sine", amplitude=0.02, frequency=np.pi),
+        "solver": solver,
+    })
+
+
+@pytest.mark.parametrize("modes", [1, 2])
+def test_too_few_modes_to_estimate_their_truncation_say_so(modes):
+    """On 1 or 2 modes there is no smaller run to compare with: the answer (1 mode: 38 %
+    below the direct solver's max|Y| on this hoist) carries no truncation estimate, so it
+    is not reliable and the warning names solver.modes (before: silent, and the only
+    warning, on the energy, advised a lower rtol, which changed nothing)."""
+    r = hs.simulate(_mid_shaft(modes=modes), method="modal", progress=False)
+    ref = hs.simulate(_mid_shaft(elements=16), method="direct", progress=False)
+    assert r.accuracy.truncation_error is None and not r.accuracy.reliable
+    assert any("raise `solver.modes` (now " + str(modes) in w for w in r.warnings)
+    if modes == 1:
+        off = 1 - np.abs(r.mass_displacement).max() / np.abs(ref.mass_displacement).max()
+        assert off > 0.2  # the warning is needed: far off
+    enough = hs.simulate(_mid_shaft(modes=3), method="modal", progress=False)
+    assert enough.accuracy.truncation_error is not None
+
+
+def test_a_single_element_says_its_discretisation_is_not_estimated():
+    r = hs.simulate(_mid_shaft(modes=2, method="direct", elements=1), progress=False)
+    assert not r.accuracy.reliable
+    assert any("raise `solver.elements` (now 1) to 2 or more" in w for w in r.warnings)

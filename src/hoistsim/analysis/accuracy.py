@@ -147,7 +147,8 @@ def largest_truncation(hoist, axes) -> float | None:
 
 def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
            modes_note: str = "", refine: str | None = None,
-           kind: str = "truncation", floor: float = 0.0) -> Accuracy:
+           kind: str = "truncation", floor: float = 0.0,
+           unestimated: str | None = None) -> Accuracy:
     """The self-check of a run (arrays ``(n_t,)``); raises SolverError on a blow-up.
 
     Parameters
@@ -166,6 +167,9 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
         What that estimate is: "truncation" (in modes) or "discretisation" (in elements).
     floor : float
         [m] The least scale of Y the errors are relative to (:func:`sway_floor`).
+    unestimated : str, optional
+        Why the model's size has no estimate (too few modes or elements to compare with a
+        smaller run): a warning naming the setting, and the answer is not reliable.
     """
     time_error, truncation = (None if e is None else
                               relative_error(time, length, hoist, Y, e, floor)
@@ -189,6 +193,8 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
         what.append(f"the estimated time-integration error of the conveyance's sway is "
                     f"{time_error:.3g} of {of}, over `solver.rtol` = {rtol:g}; "
                     f"{step}")
+    if unestimated is not None:
+        what.append(unestimated)
     if truncation is not None and truncation > rtol:
         refine = refine or (f"raise `solver.modes` (now {modes_note or settings.modes}) or "
                             "use method = \"direct\"")
@@ -215,6 +221,25 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
                           + "; ".join(what or ["its result is not finite"])
                           + "; no result is given")
     return Accuracy(rtol, time_error, truncation, balance, tuple(what), quad)
+
+
+def _unestimated(model, traj, name: str) -> str | None:
+    """The warning of a model too small to estimate its own size's error: fewer than 3
+    modes (the estimate compares with a run on 2/3 of them) or a single element; None when
+    there is an estimate, or none is meant (the printed formulation)."""
+    if traj.truncation is not None or model.description.get("formulation") == "paper":
+        return None
+    if name == "direct":
+        e = model.description["elements"]
+        return None if e >= 2 else (
+            f"the discretisation error is not estimated on {e} element (the estimate needs "
+            "a run on fewer); the answer may be far off; raise `solver.elements` (now "
+            f"{e}) to 2 or more")
+    n = model.settings.modes
+    return None if n >= 3 else (
+        f"the truncation error is not estimated on {n} mode{'s' if n > 1 else ''} (the "
+        "estimate needs a run on 2/3 of them); the answer may be far off; raise "
+        f"`solver.modes` (now {n}) to 3 or more")
 
 
 def merge_accuracy(x: Accuracy, y: Accuracy) -> Accuracy:
@@ -252,5 +277,6 @@ def axis_answer(case, settings, kin, model, traj, modes_note="", name="modal",
     accuracy = assess(kin.time, kin.l, case.hoist, Y, Y_error, traj.truncation, energy,
                       settings, modes_note, refine,
                       "discretisation" if name == "direct" else "truncation",
-                      sway_floor(settings, case.hoist, kin, model.initial))
+                      sway_floor(settings, case.hoist, kin, model.initial),
+                      _unestimated(model, traj, name))
     return Y, Y_error, energy, accuracy
