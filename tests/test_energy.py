@@ -247,3 +247,42 @@ def test_energy_rule_integrates_the_field_to_round_off(n):
     for got, ref in ((e.kinetic_rope, 0.5 * h.rho1 * np.sum(W * V**2, axis=1)),
                      (e.strain_rope, 0.5 * np.sum(W * T * yx**2, axis=1)), (e.top_pull, F0)):
         assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
+def _hoist_at(motion):
+    return hs.case_from_dict({
+        "system": dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4),
+        "motion": motion, "excitation": {"kind": "none"},
+        "solver": {"modes": 6, "rtol": 0.01}})
+
+
+def test_stability_of_a_stationary_hoist_is_one_neutral_run():
+    """A hoist that does not move conserves the energy of its free vibration: one run (its
+    reverse is itself), called "stationary", verdict "neutral" (before: two runs both
+    called "hoisting", and dE/dt = 0 read as "unstable", reliable)."""
+    res = stability(_hoist_at(dict(profile="stationary", l_start=100.0, duration=3.0)),
+                    progress=False)
+    (d,) = res.directions
+    assert d.direction == "stationary" and d.verdict == "neutral"
+    assert abs(d.energy_end - d.energy_start) < 1e-4 * d.energy_start
+    assert d.driver.startswith("none")
+    cols, rows = res.table()
+    assert [r[cols.index("direction")] for r in rows] == ["stationary"]
+    assert list(res.to_xarray().direction.values) == ["stationary"]
+
+
+def test_a_motion_back_to_its_start_is_run_forward_and_reversed():
+    from hoistsim.model.motion import TableProfile, _assemble
+
+    # 100 -> 104 -> 100 m: accelerate down, brake, accelerate up, brake (1 m/s², 4 x 2 s),
+    # at rest at both ends
+    down_up = _assemble(100.0, np.full(4, 2.0), np.array([1.0, -1.0, -1.0, 1.0]),
+                        np.zeros(4), "down and up")
+    case = _hoist_at(dict(profile="stationary", l_start=100.0, duration=8.0))
+    res = stability(case.replace(motion=down_up), progress=False)
+    assert [d.direction for d in res.directions] == ["forward", "reversed"]
+    assert all(d.verdict in ("stable", "unstable", "mixed") for d in res.directions)
+    t = np.linspace(0.0, 20.0, 81)  # a table's spline ends off rest: refused, naming it
+    table = TableProfile(t, 100.0 + 20.0 * np.sin(np.pi * t / 20.0) ** 2)
+    with pytest.raises(hs.ParameterError, match=r"`motion.file`: stability starts .* rest"):
+        stability(case.replace(motion=table), progress=False)

@@ -16,7 +16,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..model.excitation import NoExcitation
 from ..model.initial import InitialState
-from .accuracy import judged
+from .accuracy import ENERGY_FACTOR, judged
 from .case import Case
 from .energy import EnergyHistory
 from .response import SimulationResult, simulate
@@ -31,7 +31,10 @@ class DirectionResult:
 
     Attributes
     ----------
-    direction : {"lowering", "hoisting"}
+    direction : {"lowering", "hoisting", "stationary", "forward", "reversed"}
+        By the net change of the length; "stationary" for a hoist that does not move (one
+        run: its reverse is itself); "forward" and "reversed" for a motion that comes back
+        to its starting length.
     fraction_energy_rate_negative : float
         Fraction of the time steps with dE/dt < 0 (corrected rate).
     fraction_energy_rate_paper_negative : float
@@ -43,10 +46,12 @@ class DirectionResult:
     work_top_flux, work_jerk, work_guide : float [J]
         Time integrals of the three terms of dE/dt (the jerk's includes the jumps of E
         at the corners of the profile, where the jerk is an impulse).
-    verdict : {"stable", "unstable", "mixed"}
-        stable: dE/dt < 0 for at least 95 % of the run; unstable: dE/dt > 0 for at
-        least 95 %; otherwise mixed (the energy is pumped in over part of the run and
-        drained over another).
+    verdict : {"stable", "unstable", "mixed", "neutral"}
+        neutral: |dE/dt| within the energy balance's tolerance (``10 rtol · max E`` over the
+        run) for at least 95 % of the run — the energy is conserved, as on a stationary
+        hoist; otherwise stable: dE/dt < 0 for at least 95 % of the run; unstable:
+        dE/dt ≥ 0 for at least 95 %; otherwise mixed (the energy is pumped in over part of
+        the run and drained over another).
     result : SimulationResult
     history : EnergyHistory
     """
@@ -99,6 +104,8 @@ class DirectionResult:
         works = {"head-sheave flux": self.work_top_flux, "jerk": self.work_jerk,
                  "guide stiffness": self.work_guide}
         name = max(works, key=lambda k: abs(works[k]))
+        if abs(works[name]) <= 1e-9 * self.energy_max:
+            return "none (no term does work)"
         return f"{name} ({'+' if works[name] > 0 else '-'}{abs(works[name]):.3g} J)"
 
 
@@ -142,14 +149,35 @@ class StabilityResult:
         return ds
 
 
-def _direction(case: Case) -> str:
-    st = case.motion(np.array([0.0, case.motion.duration]))
-    return "lowering" if st.length[-1] > st.length[0] else "hoisting"
+def _moves(motion) -> bool:
+    """Whether the length changes at all during ``motion`` (sampled finely)."""
+    st = motion(np.linspace(0.0, float(motion.duration), 2001))
+    return bool(np.ptp(st.length) > 0.0)
+
+
+def _direction(motion, reverse: bool) -> str:
+    st = motion(np.array([0.0, motion.duration]))
+    l0, l1 = st.length
+    if l1 != l0:
+        return "lowering" if l1 > l0 else "hoisting"
+    if not _moves(motion):
+        return "stationary"
+    return "reversed" if reverse else "forward"
+
+
+def _verdict(rate: np.ndarray, scale: float) -> str:
+    """stable / unstable / mixed from the sign of dE/dt [W], or neutral where |dE/dt| stays
+    within ``scale`` [W] (the energy balance's tolerance spread over the run)."""
+    if np.mean(np.abs(rate) <= scale) >= 0.95:
+        return "neutral"
+    neg = float(np.mean(rate < 0))
+    return "stable" if neg >= 0.95 else "unstable" if neg <= 0.05 else "mixed"
 
 
 def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
               progress: bool | None = None, **solver) -> StabilityResult:
-    """Free vibration along the case's motion and its reverse, with the energy verdict.
+    """Free vibration along the case's motion and its reverse (a stationary hoist: once),
+    with the energy verdict.
 
     Parameters
     ----------
@@ -161,8 +189,20 @@ def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
     **solver
         Passed to :func:`hoistsim.simulate` (``modes``, ``dt``, ...).
     """
+    ends = case.motion(np.array([0.0, float(case.motion.duration)])).velocity
+    if np.any(ends != 0.0):
+        key = "motion.file" if getattr(case.motion, "kind", "") == "table" else "motion"
+        raise ParameterError(
+            f"`{key}`: stability starts the free vibration y = A sin(πx/l) from rest in both "
+            f"directions, so the motion must start and end at rest; it starts at v = "
+            f"{ends[0]:g} m/s and ends at v = {ends[1]:g} m/s; use a profile that does "
+            "(\"trapezoidal\", \"s-curve\" or \"stationary\": a table's spline rarely has "
+            "v = 0 at its ends)")
     out = []
-    for motion in (case.motion, case.motion.reversed()):
+    motions = [(case.motion, False)]
+    if _moves(case.motion):  # a stationary hoist's reverse is itself: one run
+        motions.append((case.motion.reversed(), True))
+    for motion, reverse in motions:
         # free vibration: no excitation and no lateral loads (their work is not the hoist's)
         c = case.replace(motion=motion, excitation=NoExcitation(), loads=(),
                          initial=InitialState(kind="sine", amplitude=amplitude))
@@ -180,9 +220,11 @@ def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
         t, rate = r.time[k], E.energy_rate[k]
         neg = float(np.mean(rate < 0))
         neg_paper = float(np.mean(E.energy_rate_paper[k] < 0))
-        verdict = "stable" if neg >= 0.95 else "unstable" if neg <= 0.05 else "mixed"
+        span = max(float(t[-1] - t[0]), float(np.finfo(float).tiny))
+        tol = ENERGY_FACTOR * r.case.solver.rtol * float(E.energy[k].max()) / span
+        verdict = _verdict(rate, tol)
         out.append(DirectionResult(
-            _direction(c), neg, neg_paper, float(E.energy[0]), float(E.energy[k][-1]),
+            _direction(motion, reverse), neg, neg_paper, float(E.energy[0]), float(E.energy[k][-1]),
             float(E.energy[k].max()), float(np.trapezoid(E.top_flux[k], t)),
             float(np.trapezoid(E.jerk_term[k], t) + E.corner_jump[k].sum()),
             float(np.trapezoid(E.guide_term[k], t)),
