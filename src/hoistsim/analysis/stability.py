@@ -190,7 +190,9 @@ def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
         Passed to :func:`hoistsim.simulate` (``modes``, ``dt``, ...).
     """
     ends = case.motion(np.array([0.0, float(case.motion.duration)])).velocity
-    if np.any(ends != 0.0):
+    v_max = float(np.max(np.abs(case.motion(
+        np.linspace(0.0, float(case.motion.duration), 2001)).velocity)))
+    if np.any(np.abs(ends) > 1e-9 * v_max):  # round-off of a profile's end: at rest
         key = "motion.file" if getattr(case.motion, "kind", "") == "table" else "motion"
         raise ParameterError(
             f"`{key}`: stability starts the free vibration y = A sin(πx/l) from rest in both "
