@@ -10,12 +10,19 @@ A command declares every path it will write (option, path, kind) *before* it com
         write_netcdf(ds, plan["--out"])   # into the staging folder
     # leaving the block commits by renames (signals held off); an exception removes it all
 
-``ready`` refuses (exit 2, naming the option and the fix) a suffix that is not the
-option's format, an unwritable or too long path, two outputs on one path, an output on
-an input, and an existing target that is not a previous result of the same command
-(unless ``--overwrite``).  Previous results are recognised by their content: a NetCDF
-attribute ``hoistsim_command``, the exact header of a CSV, the ``Creator`` metadata of a
-plot, a ``.hoistsim`` marker file in a folder (listing the files hoistsim wrote there).
+Every path is normalised first (absolute, its folder's ``.``, ``..`` and symbolic links
+resolved; a last component ``.`` or ``..`` resolved too), so that a staging folder is
+never the target nor inside it.  ``ready`` refuses (exit 2, naming the option and the fix)
+a suffix that is not the option's format, an unwritable or too long path, two outputs on
+one path, an output on an input, anything at an output path that is not a regular file
+(a FIFO, a device, a socket, a symbolic link: never opened), a store (``.zarr``, replaced
+whole) naming an existing, non-empty folder that hoistsim did not create (even with
+``--overwrite``), and an existing target -- a file, or a file a folder output writes --
+that is not a previous result of the same command (unless ``--overwrite``).  A folder
+output into an existing folder replaces only the files it writes.  Previous results are recognised by their content: a NetCDF attribute
+``hoistsim_command``, the exact header line of a CSV (:func:`_header_is_ours`), the
+``Creator`` metadata of a plot, a ``.hoistsim`` marker file in a folder (listing the files
+hoistsim wrote there).
 Staging folders are ``.hs-<pid>-<hex>.tmp`` beside the targets; a later run removes the
 stale ones of dead processes (only if they carry the staging marker).
 """
@@ -29,6 +36,7 @@ import re
 import secrets
 import shutil
 import signal
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -62,9 +70,13 @@ class _Target:
     option: str
     path: Path
     kind: str  # csv | nc | plot | zarr | folder
-    header: str | None = None  # csv: the header line that marks our own result
+    header: str | re.Pattern | None = None  # csv: what the header line of our result is
     names: list[str] = field(default_factory=list)  # folder: the files written into it
     replace_ok: bool = False
+    given: str = ""  # the path as the user wrote it (for the messages)
+
+    def shown(self, name: str | None = None) -> str:
+        return self.given if name is None else os.path.join(self.given, name)
 
 
 def _creator(command: str) -> str:
@@ -82,20 +94,23 @@ class Outputs:
         self._made_parents: list[Path] = []
 
     # -------------------------------------------------------------- declaring
-    def file(self, option: str, path, kind: str, header: str | None = None) -> None:
-        p = _nonempty(option, path)
+    def file(self, option: str, path, kind: str, header: str | re.Pattern | None = None
+             ) -> None:
+        """A file output; ``header`` (csv): the first line of the file the command writes,
+        or its leading columns (see :func:`_header_is_ours`), or a pattern of the line."""
+        p = _normal(_nonempty(option, path))
         allowed = SUFFIXES[kind]
         if p.suffix.lower() not in allowed:
             raise ParameterError(
                 f"`{option}` = {str(path)!r} must end in {' or '.join(allowed)} "
                 f"(the format follows the extension); got {p.suffix or 'no suffix'!r}")
-        self.targets[option] = _Target(option, p, kind, header=header)
+        self.targets[option] = _Target(option, p, kind, header=header, given=str(path))
 
     def folder(self, option: str, path, names=(), kind: str = "folder") -> None:
-        p = _nonempty(option, path)
+        p = _normal(_nonempty(option, path))
         if kind == "zarr" and p.suffix != ".zarr":
             raise ParameterError(f"`{option}` = {str(path)!r} must end in .zarr")
-        self.targets[option] = _Target(option, p, kind, names=list(names))
+        self.targets[option] = _Target(option, p, kind, names=list(names), given=str(path))
 
     def add_inputs(self, *paths) -> None:
         self.inputs += [Path(p) for p in paths if p]
@@ -113,13 +128,14 @@ class Outputs:
     def _check_collisions(self) -> None:
         seen: dict[str, str] = {}
         for t in self.targets.values():
-            files = [t.path] if t.kind not in ("folder", "zarr") else \
-                [t.path] + [t.path / n for n in t.names]
-            for f in files:
+            files = [(t.path, t.shown())]
+            if t.kind in ("folder", "zarr"):
+                files += [(t.path / n, t.shown(n)) for n in t.names]
+            for f, shown in files:
                 k = os.path.realpath(f)
                 if k in seen and seen[k] != t.option:
                     raise ParameterError(
-                        f"`{t.option}` and `{seen[k]}` both write {str(f)!r}; give each output "
+                        f"`{t.option}` and `{seen[k]}` both write {shown!r}; give each output "
                         "its own name")
                 seen[k] = t.option
         for inp in self.inputs:
@@ -128,36 +144,90 @@ class Outputs:
                 raise ParameterError(
                     f"`{seen[k]}` = {str(inp)!r} is an input of this run; writing it would "
                     "destroy it: choose a new name")
+        for t in self.targets.values():  # a store is replaced whole: no input may be in it
+            if t.kind != "zarr":
+                continue
+            inside = os.path.realpath(t.path) + os.sep
+            for inp in self.inputs:
+                if os.path.realpath(inp).startswith(inside):
+                    raise ParameterError(
+                        f"`{t.option}` = {t.given!r} holds {str(inp)!r}, an input of this "
+                        "run; replacing the store would destroy it: choose a new name")
 
     def _check_existing(self, t: _Target) -> None:
+        """An existing target is checked by ``lstat`` before anything opens it."""
         p = t.path
-        if not os.path.lexists(p):
+        mode = _lmode(t, p)
+        if mode is None:
             return
         folderish = t.kind in ("folder", "zarr")
-        if folderish != p.is_dir() or p.is_symlink():
-            what = "a folder" if p.is_dir() else "not a folder"
+        if stat.S_ISLNK(mode) or folderish != stat.S_ISDIR(mode):
+            what = ("a symbolic link" if stat.S_ISLNK(mode) else
+                    "a folder" if stat.S_ISDIR(mode) else "not a folder")
             raise ParameterError(
-                f"`{t.option}` = {str(p)!r} exists and is {what}; choose a new name")
+                f"`{t.option}` = {t.given!r} exists and is {what}; choose a new name")
         if folderish:
-            ours = _marker_files(p, self.command)
-            if t.kind == "zarr":
-                t.replace_ok = ours is not None
-                clash = [] if ours is not None else [p.name]
-            else:
-                names = t.names or [n for n in os.listdir(p) if n != MARKER]
-                clash = [n for n in names if os.path.lexists(p / n)
-                         and (ours is None or n not in ours)]
-            if clash and not _OVERWRITE["on"]:
-                raise ParameterError(
-                    f"`{t.option}` = {str(p)!r} already holds {', '.join(clash[:4])}, not "
-                    f"written by `hoistsim {self.command}`; use --overwrite to replace "
-                    "them, or a new name")
-            t.replace_ok = True
+            self._check_existing_folder(t)
             return
+        if not stat.S_ISREG(mode):
+            raise ParameterError(
+                f"`{t.option}` = {t.given!r} exists and is not a regular file "
+                f"({_what(mode)}); hoistsim writes only regular files: choose a new name")
         if not (_OVERWRITE["on"] or _is_ours(p, t, self.command)):
             raise ParameterError(
-                f"`{t.option}` = {str(p)!r} exists and is not a result of `hoistsim "
+                f"`{t.option}` = {t.given!r} exists and is not a result of `hoistsim "
                 f"{self.command}`; use --overwrite to replace it, or a new name")
+
+    def _check_existing_folder(self, t: _Target) -> None:
+        """An existing folder: a store (replaced whole) only if hoistsim made it (its marker)
+        or it is empty; a folder of files keeps everything but the files it names, each
+        replaced only if hoistsim wrote it (or with --overwrite) and a regular file."""
+        p = t.path
+        try:
+            entries = sorted(os.listdir(p))
+        except OSError as err:
+            raise ParameterError(
+                f"`{t.option}` = {t.given!r} cannot be read: {err.strerror or err}; choose "
+                "a new name") from None
+        mode = _lmode(t, p / MARKER)
+        if mode is not None and not stat.S_ISREG(mode):  # hoistsim would replace it
+            raise ParameterError(
+                f"`{t.option}` = {t.given!r}: {MARKER} exists and is not a regular file "
+                f"({_what(mode)}); hoistsim keeps its list of the files it wrote there: "
+                "choose a new name")
+        marker = _read_marker(p)
+        ours = marker.get(self.command) if isinstance(marker, dict) else None
+        ours = list(ours) if isinstance(ours, list) else None
+        if t.kind == "zarr":
+            if entries and marker is None:  # replacing it would delete what is in it
+                shown = ", ".join(entries[:3]) + (", …" if len(entries) > 3 else "")
+                new = os.path.join(os.path.dirname(t.given), "new-" + p.name)
+                raise ParameterError(
+                    f"`{t.option}` = {t.given!r} is the existing folder {str(p)!r} (holding "
+                    f"{shown}), which hoistsim did not create; it is not replaced, even "
+                    f"with --overwrite: give a new name, e.g. {t.option} {new}")
+            if entries and ours is None and not _OVERWRITE["on"]:
+                raise ParameterError(
+                    f"`{t.option}` = {t.given!r} already holds a store not written by "
+                    f"`hoistsim {self.command}`; use --overwrite to replace it, or a new name")
+            t.replace_ok = True
+            return
+        names = t.names or [n for n in entries if n != MARKER]
+        # the files that will be replaced (a folder of unnamed files: those it wrote before)
+        for n in t.names or [n for n in names if ours is not None and n in ours]:
+            mode = _lmode(t, p / n)
+            if mode is not None and not stat.S_ISREG(mode):
+                raise ParameterError(
+                    f"`{t.option}` = {t.given!r}: {n} exists and is not a regular file "
+                    f"({_what(mode)}); hoistsim replaces only regular files: choose a new "
+                    "name")
+        clash = [n for n in names if os.path.lexists(p / n) and (ours is None or n not in ours)]
+        if clash and not _OVERWRITE["on"]:
+            raise ParameterError(
+                f"`{t.option}` = {t.given!r} already holds {', '.join(clash[:4])}, not "
+                f"written by `hoistsim {self.command}`; use --overwrite to replace "
+                "them, or a new name")
+        t.replace_ok = True
 
     def _stage_dir(self, t: _Target) -> Path:
         parent = t.path.parent
@@ -178,7 +248,7 @@ class Outputs:
             tmp.mkdir()
         except OSError as err:
             raise ParameterError(
-                f"`{t.option}` = {str(t.path)!r} cannot be written: {err.strerror or err}; "
+                f"`{t.option}` = {t.given!r} cannot be written: {err.strerror or err}; "
                 "choose a writable folder") from None
         (tmp / _STAGING_MARK).write_text(f"{os.getpid()}\n")
         self._staging[key] = tmp
@@ -258,7 +328,68 @@ class Outputs:
 def _nonempty(option: str, path) -> Path:
     if path is None or str(path).strip() == "":
         raise ParameterError(f"`{option}` is empty; give a file name, e.g. {option} result")
+    if "\0" in str(path):
+        raise ParameterError(f"`{option}` = {str(path)!r} contains a NUL character; give a "
+                             "file name without it")
     return Path(path)
+
+
+def _normal(p: Path) -> Path:
+    """``p`` absolute, with the ``.``, ``..`` and symbolic links of its folder resolved.
+
+    The last component is kept as named (a symbolic link there is refused, never followed)
+    unless it is ``.`` or ``..`` (``Path("..").name == ".."``: staging ``stage/..`` would be
+    the real folder), which is resolved with the rest."""
+    if p.name in ("", ".", ".."):
+        return Path(os.path.realpath(p))
+    return Path(os.path.realpath(p.parent)) / p.name
+
+
+def _lmode(t: _Target, p: Path) -> int | None:
+    """The ``lstat`` mode of ``p`` (None: nothing there); nothing is opened."""
+    try:
+        return os.lstat(p).st_mode
+    except FileNotFoundError:
+        return None
+    except OSError as err:
+        raise ParameterError(
+            f"`{t.option}` = {t.given!r} cannot be checked: {err.strerror or err}; choose "
+            "another place") from None
+
+
+def _what(mode: int) -> str:
+    for test, name in ((stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"),
+                       (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"),
+                       (stat.S_ISDIR, "a folder"), (stat.S_ISLNK, "a symbolic link")):
+        if test(mode):
+            return name
+    return "not a regular file"
+
+
+def _head(p: Path, size: int) -> bytes | None:
+    """The first ``size`` bytes of the regular file ``p`` (None: not a regular file, or
+    unreadable); never blocks on a FIFO or follows a symbolic link."""
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOFOLLOW", 0) | \
+        getattr(os, "O_CLOEXEC", 0)
+    try:
+        fd = os.open(p, flags)
+    except OSError:
+        return None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            return None
+        chunks, left = [], size
+        while left > 0:
+            b = os.read(fd, min(left, 1 << 16))
+            if not b:
+                break
+            chunks.append(b)
+            left -= len(b)
+        return b"".join(chunks)
+    except OSError:
+        return None
+    finally:
+        os.close(fd)
 
 
 def _check_place(t: _Target) -> None:
@@ -268,11 +399,11 @@ def _check_place(t: _Target) -> None:
         q = q.parent
     if not q.is_dir():
         raise ParameterError(
-            f"`{t.option}` = {str(t.path)!r} cannot be written: {str(q)!r} is a file, not a "
+            f"`{t.option}` = {t.given!r} cannot be written: {str(q)!r} is a file, not a "
             "folder; choose another place")
     if not os.access(q, os.W_OK | os.X_OK):
         raise ParameterError(
-            f"`{t.option}` = {str(t.path)!r} cannot be written: folder {str(q)!r} is not "
+            f"`{t.option}` = {t.given!r} cannot be written: folder {str(q)!r} is not "
             "writable; choose a writable folder")
     try:
         limit = os.pathconf(q, "PC_NAME_MAX")
@@ -282,37 +413,97 @@ def _check_place(t: _Target) -> None:
     long = [n for n in names if len(os.fsencode(n)) > limit]
     if long:
         raise ParameterError(
-            f"`{t.option}` = {str(t.path)!r}: the name {long[0][:40]!r}… is longer than "
+            f"`{t.option}` = {t.given!r}: the name {long[0][:40]!r}… is longer than "
             f"{limit} bytes; choose a shorter name")
 
 
 def _is_ours(p: Path, t: _Target, command: str) -> bool:
+    """Whether the regular file ``p`` is a previous result of ``command`` at ``t``."""
     try:
         if t.kind == "csv":
-            with open(p, encoding="utf-8", errors="replace") as fh:
-                first = fh.readline().rstrip("\r\n")
-            return t.header is not None and first.startswith(t.header)
+            data = _head(p, 1 << 20)
+            if data is None or t.header is None:
+                return False
+            first = data.split(b"\n", 1)[0].decode("utf-8").rstrip("\r")
+            return _header_is_ours(first, t.header, command, t.option)
         if t.kind == "nc":
+            if _head(p, 8) is None:  # not a regular file: netCDF would block on it
+                return False
             import netCDF4
 
             with netCDF4.Dataset(p) as ds:
                 return getattr(ds, "hoistsim_command", None) == command
         if t.kind == "plot":
-            with open(p, "rb") as fh:
-                return _creator(command).encode() in fh.read(1 << 20)
+            data = _head(p, 1 << 20)
+            return data is not None and _creator(command).encode() in data
     except Exception:  # noqa: BLE001 - unreadable: not a result of ours
         return False
     return False
 
 
-def _marker_files(folder: Path, command: str) -> list[str] | None:
-    """The files hoistsim ``command`` wrote in ``folder`` (None: not one of ours)."""
-    try:
-        data = json.loads((folder / MARKER).read_text())
-    except (OSError, ValueError):
+_OMEGA = re.compile(r"omega_(\d+)")
+_NUMBER = r"(?:\d+(?:\.\d*)?|\.\d+)(?:e[-+]?\d+)?"
+
+
+def _omegas(stem: str, n: int) -> list[str]:
+    return [f"{stem}_{i}" for i in range(1, n + 1)]
+
+
+def _header_is_ours(line: str, header: str | re.Pattern, command: str, option: str) -> bool:
+    """Whether ``line`` is exactly a header line that ``command`` writes at ``option``.
+
+    ``header`` is what the command declares: a pattern of the whole line, or the line
+    itself, or -- for the outputs whose columns depend on the options -- their leading
+    columns, which extend as each command writes them (and nothing else):
+
+    * frequencies --out: ``length`` or ``time,length``, then ``omega_1..omega_n`` (the
+      number of modes), and along the motion with --derivatives ``omega_dot_1..n``,
+      ``omega_ddot_1..n``;
+    * frequencies --crossings: ``mode,frequency,time,length,rising``;
+    * simulate --csv: then one ``displacement_above_mass_<d>`` per point above the mass;
+    * stability --out: the table's first columns, then the columns appended since
+      (a table of an earlier version, with fewer columns, is ours too).
+    """
+    if isinstance(header, re.Pattern):
+        return header.fullmatch(line) is not None
+    cols, lead = line.split(","), header.split(",")
+    if command == "frequencies" and option == "--out":
+        lead = [c for c in lead if not _OMEGA.fullmatch(c)]
+        rest = cols[len(lead):]
+        if cols[:len(lead)] != lead or not rest:
+            return False
+        if rest == _omegas("omega", len(rest)):
+            return True
+        n = len(rest) // 3
+        return lead[:1] == ["time"] and 3 * n == len(rest) and \
+            rest == _omegas("omega", n) + _omegas("omega_dot", n) + _omegas("omega_ddot", n)
+    if command == "frequencies" and option == "--crossings" and \
+            header == "mode,frequency,time":
+        return line == "mode,frequency,time,length,rising"
+    if cols[:len(lead)] != lead:
+        return False
+    rest = cols[len(lead):]
+    if command == "simulate" and option == "--csv":
+        return all(re.fullmatch(f"displacement_above_mass_{_NUMBER}", c) for c in rest)
+    if command == "stability" and option == "--out":
+        from ..analysis.stability import StabilityResult
+
+        every = list(StabilityResult.COLUMNS)
+        return cols == every[:len(cols)] and len(cols) >= len(lead)
+    return not rest
+
+
+def _read_marker(folder: Path) -> dict | None:
+    """The ``.hoistsim`` marker of ``folder`` (command -> files; None: none, or not a
+    regular file, or unreadable: not a folder of ours)."""
+    data = _head(folder / MARKER, 1 << 20)
+    if data is None:
         return None
-    files = data.get(command) if isinstance(data, dict) else None
-    return list(files) if isinstance(files, list) else None
+    try:
+        marker = json.loads(data.decode("utf-8"))
+    except ValueError:
+        return None
+    return marker if isinstance(marker, dict) else None
 
 
 def _mark(staged: Path, t: _Target, command: str) -> None:
@@ -327,14 +518,14 @@ def _mark(staged: Path, t: _Target, command: str) -> None:
 
 
 def _merge_marker(folder: Path, staged: Path) -> None:
-    try:
-        old = json.loads((folder / MARKER).read_text()) if (folder / MARKER).exists() else {}
-    except (OSError, ValueError):
-        old = {}
-    new = json.loads((staged / MARKER).read_text()) if (staged / MARKER).exists() else {}
+    old = _read_marker(folder) or {}
+    new = _read_marker(staged) or {}
     for k, v in new.items():
-        old[k] = sorted(set(old.get(k, [])) | set(v)) if isinstance(old, dict) else v
-    (folder / MARKER).write_text(json.dumps(old) + "\n")
+        prev = old.get(k)
+        old[k] = sorted(set(prev if isinstance(prev, list) else []) | set(v))
+    tmp = staged / (MARKER + ".new")
+    tmp.write_text(json.dumps(old) + "\n")
+    os.replace(tmp, folder / MARKER)
 
 
 def _remove_stale(parent: Path) -> None:
