@@ -82,8 +82,9 @@ def report(case, out, method, progress) -> None:
 @click.argument("case", type=click.Path(dir_okay=False))
 @click.option("--vary", "varies", multiple=True, required=True, metavar="KEY=SPEC",
               help="A case-file key and its values: START:STOP:NUM (evenly spaced, both ends "
-                   "included) or a comma list, e.g. system.T0=1e4:1e5:10 [units of the key]. "
-                   "Repeat for more keys; every combination runs.")
+                   "included) or a comma list, e.g. system.T0=1e4:1e5:10 [units of the key]; "
+                   "a key of [[loads]] names the table by its index, e.g. "
+                   "loads[0].peak=1000,2000. Repeat for more keys; every combination runs.")
 @click.option("--out", required=True, type=str,
               help="Summary Dataset: NetCDF (.nc) or Zarr (.zarr). Finished cases are kept in "
                    "OUT.parts/ so that a re-run resumes.")
@@ -128,7 +129,7 @@ def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock):
     from .io import write_netcdf, write_zarr
     from .outputs import Outputs
     from .runs import limit, load
-    from .sweep import parse_vary, sweep
+    from .sweep import check_keys, parse_vary, sweep
 
     with Outputs("sweep") as plan:
         suffix = Path(out).suffix
@@ -147,29 +148,36 @@ def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock):
         if len(grid) != len(varies) or len(set(last)) != len(last):
             raise ParameterError(f"`--vary` names the same key (or last name) twice: {list(grid)}"
                                  "; vary each once")
+        check_keys(c.source, grid)
         check_sweep({k: len(v) for k, v in grid.items()}, workers, limit())
         _check_scheduler(scheduler)
         plan.ready()
         out_p = Path(out)
-        store = lock.acquire()
-        with _client(scheduler) as client:
-            ds = sweep(c.source, grid, client=client, workers=workers, store=store,
-                       base=c.path.parent if c.path else None, progress=progress)
-        n, failed = ds.attrs["n_cases"], ds.attrs["n_failed"]
-        if failed == n:
-            lock.discard()
-            _all_failed(ds)
-        if out_p.suffix == ".zarr":
-            write_zarr(ds, plan["--out"])
-        else:
-            write_netcdf(ds, plan["--out"])
-        if plot_dir:
-            from . import plots
+        try:
+            store = lock.acquire()
+            with _client(scheduler) as client:
+                ds = sweep(c.source, grid, client=client, workers=workers, store=store,
+                           base=c.path.parent if c.path else None, progress=progress)
+            n, failed = ds.attrs["n_cases"], ds.attrs["n_failed"]
+            if failed == n:
+                lock.discard()
+                _all_failed(ds)
+            if out_p.suffix == ".zarr":
+                write_zarr(ds, plan["--out"])
+            else:
+                write_netcdf(ds, plan["--out"])
+            if plot_dir:
+                from . import plots
 
-            plots.sweep_map(ds, plan["--plot"] / "sweep_max_mass_displacement.png")
-            if c.shaft is not None:  # the feasible region: margin >= 0
-                plots.sweep_map(ds, plan["--plot"] / "sweep_min_clearance_margin.png",
-                                "min_clearance_margin", contour=0.0)
+                plots.sweep_map(ds, plan["--plot"] / "sweep_max_mass_displacement.png")
+                if c.shaft is not None:  # the feasible region: margin >= 0
+                    plots.sweep_map(ds, plan["--plot"] / "sweep_min_clearance_margin.png",
+                                    "min_clearance_margin", contour=0.0)
+        except BaseException:
+            # failed, refused or interrupted before its first part: no empty OUT.parts/ left
+            # (removed before the plan removes the folders it made); parts stay for a resume
+            lock.discard_if_empty()
+            raise
     return n, failed
 
 

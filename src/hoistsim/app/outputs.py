@@ -19,10 +19,10 @@ one path, an output on an input, anything at an output path that is not a regula
 whole) naming an existing, non-empty folder that hoistsim did not create (even with
 ``--overwrite``), and an existing target -- a file, or a file a folder output writes --
 that is not a previous result of the same command (unless ``--overwrite``).  A folder
-output into an existing folder replaces only the files it writes.  Previous results are recognised by their content: a NetCDF attribute
-``hoistsim_command``, the exact header line of a CSV (:func:`_header_is_ours`), the
-``Creator`` metadata of a plot, a ``.hoistsim`` marker file in a folder (listing the files
-hoistsim wrote there).
+output into an existing folder replaces only the files it writes.  Previous results are
+recognised by their content (:mod:`._existing`): a NetCDF attribute ``hoistsim_command``,
+the exact header line of a CSV, the ``Creator`` metadata of a plot, a ``.hoistsim`` marker
+file in a folder (listing the files hoistsim wrote there).
 Staging folders are ``.hs-<pid>-<hex>.tmp`` beside the targets; a later run removes the
 stale ones of dead processes (only if they carry the staging marker).
 """
@@ -41,6 +41,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import ParameterError
+from ._existing import (
+    MARKER,
+    _check_place,
+    _creator,
+    _is_ours,
+    _lmode,
+    _nonempty,
+    _normal,
+    _read_marker,
+    _what,
+)
 
 __all__ = ["Outputs", "PLOT_SUFFIXES", "SUFFIXES", "MARKER", "overwrite_allowed"]
 
@@ -49,7 +60,6 @@ __all__ = ["Outputs", "PLOT_SUFFIXES", "SUFFIXES", "MARKER", "overwrite_allowed"
 PLOT_SUFFIXES = (".png", ".svg", ".pdf", ".eps", ".ps")
 #: kind -> the suffixes it may have
 SUFFIXES = {"csv": (".csv",), "nc": (".nc",), "zarr": (".zarr",), "plot": PLOT_SUFFIXES}
-MARKER = ".hoistsim"
 _STAGING_MARK = ".hoistsim-staging"
 _STAGING_RE = re.compile(r"^\.hs-(\d+)-[0-9a-f]{4}\.tmp$")
 _HELD = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
@@ -77,10 +87,6 @@ class _Target:
 
     def shown(self, name: str | None = None) -> str:
         return self.given if name is None else os.path.join(self.given, name)
-
-
-def _creator(command: str) -> str:
-    return f"hoistsim {command}"
 
 
 class Outputs:
@@ -322,188 +328,6 @@ class Outputs:
             for m in reversed(self._made_parents):
                 with contextlib.suppress(OSError):
                     m.rmdir()
-
-
-# ----------------------------------------------------------------------------
-def _nonempty(option: str, path) -> Path:
-    if path is None or str(path).strip() == "":
-        raise ParameterError(f"`{option}` is empty; give a file name, e.g. {option} result")
-    if "\0" in str(path):
-        raise ParameterError(f"`{option}` = {str(path)!r} contains a NUL character; give a "
-                             "file name without it")
-    return Path(path)
-
-
-def _normal(p: Path) -> Path:
-    """``p`` absolute, with the ``.``, ``..`` and symbolic links of its folder resolved.
-
-    The last component is kept as named (a symbolic link there is refused, never followed)
-    unless it is ``.`` or ``..`` (``Path("..").name == ".."``: staging ``stage/..`` would be
-    the real folder), which is resolved with the rest."""
-    if p.name in ("", ".", ".."):
-        return Path(os.path.realpath(p))
-    return Path(os.path.realpath(p.parent)) / p.name
-
-
-def _lmode(t: _Target, p: Path) -> int | None:
-    """The ``lstat`` mode of ``p`` (None: nothing there); nothing is opened."""
-    try:
-        return os.lstat(p).st_mode
-    except FileNotFoundError:
-        return None
-    except OSError as err:
-        raise ParameterError(
-            f"`{t.option}` = {t.given!r} cannot be checked: {err.strerror or err}; choose "
-            "another place") from None
-
-
-def _what(mode: int) -> str:
-    for test, name in ((stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"),
-                       (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"),
-                       (stat.S_ISDIR, "a folder"), (stat.S_ISLNK, "a symbolic link")):
-        if test(mode):
-            return name
-    return "not a regular file"
-
-
-def _head(p: Path, size: int) -> bytes | None:
-    """The first ``size`` bytes of the regular file ``p`` (None: not a regular file, or
-    unreadable); never blocks on a FIFO or follows a symbolic link."""
-    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOFOLLOW", 0) | \
-        getattr(os, "O_CLOEXEC", 0)
-    try:
-        fd = os.open(p, flags)
-    except OSError:
-        return None
-    try:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):
-            return None
-        chunks, left = [], size
-        while left > 0:
-            b = os.read(fd, min(left, 1 << 16))
-            if not b:
-                break
-            chunks.append(b)
-            left -= len(b)
-        return b"".join(chunks)
-    except OSError:
-        return None
-    finally:
-        os.close(fd)
-
-
-def _check_place(t: _Target) -> None:
-    """The nearest existing ancestor is a writable folder and the name fits NAME_MAX."""
-    q = t.path.parent
-    while not os.path.lexists(q):
-        q = q.parent
-    if not q.is_dir():
-        raise ParameterError(
-            f"`{t.option}` = {t.given!r} cannot be written: {str(q)!r} is a file, not a "
-            "folder; choose another place")
-    if not os.access(q, os.W_OK | os.X_OK):
-        raise ParameterError(
-            f"`{t.option}` = {t.given!r} cannot be written: folder {str(q)!r} is not "
-            "writable; choose a writable folder")
-    try:
-        limit = os.pathconf(q, "PC_NAME_MAX")
-    except (OSError, ValueError):
-        limit = 255
-    names = [t.path.name, *t.names]
-    long = [n for n in names if len(os.fsencode(n)) > limit]
-    if long:
-        raise ParameterError(
-            f"`{t.option}` = {t.given!r}: the name {long[0][:40]!r}… is longer than "
-            f"{limit} bytes; choose a shorter name")
-
-
-def _is_ours(p: Path, t: _Target, command: str) -> bool:
-    """Whether the regular file ``p`` is a previous result of ``command`` at ``t``."""
-    try:
-        if t.kind == "csv":
-            data = _head(p, 1 << 20)
-            if data is None or t.header is None:
-                return False
-            first = data.split(b"\n", 1)[0].decode("utf-8").rstrip("\r")
-            return _header_is_ours(first, t.header, command, t.option)
-        if t.kind == "nc":
-            if _head(p, 8) is None:  # not a regular file: netCDF would block on it
-                return False
-            import netCDF4
-
-            with netCDF4.Dataset(p) as ds:
-                return getattr(ds, "hoistsim_command", None) == command
-        if t.kind == "plot":
-            data = _head(p, 1 << 20)
-            return data is not None and _creator(command).encode() in data
-    except Exception:  # noqa: BLE001 - unreadable: not a result of ours
-        return False
-    return False
-
-
-_OMEGA = re.compile(r"omega_(\d+)")
-_NUMBER = r"(?:\d+(?:\.\d*)?|\.\d+)(?:e[-+]?\d+)?"
-
-
-def _omegas(stem: str, n: int) -> list[str]:
-    return [f"{stem}_{i}" for i in range(1, n + 1)]
-
-
-def _header_is_ours(line: str, header: str | re.Pattern, command: str, option: str) -> bool:
-    """Whether ``line`` is exactly a header line that ``command`` writes at ``option``.
-
-    ``header`` is what the command declares: a pattern of the whole line, or the line
-    itself, or -- for the outputs whose columns depend on the options -- their leading
-    columns, which extend as each command writes them (and nothing else):
-
-    * frequencies --out: ``length`` or ``time,length``, then ``omega_1..omega_n`` (the
-      number of modes), and along the motion with --derivatives ``omega_dot_1..n``,
-      ``omega_ddot_1..n``;
-    * frequencies --crossings: ``mode,frequency,time,length,rising``;
-    * simulate --csv: then one ``displacement_above_mass_<d>`` per point above the mass;
-    * stability --out: the table's first columns, then the columns appended since
-      (a table of an earlier version, with fewer columns, is ours too).
-    """
-    if isinstance(header, re.Pattern):
-        return header.fullmatch(line) is not None
-    cols, lead = line.split(","), header.split(",")
-    if command == "frequencies" and option == "--out":
-        lead = [c for c in lead if not _OMEGA.fullmatch(c)]
-        rest = cols[len(lead):]
-        if cols[:len(lead)] != lead or not rest:
-            return False
-        if rest == _omegas("omega", len(rest)):
-            return True
-        n = len(rest) // 3
-        return lead[:1] == ["time"] and 3 * n == len(rest) and \
-            rest == _omegas("omega", n) + _omegas("omega_dot", n) + _omegas("omega_ddot", n)
-    if command == "frequencies" and option == "--crossings" and \
-            header == "mode,frequency,time":
-        return line == "mode,frequency,time,length,rising"
-    if cols[:len(lead)] != lead:
-        return False
-    rest = cols[len(lead):]
-    if command == "simulate" and option == "--csv":
-        return all(re.fullmatch(f"displacement_above_mass_{_NUMBER}", c) for c in rest)
-    if command == "stability" and option == "--out":
-        from ..analysis.stability import StabilityResult
-
-        every = list(StabilityResult.COLUMNS)
-        return cols == every[:len(cols)] and len(cols) >= len(lead)
-    return not rest
-
-
-def _read_marker(folder: Path) -> dict | None:
-    """The ``.hoistsim`` marker of ``folder`` (command -> files; None: none, or not a
-    regular file, or unreadable: not a folder of ours)."""
-    data = _head(folder / MARKER, 1 << 20)
-    if data is None:
-        return None
-    try:
-        marker = json.loads(data.decode("utf-8"))
-    except ValueError:
-        return None
-    return marker if isinstance(marker, dict) else None
 
 
 def _mark(staged: Path, t: _Target, command: str) -> None:

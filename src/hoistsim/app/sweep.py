@@ -6,17 +6,16 @@ energy and the stability study.  A case that fails — an invalid combination or
 error — becomes a row of NaN with its message in ``error``, never a crash.
 
 Finished cases are persisted one by one, atomically, in ``<out>.parts/`` (a small JSON
-file each, named by a hash of the case), as they complete: re-running the same command
-recomputes nothing that finished, and a killed worker or an interrupted sweep loses no
-finished case.  The summary is one ``xarray.Dataset`` whose dimensions are the varied
+file each, named by a hash of the case and of the bytes of every file it references), as
+they complete: re-running the same command recomputes nothing that finished (and
+everything whose table changed), and a killed worker or an interrupted sweep loses no
+finished case.  A key of an array of tables names the table by its index:
+``loads[0].peak``.  The summary is one ``xarray.Dataset`` whose dimensions are the varied
 keys' last names.
 """
 
 from __future__ import annotations
 
-import copy
-import hashlib
-import itertools
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -24,121 +23,24 @@ from pathlib import Path
 
 import numpy as np
 
-from .._schema import BOOLEAN, INTEGER_OR_AUTO
 from ..analysis.variables import SUMMARY_VARIABLES, attrs
 from ..errors import ParameterError
-from .casefile import SCHEMA, case_from_dict
+from ._sweep_keys import (  # noqa: F401 - parse_vary, check_keys, _apply: the sweep's API
+    MAX_VALUES,
+    _apply,
+    _combinations,
+    _key,
+    _unit,
+    check_keys,
+    parse_vary,
+)
+from .casefile import case_from_dict
 
-__all__ = ["parse_vary", "sweep", "run_case", "locked", "SUMMARY_VARIABLES"]
+__all__ = ["parse_vary", "check_keys", "sweep", "run_case", "locked", "SUMMARY_VARIABLES"]
 
-#: values one ``--vary`` may list (the product is checked by app.budget.check_sweep)
-MAX_VALUES = 1_000_000
 #: errors that say nothing about the case: never cached, retried by the next run
 TRANSIENT = ("KilledWorker", "CancelledError", "MemoryError", "OSError", "TimeoutError",
              "CommClosedError", "FutureCancelledError")
-
-
-
-# ----------------------------------------------------------------------------
-def parse_vary(spec: str) -> tuple[str, list]:
-    """``table.key=START:STOP:NUM`` (evenly spaced, both ends) or ``table.key=a,b,c``."""
-    if "=" not in spec:
-        raise ParameterError(
-            f"`--vary` = {spec!r} must be KEY=START:STOP:NUM or KEY=a,b,c, "
-            "e.g. system.T0=1e4:1e5:10"
-        )
-    key, text = (s.strip() for s in spec.split("=", 1))
-    table, _, name = key.partition(".")
-    if table not in SCHEMA or name not in SCHEMA[table]:
-        known = ", ".join(f"{t}.{k}" for t, keys in SCHEMA.items() for k in keys)
-        raise ParameterError(f"`--vary` key {key!r} is not a case-file key; known keys: {known}")
-    kind = SCHEMA[table][name].kind
-    if ":" in text:
-        parts = text.split(":")
-        try:
-            start, stop, num = float(parts[0]), float(parts[1]), int(parts[2])
-        except (ValueError, IndexError):
-            raise ParameterError(
-                f"`--vary {key}` = {text!r} must be START:STOP:NUM with a whole NUM >= 1"
-            ) from None
-        if len(parts) != 3 or num < 1 or not (math.isfinite(start) and math.isfinite(stop)):
-            raise ParameterError(f"`--vary {key}` = {text!r} must be START:STOP:NUM, NUM >= 1")
-        if num > MAX_VALUES:
-            raise ParameterError(f"`--vary {key}` asks for {num} values; a sweep takes at most "
-                                 f"{MAX_VALUES} values of one key: use a smaller NUM")
-        values = list(np.linspace(start, stop, num))
-    else:
-        values = [_literal(v.strip()) for v in text.split(",") if v.strip()]
-        if not values:
-            raise ParameterError(f"`--vary {key}` has no values")
-    values = _typed(key, kind, values)
-    return key, values
-
-
-def _typed(key: str, kind: str, values: list) -> list:
-    def num(v):
-        try:
-            x = float(v)
-        except (TypeError, ValueError):
-            raise ParameterError(f"`--vary {key}` takes numbers, got {v!r}") from None
-        if not math.isfinite(x):
-            raise ParameterError(f"`--vary {key}` takes finite numbers, got {v!r}")
-        return x
-
-    if kind == BOOLEAN:
-        flags = {"true": True, "false": False, True: True, False: False}
-        if any(v not in flags for v in values if isinstance(v, str | bool)) or any(
-                not isinstance(v, str | bool) for v in values):
-            raise ParameterError(f"`--vary {key}` takes true or false, got {values}")
-        return [flags[v] for v in values]
-    if kind == INTEGER_OR_AUTO and all(v == "auto" for v in values):
-        return values
-    if kind in ("integer", INTEGER_OR_AUTO):
-        if any(v == "auto" for v in values):
-            raise ParameterError(f"`--vary {key}` takes whole numbers or \"auto\" alone, "
-                                 f"got {values}")
-        values = [num(v) for v in values]
-        if any(float(v) != int(float(v)) for v in values):
-            raise ParameterError(f"`--vary {key}` takes whole numbers, got {values}")
-        values = [int(float(v)) for v in values]
-    elif kind == "number":
-        if any(isinstance(v, str) for v in values):
-            raise ParameterError(f"`--vary {key}` takes numbers, got {values}")
-        values = [float(v) for v in values]
-    return values
-
-
-def _unit(key: str) -> str:
-    """The SI unit of a case-file key ``table.name`` ("1" when dimensionless or text)."""
-    table, _, name = key.partition(".")
-    spec = SCHEMA.get(table, {}).get(name)
-    return (spec.unit if spec is not None else "") or "1"
-
-
-def _literal(text: str):
-    try:
-        return float(text)
-    except ValueError:
-        return text
-
-
-def _combinations(grid: Mapping[str, Sequence]):
-    keys = list(grid)
-    for idx in itertools.product(*(range(len(grid[k])) for k in keys)):
-        yield idx, {k: grid[k][i] for k, i in zip(keys, idx, strict=True)}
-
-
-def _apply(source: dict, overrides: Mapping[str, object]) -> dict:
-    data = copy.deepcopy(source)
-    for key, value in overrides.items():
-        table, _, name = key.partition(".")
-        data.setdefault(table, {})[name] = value
-    return data
-
-
-def _key(data: dict, settings: dict) -> str:
-    blob = json.dumps({"case": data, "settings": settings}, sort_keys=True, default=str)
-    return hashlib.sha256(blob.encode()).hexdigest()[:24]
 
 
 # ----------------------------------------------------------------------------
@@ -227,20 +129,10 @@ def sweep(
     names = [k.split(".")[-1] for k in grid]
     if len(set(names)) != len(names):
         raise ParameterError(f"the varied keys {list(grid)} share a last name; vary each once")
+    check_keys(case_data, grid)
     settings = dict(settings or {})
-    store = Path(store) if store else None
-    if store:
-        store.mkdir(parents=True, exist_ok=True)
-    jobs, done = {}, {}
-    for idx, over in _combinations(grid):
-        data = _apply(case_data, over)
-        key = _key(data, settings)
-        part = store / f"{key}.json" if store else None
-        cached = _read_part(part)
-        if cached is not None:
-            done[idx] = cached
-        else:
-            jobs[idx] = (data, key, part)
+    store = Path(store) if store else None  # created by the first part written
+    jobs, done = _plan(case_data, grid, settings, base, store)
     if jobs:
         from dask.distributed import as_completed
 
@@ -272,11 +164,36 @@ def sweep(
                     bar.update()
             if bar is not None:
                 bar.close()
+        except KeyboardInterrupt:  # the sweep says so, once: not dask's shutdown warnings
+            _quiet()
+            raise
         finally:
             if own:
                 client.close()
                 cluster.close()
+                # release the nanny's queues now: their semaphores would otherwise outlive an
+                # interrupted run (ended by os._exit) and the resource tracker warn of them
+                del client, cluster
+                import gc
+
+                gc.collect()
     return _dataset(grid, names, done)
+
+
+def _plan(case_data, grid, settings, base, store):
+    """``(jobs, done)``: each combination's ``(data, key, part)`` to run, or its summary
+    read from a finished part of an earlier run."""
+    jobs, done, digests = {}, {}, {}
+    for idx, over in _combinations(grid):
+        data = _apply(case_data, over)
+        key = _key(data, settings, base, digests)
+        part = store / f"{key}.json" if store else None
+        cached = _read_part(part)
+        if cached is not None:
+            done[idx] = cached
+        else:
+            jobs[idx] = (data, key, part)
+    return jobs, done
 
 
 def _read_part(part: Path | None) -> dict | None:
@@ -313,25 +230,58 @@ class locked:
         if getattr(self, "created", False):
             shutil.rmtree(self.store, ignore_errors=True)
 
+    def discard_if_empty(self) -> None:
+        """Remove the parts folder if this run created it and it holds nothing (a sweep that
+        failed or was interrupted before its first part); finished parts stay for a resume."""
+        import os
+
+        if getattr(self, "created", False):
+            try:
+                os.rmdir(self.store)
+            except OSError:  # not empty (parts to resume), or already gone
+                return
+            self.created = False
+
     def __enter__(self) -> Path:
         import fcntl
         import os
         import sys
 
-        self.created = not self.store.exists()
-        self.store.mkdir(exist_ok=True)
-        self.fd = os.open(self.store, os.O_RDONLY)
-        try:
-            fcntl.flock(self.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            print(f"hoistsim: waiting for another sweep writing {self.store}", file=sys.stderr)
-            fcntl.flock(self.fd, fcntl.LOCK_EX)
-        return self.store
+        waited = False
+        while True:
+            self.created = False
+            try:
+                self.store.mkdir()
+                self.created = True
+            except FileExistsError:
+                if not self.store.is_dir() or self.store.is_symlink():
+                    raise ParameterError(
+                        f"`--out`: {str(self.store)!r} (where a sweep keeps its finished "
+                        "cases) exists and is not a folder; move it away or choose another "
+                        "--out") from None
+            self.fd = os.open(self.store, os.O_RDONLY | os.O_DIRECTORY)
+            try:
+                fcntl.flock(self.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                if not waited:
+                    print(f"hoistsim: waiting for another sweep writing {self.store}",
+                          file=sys.stderr)
+                    waited = True
+                fcntl.flock(self.fd, fcntl.LOCK_EX)
+            # the sweep that held the lock may have removed the (empty) folder meanwhile
+            try:
+                here, held = os.stat(self.store), os.fstat(self.fd)
+                if (here.st_dev, here.st_ino) == (held.st_dev, held.st_ino):
+                    return self.store
+            except FileNotFoundError:
+                pass
+            self.__exit__()
 
     def __exit__(self, *exc) -> None:
         import os
 
-        os.close(self.fd)
+        if self.fd is not None:
+            os.close(self.fd)
         self.fd = None
 
 
@@ -366,25 +316,67 @@ def _dataset(grid, names, done):
 
 
 def _start_cluster(workers: int):
-    """A local dask cluster of ``workers`` processes and its client."""
+    """A local dask cluster of ``workers`` processes and its client.
+
+    A Ctrl-C at a terminal signals the whole process group: it must reach only this
+    process, which shuts the cluster down, and not the workers (their tracebacks).  So
+    SIGINT is blocked while the cluster starts: the threads it starts (the event loop, the
+    nanny's process watchers) inherit the blocked signal, and so do the worker processes
+    they spawn, from their first instruction on; each worker also ignores SIGINT once it is
+    up (:func:`dask_setup`, its preload).  A Ctrl-C held while the cluster starts is raised
+    when it has started.
+    """
     import os
+    import signal
+    import threading
+    from multiprocessing import resource_tracker
 
     # the workers inherit it: an interrupted sweep must not print their tracebacks of a
     # scheduler that went away (the sweep says what happened, once)
     os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "critical")
     from dask.distributed import Client, LocalCluster
 
+    main = threading.current_thread() is threading.main_thread()
+    client = None
     try:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=":0")
-        return Client(cluster), cluster
+        # started here, not by the first spawn: starting it unblocks SIGINT in its thread
+        resource_tracker.ensure_running()
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if main else None
+        try:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=":0", preload=[__name__])
+            client = Client(cluster)
+        finally:
+            if old is not None:  # a Ctrl-C held meanwhile is raised here
+                signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        return client, cluster
     except BaseException:  # interrupted while starting: close what was started, quietly
-        import logging
-
-        for name in ("asyncio", "distributed", "tornado"):
-            logging.getLogger(name).setLevel(logging.CRITICAL)
+        _quiet()
+        if client is not None:
+            try:
+                client.close()
+            except BaseException:  # noqa: BLE001, S110 - best effort while interrupted
+                pass
         _close_started_clusters()
         raise
+
+
+def dask_setup(worker) -> None:
+    """The preload of a sweep's worker process: ignore SIGINT (a terminal's Ctrl-C reaches
+    the whole process group; the sweep's own process stops the workers)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _quiet() -> None:
+    """Silence dask's logging of a shutdown that an interrupt started."""
+    import logging
+
+    for name in ("asyncio", "distributed", "tornado"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
 
 
 def _close_started_clusters() -> None:
