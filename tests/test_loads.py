@@ -282,3 +282,51 @@ def test_a_motion_resting_at_the_depth_then_going_on_is_one_passage():
     touch = Rest()
     touch.duration = 4.0  # stops at 105 m: touches, does not cross
     assert find(touch, 105.0, 0.5) == ()
+
+
+def _loaded(*loads, motion=None):
+    return case_from_dict({
+        "system": PAPER,
+        "motion": motion or dict(profile="trapezoidal", l_start=100.0, l_end=110.0,
+                                 v_max=2.0, a_max=0.75),
+        "excitation": {"kind": "none"}, "solver": {"modes": 6}, "loads": list(loads)})
+
+
+@pytest.mark.parametrize("load, match", [
+    (dict(kind="pulse", peak=1e15, duration=0.5, depth=105.0, axis="x"),
+     r"pulse #1 on axis x\) would sway the conveyance by about 1\.\de\+12 m"),
+    (dict(kind="air", coefficient=1e12, area=6.0, air_velocity=8.0, axis="y"),
+     r"air #1 on axis y\) would sway"),
+])
+def test_a_load_beyond_any_shaft_is_refused(load, match):
+    """Its quasi-static sway beyond L is no small sway (a 1e15 N pulse gave 3.5e11 m,
+    exit 0): refused before the run, naming the load and its size."""
+    with pytest.raises(ParameterError, match=match):
+        hs.simulate(_loaded(load), progress=False)
+    small = dict(load, **({"peak": 2e4} if load["kind"] == "pulse" else {"coefficient": 0.05}))
+    assert np.isfinite(hs.simulate(_loaded(small), progress=False).mass_displacement).all()
+
+
+@pytest.mark.parametrize("motion", [
+    dict(profile="trapezoidal", l_start=100.0, l_end=110.0, v_max=2.0, a_max=0.75),
+    dict(profile="stationary", l_start=300.0, duration=5.0)], ids=["travel", "stationary"])
+def test_a_pulse_at_a_depth_never_passed_is_refused(motion):
+    with pytest.raises(ParameterError, match=r"`loads.depth` = 300 m is never passed"):
+        hs.simulate(_loaded(dict(kind="pulse", peak=1e3, duration=0.5, depth=300.0,
+                                 axis="x"), motion=motion), progress=False)
+
+
+def test_a_force_table_before_the_motion_is_refused_and_its_rows_are_step_ends(tmp_path):
+    from hoistsim.model.loads import TableLoad
+
+    early = TableLoad(t=np.linspace(-5.0, -1.0, 5), F=np.full(5, 100.0))
+    with pytest.raises(ParameterError, match=r"ends at t = -1 s, before the motion starts"):
+        early.prepare(hs.Hoist(**PAPER), hs.trapezoidal(100.0, 110.0, 2.0, 0.75))
+    ramp = TableLoad(t=np.array([0.0, 1.0, 2.5, 4.0, 6.0]),
+                     F=np.array([0.0, 200.0, 200.0, -100.0, 0.0]))
+    case = _loaded(motion=dict(profile="trapezoidal", l_start=100.0, l_end=110.0, v_max=2.0,
+                               a_max=0.75)).replace(loads=(ramp,))
+    r = hs.simulate(case, progress=False, method="modal")
+    steps = r.trajectory.steps
+    for corner in (1.0, 2.5, 4.0, 6.0):
+        assert np.min(np.abs(steps - corner)) < 1e-9, corner

@@ -28,7 +28,7 @@ from .case import Case
 from .energy import EnergyHistory, add_energies
 from .progress import progress_bar
 from .resonance import Crossing, resonance_crossings
-from .sanity import check_finite, check_pulses
+from .sanity import check_finite, check_load_sizes, check_pulses
 from .variables import ENERGY_VARIABLES, spec
 
 __all__ = ["SimulationResult", "simulate"]
@@ -326,6 +326,7 @@ def _solve_axis(case, settings, solver, time, prescribed, initial, progress, wha
     kin = prescribed(time)
     case.hoist.check_length("motion length", kin.l)
     case.hoist.check_acceleration("motion acceleration", kin.a)
+    check_load_sizes(case.hoist, kin, prescribed.loads)
     model = solver.build(case.hoist, kin, settings, initial, prescribed, estimate)
     update, close = progress_bar(model.n_work, progress, f"hoistsim {solver.name}{what}")
     try:

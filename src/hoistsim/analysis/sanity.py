@@ -86,6 +86,32 @@ def check_case(case) -> None:
                 f"< {l_max:g} m")
 
 
+def check_load_sizes(hoist, kin, loads) -> None:
+    """Raise if a load would sway the conveyance by more than the shaft: its quasi-static
+    sway (force over the guide and rope stiffness, :func:`quasi_static_sway`) beyond ``L``
+    is not a small sway, and the linear model does not hold (a 1e15 N pulse gave
+    3.5e11 m with exit 0)."""
+    from ..model.loads import quasi_static_sway, static_sway
+    from ..model.motion import MotionState
+
+    if not loads or static_sway(hoist, kin) <= hoist.L:
+        return
+    st = MotionState(kin.time, kin.l, kin.v, kin.a, kin.jerk)
+    for k, load in enumerate(loads):
+        x = quasi_static_sway(hoist, kin.l, kin.a, load.force(st) + 0.0 * kin.time,
+                              load.rope_load(st) + 0.0 * kin.time)
+        if x > hoist.L:
+            raise ParameterError(
+                f"`loads` ({load.kind} #{k + 1} on axis {load.axis}) would sway the "
+                f"conveyance by about {x:.3g} m (its force over the guide and rope "
+                f"stiffness), more than the shaft (L = {hoist.L:g} m): not a small sway; "
+                "check its size and units (N, N/m)")
+    raise ParameterError(
+        f"the `loads` together would sway the conveyance by about {static_sway(hoist, kin):.3g}"
+        f" m, more than the shaft (L = {hoist.L:g} m): not a small sway; check their sizes "
+        "and units (N, N/m)")
+
+
 def check_finite(result) -> None:
     """Raise unless the response and its energy are finite everywhere."""
     arrays = {"mass displacement": result.mass_displacement, "orders q": result.q}

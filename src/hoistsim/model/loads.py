@@ -197,7 +197,15 @@ class Pulse(Load):
         if self.depth > hoist.L:
             raise ParameterError(f"`loads.depth` = {self.depth:g} m lies below the guide anchors "
                                  f"(L = {hoist.L:g} m)")
-        return dataclasses.replace(self, times=passages(motion, self.depth, self.duration))
+        times = passages(motion, self.depth, self.duration)
+        if not times:
+            ends = motion(np.linspace(0.0, float(motion.duration), 2001)).length
+            raise ParameterError(
+                f"`loads.depth` = {self.depth:g} m is never passed: the conveyance travels "
+                f"between l = {float(np.min(ends)):g} and {float(np.max(ends)):g} m, so the "
+                "pulse of a conveyance passing there would never act; give a depth inside "
+                "the travel, or remove the load")
+        return dataclasses.replace(self, times=times)
 
     def force(self, st) -> np.ndarray:
         t = np.asarray(st.time, dtype=float)
@@ -263,9 +271,21 @@ class TableLoad(Load):
         object.__setattr__(self, "F", F)
         _check_axis("loads.axis", self.axis)
 
+    def prepare(self, hoist, motion) -> TableLoad:
+        if self.t[-1] <= 0.0:
+            raise ParameterError(
+                f"`loads.file`: the force table ends at t = {self.t[-1]:g} s, before the "
+                "motion starts (t = 0), so it would never act; shift its times")
+        return self
+
     def force(self, st) -> np.ndarray:
         t = np.asarray(st.time, dtype=float)
         return np.interp(t, self.t, self.F, left=0.0, right=0.0)
+
+    def breakpoints(self) -> tuple[float, ...]:
+        """Every row: the force is linear between them, with corners at each (and a jump
+        to zero at the table's ends)."""
+        return tuple(float(t) for t in self.t)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -385,7 +405,13 @@ def static_sway(hoist, kin) -> float:
     an error-controlled integrator)."""
     if not kin.loaded:
         return 0.0
-    l, a = np.asarray(kin.l, float), np.asarray(kin.a, float)
+    return quasi_static_sway(hoist, kin.l, kin.a, kin.F, kin.f)
+
+
+def quasi_static_sway(hoist, l, a, F, f) -> float:
+    """The largest ``(|F| + |f| l)/(k_g + k_r)`` [m] over arrays ``(n_t,)`` of the length
+    [m], the acceleration [m/s²], the force on the conveyance [N] and the rope load [N/m]."""
+    l, a = np.asarray(l, float), np.asarray(a, float)
     k_rope = hoist.rho1 * (hoist.g - a) / np.log1p(hoist.rho1 * l / hoist.m1)
     k = 1.0 / hoist.pin_compliance(l) + k_rope
-    return float(np.max((np.abs(kin.F) + np.abs(kin.f) * l) / k))
+    return float(np.max((np.abs(F) + np.abs(f) * l) / k))
