@@ -150,3 +150,13 @@ def test_rtol_beyond_double_precision_is_refused(rtol, ok):
     with pytest.raises(hs.ParameterError, match=r"`solver.rtol` = [0-9.e-]+ ") as err:
         hs.SolverSettings(rtol=rtol)
     assert ("rtol >= 1e-10" in str(err.value)) == (rtol < 1.0)
+
+
+@pytest.mark.parametrize("name, value", [("beta", 0.3), ("gamma", 0.6)])
+def test_newmark_parameters_with_the_adaptive_integrator_are_refused(name, value):
+    """integrator = "auto" never reads beta and gamma: a value other than the default was
+    silently ignored (the case-file contract refuses options nothing reads)."""
+    with pytest.raises(hs.ParameterError, match=rf"`solver.{name}` = {value} is read by "
+                                                r"integrator = \"newmark\" alone"):
+        hs.SolverSettings(**{name: value})
+    assert getattr(hs.SolverSettings(integrator="newmark", **{name: value}), name) == value

@@ -184,6 +184,12 @@ class SolverSettings:
                    if self.modes != "auto" else " with the printed formulation")
         else:
             reads, why = SOLVERS[self.method][2], ""
+        for name, default in (("beta", 0.25), ("gamma", 0.5)):
+            if self.integrator != "newmark" and getattr(self, name) != default:
+                raise ParameterError(
+                    f"`solver.{name}` = {getattr(self, name)!r} is read by integrator = "
+                    f"\"newmark\" alone (integrator = \"{self.integrator}\" chooses its steps "
+                    "from rtol); remove it or set integrator = \"newmark\"")
         for name in ("formulation", "basis", "quadrature", "elements", "order", "mesh"):
             if getattr(self, name) is not None and name not in reads:
                 users = [m for m, (_, _, opts) in SOLVERS.items() if name in opts]
