@@ -261,3 +261,27 @@ def test_version_is_the_installed_one():
     assert hoistsim.__version__ == importlib.metadata.version("hoistsim")
     r = CliRunner().invoke(main, ["--version"])
     assert hoistsim.__version__ in r.output
+
+
+def test_rope_points_off_the_rope_for_part_of_the_run_are_noted(tmp_path):
+    """A point 30 m above the conveyance of a rope 20 -> 40 m long exists for half of the run:
+    NaN before (no rope there), and stderr says so instead of leaving NaN unexplained."""
+    text = PAPER_TOML.read_text()
+    for key, value in (("l_start", "20.0"), ("l_end", "40.0"), ("modes", "4")):
+        text = _edit(text, key, value)
+    (tmp_path / "c.toml").write_text(text)
+    r = CliRunner().invoke(main, ["simulate", str(tmp_path / "c.toml"), "--out",
+                                  str(tmp_path / "r.nc")])
+    assert r.exit_code == 0, r.output
+    m = re.search(r"note: `output.above_mass\[0\]` = 30 m lies above the head sheave "
+                  r"\(the rope is shorter\) for (\d+) % of the run", r.output)
+    assert m and 40 <= int(m.group(1)) <= 60, r.output
+
+
+def test_a_motion_too_long_for_the_budget_names_the_motion_keys(tmp_path):
+    text = _edit(PAPER_TOML.read_text(), "a_max", "1e-9")
+    (tmp_path / "c.toml").write_text(text)
+    r = CliRunner().invoke(main, ["simulate", str(tmp_path / "c.toml"), "--out",
+                                  str(tmp_path / "r.nc")])
+    assert r.exit_code == 2
+    assert "a shorter motion" in r.output and "`motion.v_max` and `motion.a_max`" in r.output

@@ -20,6 +20,9 @@ def read_two_columns(base: Path | None, name: str, file: str,
     ``columns`` what the two columns are (for the messages)."""
     import stat
 
+    if "\0" in file:
+        raise ParameterError(f"`{name}` = {file!r} contains a NUL character; give the path "
+                             "of a CSV file")
     p = ((base or Path(".")) / file).resolve()
     try:
         st = p.stat()

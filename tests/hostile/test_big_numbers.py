@@ -56,3 +56,15 @@ def test_modes_auto_in_capitals_as_the_help_shows_it(cli_main, tmp_path):
     write_case(tmp_path / "case.toml", TINY)
     out = invoke(cli_main, SIMULATE + ["--modes", "AUTO"], tmp_path, timeout=120)
     clean(out, allowed=(0,))
+
+
+@pytest.mark.parametrize("table", ["motion", "excitation"])
+def test_a_nul_character_in_a_table_path(cli_main, tmp_path, table):
+    body = ({"profile": "table", "file": "NUL"} if table == "motion"
+            else {"kind": "table", "file": "NUL"})
+    write_case(tmp_path / "case.toml", case_with({table: body}))
+    text = (tmp_path / "case.toml").read_text().replace('"NUL"', '"a\\u0000b.csv"')
+    (tmp_path / "case.toml").write_text(text)  # TOML's escape of the NUL character
+    before = snapshot(tmp_path)
+    out = invoke(cli_main, SIMULATE, tmp_path)
+    user_error(out, f"{table}.file", before=before, after=snapshot(tmp_path))

@@ -110,6 +110,18 @@ def steps(case, dt: float, names: dict) -> float:
     return n
 
 
+def _shorter(case) -> str:
+    """How to shorten the run: ``solver.t_end``, or the keys that set the motion's length."""
+    if case.solver.t_end is not None:
+        return "a shorter run"
+    kind = getattr(case.motion, "kind", "")
+    keys = {"trapezoidal": "`motion.v_max` and `motion.a_max`",
+            "s-curve": "`motion.v_max`, `motion.a_max` and `motion.j_max`",
+            "stationary": "`motion.duration`", "table": "`motion.file`"}
+    by = keys.get(kind.removesuffix(" (reversed)"), "the [motion] table")
+    return f"a shorter motion (it lasts {case.t_end:.3g} s: {by} set its duration)"
+
+
 def _time_key(case, names: dict) -> tuple[str, str]:
     if case.solver.t_end is not None and names.get("dt") != "--dt":
         return "solver.t_end", f"{case.t_end:g} s"
@@ -206,7 +218,7 @@ def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float
         return need
     if n_t * 8 * 40 * runs > limit:
         key, value = _time_key(case, names)
-        _refuse(key, value, need, limit, "use a larger time step or a shorter run",
+        _refuse(key, value, need, limit, "use a larger time step or " + _shorter(case),
                 f"{n_t:.3g} time steps × {_fmt(per)}")
     name, (b, value) = max(((k, v) for k, v in terms.items() if v[1] is not None),
                            key=lambda kv: kv[1][0])

@@ -110,6 +110,7 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
             _csv(res, plan["--csv"], write_csv)
         write_netcdf(res.to_spec(), plan["--out"])
     warn(res.warnings)
+    _off_rope(res)
     Ymax, t_max = peak(res.time, res.mass_displacement)
     choice = res.settings.get("method_choice", "given")
     steps = res.settings.get("steps")
@@ -121,6 +122,23 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
                + ("" if choice == "given" else f"; method {choice}"), err=True)
     click.echo(f"max |Y| = {Ymax:.6g} m at t = {t_max:.2f} s, "
                f"l = {np.interp(t_max, res.time, res.kin.l):.2f} m")
+
+
+def _off_rope(res) -> None:
+    """A note on stderr for each requested rope point that is off the rope for part of the
+    run (its values are NaN there, by design: no rope, no displacement)."""
+    import numpy as np
+
+    for key, points, values, where in (
+            ("output.above_mass", res.above_mass, res.displacement_above_mass,
+             "above the head sheave (the rope is shorter)"),
+            ("output.depths", res.depths, res.displacement_at_depth,
+             "below the conveyance (the rope does not reach it)")):
+        for k, d in enumerate(points):
+            off = float(np.mean(np.isnan(values[:, k])))
+            if off > 0.0:
+                click.echo(f"hoistsim: note: `{key}[{k}]` = {d:g} m lies {where} for "
+                           f"{100 * off:.0f} % of the run; its values are NaN there", err=True)
 
 
 CSV_HEADER = "time,length,velocity,acceleration,excitation,mass_displacement"
