@@ -285,3 +285,10 @@ def test_a_motion_too_long_for_the_budget_names_the_motion_keys(tmp_path):
                                   str(tmp_path / "r.nc")])
     assert r.exit_code == 2
     assert "a shorter motion" in r.output and "`motion.v_max` and `motion.a_max`" in r.output
+
+
+def test_paper_refuses_a_budget_below_its_needs(tmp_path):
+    """`--max-memory` was accepted and ignored by `paper` (9.5 s run at 1M)."""
+    r = CliRunner().invoke(main, ["paper", "--out", str(tmp_path / "p"), "--max-memory", "1M"])
+    assert r.exit_code == 2 and "`--max-memory` = 1 MB: `hoistsim paper` needs" in r.output
+    assert not (tmp_path / "p").exists()

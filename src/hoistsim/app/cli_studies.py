@@ -28,6 +28,7 @@ def paper(out, progress) -> None:
     t0 = time.perf_counter()
     with Outputs("paper") as plan:
         plan.folder("--out", out)
+        _paper_budget()
         plan.ready()
         claims = paper_report(plan["--out"], progress=progress)
     for c in claims:
@@ -38,6 +39,23 @@ def paper(out, progress) -> None:
     warn(sorted({w for c in claims for w in c.warnings}))
     click.echo(f"wrote {out}/report.html and fig2…fig8 in {time.perf_counter() - t0:.1f} s",
                err=True)
+
+
+def _paper_budget() -> None:
+    """Refuse --max-memory below what ``paper`` needs: its case's run (the printed and the
+    consistent formulation, each direction of the stability study: four runs held at
+    once at most), before anything is written."""
+    from .budget import _fmt, check_run
+    from .casefile import load_case
+    from .report import PAPER_CASE
+    from .runs import limit
+
+    case = load_case(PAPER_CASE)
+    need, budget = check_run(case, case.solver, {}, float("inf"), runs=4), limit()
+    if need > budget:
+        raise ParameterError(
+            f"`--max-memory` = {_fmt(budget)}: `hoistsim paper` needs about {_fmt(need)} "
+            "(its case is fixed: the paper's); raise --max-memory")
 
 
 @main.command()
