@@ -67,10 +67,21 @@ def _numeric(line: str) -> bool:
     return True
 
 
+#: the most rows whose smoothing is chosen by generalised cross-validation: its search
+#: takes about 0.45 ms per row (10 000 rows: 4 s; 100 000: 47 s, with no progress to show)
+MAX_GCV_ROWS = 20_000
+
+
 def smoothing_spline(table: str, t, y, lam):
     """``scipy.interpolate.make_smoothing_spline``; its failures name ``table.smoothing``."""
     from scipy.interpolate import make_smoothing_spline
 
+    if lam is None and np.size(t) > MAX_GCV_ROWS:
+        raise ParameterError(
+            f"`{table}.file` has {np.size(t)} rows: choosing its smoothing by cross-validation "
+            f"(no `{table}.smoothing` given) would take about {4.5e-4 * np.size(t):.0f} s; give "
+            f"`{table}.smoothing` a number (0 interpolates) or thin the table to at most "
+            f"{MAX_GCV_ROWS} rows")
     try:
         spline = make_smoothing_spline(t, y, lam=lam)
         ok = np.all(np.isfinite(spline(t)))

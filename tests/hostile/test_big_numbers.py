@@ -68,3 +68,24 @@ def test_a_nul_character_in_a_table_path(cli_main, tmp_path, table):
     before = snapshot(tmp_path)
     out = invoke(cli_main, SIMULATE, tmp_path)
     user_error(out, f"{table}.file", before=before, after=snapshot(tmp_path))
+
+
+def test_a_table_too_long_to_smooth_by_cross_validation_is_refused_up_front(cli_main,
+                                                                             tmp_path):
+    """A 30 000-row motion table without `motion.smoothing` would spend ~14 s in the
+    spline's cross-validation (100 000 rows: 47 s) before anything is shown: refused in
+    well under a second, naming the key; with a smoothing given it runs."""
+    import numpy as np
+
+    t = np.linspace(0.0, 30.0, 30001)
+    lengths = 100.0 + 10.0 * (1.0 - np.cos(np.pi * t / 30.0)) / 2.0
+    np.savetxt(tmp_path / "m.csv", np.c_[t, lengths], delimiter=",")
+    write_case(tmp_path / "case.toml", case_with({"motion": {"profile": "table",
+                                                             "file": "m.csv"}}))
+    before = snapshot(tmp_path)
+    out = invoke(cli_main, ["profile", "case.toml", "--out", "p.csv"], tmp_path)
+    user_error(out, "motion.smoothing", before=before, after=snapshot(tmp_path))
+    assert out.elapsed < 5.0
+    write_case(tmp_path / "case.toml", case_with({"motion": {
+        "profile": "table", "file": "m.csv", "smoothing": 0.0}}))
+    clean(invoke(cli_main, ["profile", "case.toml", "--out", "p.csv"], tmp_path), (0,))
