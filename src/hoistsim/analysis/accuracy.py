@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SolverError
-from ..model.loads import sway_amplitude
+from ..model.sway import sway_amplitude
 from ..solvers.base import Trajectory
 from ..solvers.stepping import zero_level
 from .energy import energy_history

@@ -91,8 +91,8 @@ def check_load_sizes(hoist, kin, loads) -> None:
     sway (force over the guide and rope stiffness, :func:`quasi_static_sway`) beyond ``L``
     is not a small sway, and the linear model does not hold (a 1e15 N pulse gave
     3.5e11 m with exit 0)."""
-    from ..model.loads import quasi_static_sway, static_sway
     from ..model.motion import MotionState
+    from ..model.sway import quasi_static_sway, static_sway
 
     if not loads or static_sway(hoist, kin) <= hoist.L:
         return

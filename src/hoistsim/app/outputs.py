@@ -246,18 +246,22 @@ class Outputs:
         while not q.exists():
             missing.append(q)
             q = q.parent
+        # a signal between a mkdir and its record would leave the folder behind: held off
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
         try:
             for m in reversed(missing):
                 m.mkdir()
                 self._made_parents.append(m)
             tmp = parent / f".hs-{os.getpid()}-{secrets.token_hex(2)}.tmp"
             tmp.mkdir()
+            self._staging[key] = tmp
+            (tmp / _STAGING_MARK).write_text(f"{os.getpid()}\n")
         except OSError as err:
             raise ParameterError(
                 f"`{t.option}` = {t.given!r} cannot be written: {err.strerror or err}; "
                 "choose a writable folder") from None
-        (tmp / _STAGING_MARK).write_text(f"{os.getpid()}\n")
-        self._staging[key] = tmp
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
         return tmp
 
     # -------------------------------------------------------------- writing

@@ -34,7 +34,7 @@ TOLERANCE_FRACTION = 0.1
 def zero_level(settings, amplitude: float) -> float:
     """What counts as zero in the sway [m]: ``solver.atol``, by default the integrator's
     tolerance times the sway's scale ``amplitude`` [m]
-    (:func:`hoistsim.model.loads.sway_amplitude`)."""
+    (:func:`hoistsim.model.sway.sway_amplitude`)."""
     if settings.atol is not None:
         return settings.atol
     return TOLERANCE_FRACTION * settings.rtol * max(amplitude, 1e-12)

@@ -10,8 +10,8 @@ import numpy as np
 from ...model.hoist import Hoist
 from ...model.initial import InitialState
 from ...model.kinematics import Kinematics
-from ...model.loads import sway_amplitude
 from ...model.modes import TrueModes
+from ...model.sway import sway_amplitude
 from ..base import EnergyTerms, Trajectory
 from ..integrators import banded
 from ..integrators.newmark import newmark_stepwise, richardson_error

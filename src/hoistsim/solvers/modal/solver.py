@@ -12,8 +12,8 @@ from ...model.hoist import Hoist
 from ...model.initial import InitialState
 from ...model.jet import Jet
 from ...model.kinematics import Kinematics
-from ...model.loads import sway_amplitude
 from ...model.modes import gauss_legendre
+from ...model.sway import sway_amplitude
 from ..base import EnergyTerms, Trajectory
 from ..integrators.newmark import newmark, richardson_error
 from ..stepping import collocation_trajectory
