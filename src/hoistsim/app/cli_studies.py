@@ -28,8 +28,8 @@ def paper(out, progress) -> None:
     t0 = time.perf_counter()
     with Outputs("paper") as plan:
         plan.folder("--out", out)
-        _paper_budget()
         plan.ready()
+        _paper_budget()
         claims = paper_report(plan["--out"], progress=progress)
     for c in claims:
         mark = "reproduced" if c.reproduced else "DIFFERS   "
@@ -42,16 +42,17 @@ def paper(out, progress) -> None:
 
 
 def _paper_budget() -> None:
-    """Refuse --max-memory below what ``paper`` needs: its case's run (the printed and the
-    consistent formulation, each direction of the stability study: four runs held at
-    once at most), before anything is written."""
+    """Refuse --max-memory below what ``paper`` needs, before anything is written: its
+    case's run, twice (the runs follow one another; the results kept for the figures are
+    small beside a run: measured peak 440 MB resident, the estimate 270 MB above the
+    interpreter's)."""
     from .budget import _fmt, check_run
     from .casefile import load_case
     from .report import PAPER_CASE
     from .runs import limit
 
     case = load_case(PAPER_CASE)
-    need, budget = check_run(case, case.solver, {}, float("inf"), runs=4), limit()
+    need, budget = check_run(case, case.solver, {}, float("inf"), runs=2), limit()
     if need > budget:
         raise ParameterError(
             f"`--max-memory` = {_fmt(budget)}: `hoistsim paper` needs about {_fmt(need)} "

@@ -75,7 +75,8 @@ MOTION_KEYS: dict[str, KeySpec] = {k.name: k for k in (
     KeySpec("j_max", NUMBER, "m/s^3", "largest jerk (s-curve)", None),
     KeySpec("duration", NUMBER, "s", "how long the hoist stands (stationary)", None),
     KeySpec("file", STRING, help="table: CSV of t [s], l [m]", default=None),
-    KeySpec("smoothing", NUMBER, help="table: smoothing-spline lam (default: by GCV)",
+    KeySpec("smoothing", NUMBER, help="table: smoothing-spline lam (default: by GCV, for up to "
+            "20 000 rows)",
             default=None),
 )}
 
