@@ -284,8 +284,10 @@ class TableLoad(Load):
 
     def breakpoints(self) -> tuple[float, ...]:
         """Every row: the force is linear between them, with corners at each (and a jump
-        to zero at the table's ends)."""
-        return tuple(float(t) for t in self.t)
+        to zero at the table's ends); a record of more than 2000 rows, its ends only (a
+        step end at each row would cost a block of the integrator per row)."""
+        rows = self.t if self.t.size <= 2000 else self.t[[0, -1]]
+        return tuple(float(t) for t in rows)
 
 
 @dataclass(frozen=True, kw_only=True)
