@@ -330,3 +330,20 @@ def test_a_force_table_before_the_motion_is_refused_and_its_rows_are_step_ends(t
     steps = r.trajectory.steps
     for corner in (1.0, 2.5, 4.0, 6.0):
         assert np.min(np.abs(steps - corner)) < 1e-9, corner
+
+
+def test_a_table_motion_resting_at_the_depth_is_one_passage():
+    """A spline through rows of exactly 105 m rings about it (here 5e-7 m; 1e-14 m in the
+    review's table): that is a rest at the depth, one passage (27 were found, and a 1500 N
+    pulse acted as 11 694 N)."""
+    from hoistsim.model.motion import TableProfile
+
+    t = np.linspace(0.0, 12.0, 241)  # 100 -> 105 m, 4 s at 105 m, -> 110 m (smooth ramps)
+    ramp = lambda s: 0.5 - 0.5 * np.cos(np.pi * np.clip(s, 0.0, 1.0))  # noqa: E731
+    motion = TableProfile(t, 100.0 + 5.0 * ramp(t / 4.0) + 5.0 * ramp((t - 8.0) / 4.0),
+                          smoothing=0.0)
+    gap = motion(np.linspace(4.2, 7.8, 2001)).length - 105.0
+    assert 0.0 < np.max(np.abs(gap)) < 1e-5  # the spline rings about the depth
+    assert passages(motion, 105.0, 0.6) == pytest.approx((6.0,), abs=0.1)
+    assert passages(motion, 103.0, 0.6) == pytest.approx(
+        (float(4.0 / np.pi * np.arccos(1.0 - 2.0 * 3.0 / 5.0)),), abs=1e-3)

@@ -29,6 +29,8 @@ __all__ = [
     "LOAD_KEYS", "build_loads", "prepare_loads", "axis_loads",
 ]
 
+#: [m] how far the conveyance must go past a pulse's depth to have passed it
+PASSING_BAND = 0.01
 #: the Earth's rate of rotation [rad/s]
 OMEGA_EARTH = 7.2921e-5
 #: the horizontal axes: "x" the plane of the head sheave (the excitation's), "y" normal to it
@@ -199,12 +201,15 @@ class Pulse(Load):
                                  f"(L = {hoist.L:g} m)")
         times = passages(motion, self.depth, self.duration)
         if not times:
-            ends = motion(np.linspace(0.0, float(motion.duration), 2001)).length
+            ls = motion(np.linspace(0.0, float(motion.duration), 2001)).length
+            lo, hi = float(np.min(ls)), float(np.max(ls))
+            where = (f"the conveyance only reaches it (at an end of its travel, {lo:g} to "
+                     f"{hi:g} m, or where it stops) and does not pass it" if lo <= self.depth
+                     <= hi else f"the conveyance travels between l = {lo:g} and {hi:g} m")
             raise ParameterError(
-                f"`loads.depth` = {self.depth:g} m is never passed: the conveyance travels "
-                f"between l = {float(np.min(ends)):g} and {float(np.max(ends)):g} m, so the "
-                "pulse of a conveyance passing there would never act; give a depth inside "
-                "the travel, or remove the load")
+                f"`loads.depth` = {self.depth:g} m is never passed: {where}, so the pulse of "
+                "a conveyance passing there would never act; give a depth the conveyance "
+                "passes, or remove the load")
         return dataclasses.replace(self, times=times)
 
     def force(self, st) -> np.ndarray:
@@ -223,30 +228,30 @@ class Pulse(Load):
 
 
 def passages(motion, depth: float, duration: float) -> tuple[float, ...]:
-    """The times [s] at which ``l(t) = depth`` is crossed: sign changes of ``l − depth`` on a
-    fine grid (step ``min(duration/20, 0.01 s)``), each refined by bisection to round-off.
-    A crossing that falls on grid points (``l = depth`` exactly there, in either direction)
-    is the time of that point, or the middle of the points if the motion rests at ``depth``
-    before going on.  A motion that only touches ``depth`` without crossing it (e.g. stops
-    there) does not count."""
+    """The times [s] at which the conveyance passes ``depth``: ``l − depth`` goes from one
+    side of a band of :data:`PASSING_BAND` to the other, on a fine grid (step
+    ``min(duration/20, 0.01 s)``), refined by bisection to round-off.  A rest at the depth
+    longer than the pulse (a spline through flat rows rings about it by 1e-14 to 1e-3 m)
+    is one passage, at the middle of the rest.  A motion that only reaches ``depth``
+    without passing it (an end of the travel, a stop) does not count."""
     from scipy.optimize import brentq
 
     T = float(motion.duration)
     n = int(min(max(np.ceil(T / min(duration / 20.0, 0.01)), 2), 2_000_000))
     t = np.linspace(0.0, T, n + 1)
-    sign = np.sign(np.asarray(motion(t).length, dtype=float) - depth)
+    gap = np.asarray(motion(t).length, dtype=float) - depth
+    side = np.where(gap > PASSING_BAND, 1, np.where(gap < -PASSING_BAND, -1, 0))
     out = []
-    for k in np.flatnonzero(sign[:-1] * sign[1:] < 0.0):  # strictly between grid points
-        out.append(brentq(lambda x: float(motion(np.array([x])).length[0]) - depth,
-                          t[k], t[k + 1], xtol=1e-13, rtol=4 * np.finfo(float).eps))
-    zero = sign == 0.0
-    if zero.any():  # runs of grid points exactly at depth
-        edges = np.diff(np.concatenate([[False], zero, [False]]).astype(int))
-        for i, j in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1,
-                        strict=True):
-            if i > 0 and j < sign.size - 1 and sign[i - 1] * sign[j + 1] < 0.0:
-                out.append(float(0.5 * (t[i] + t[j])))
-    return tuple(sorted(out))
+    beyond = np.flatnonzero(side)
+    for i, j in zip(beyond[:-1], beyond[1:], strict=True):
+        if side[i] == side[j]:
+            continue
+        if j > i + 1 and t[j - 1] - t[i + 1] > duration:  # rests at the depth
+            out.append(float(0.5 * (t[i + 1] + t[j - 1])))
+        else:
+            out.append(brentq(lambda x: float(motion(np.array([x])).length[0]) - depth,
+                              t[i], t[j], xtol=1e-13, rtol=4 * np.finfo(float).eps))
+    return tuple(out)
 
 
 @dataclass(frozen=True, kw_only=True)
