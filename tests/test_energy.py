@@ -286,3 +286,16 @@ def test_a_motion_back_to_its_start_is_run_forward_and_reversed():
     table = TableProfile(t, 100.0 + 20.0 * np.sin(np.pi * t / 20.0) ** 2)
     with pytest.raises(hs.ParameterError, match=r"`motion.file`: stability starts .* rest"):
         stability(case.replace(motion=table), progress=False)
+
+
+def test_a_run_longer_than_its_motion_is_judged_on_the_motion():
+    """With solver.t_end far past the motion the hoist stands still (dE/dt = 0) for most of
+    the run: the verdict and the fraction read the moving part (before: "neutral" while E
+    changed by 3 %, 30 times the tolerance)."""
+    motion = dict(profile="trapezoidal", l_start=100.0, l_end=110.0, v_max=2.0, a_max=0.75)
+    short = stability(_hoist_at(motion), progress=False)
+    case = _hoist_at(motion)
+    long = stability(case.replace(solver=case.solver.replace(t_end=60.0)), progress=False)
+    for a, b in zip(short.directions, long.directions, strict=True):
+        assert a.direction == b.direction and a.verdict == b.verdict != "neutral"
+        assert abs(a.fraction_energy_rate_negative - b.fraction_energy_rate_negative) < 0.02

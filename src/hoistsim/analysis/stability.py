@@ -36,7 +36,8 @@ class DirectionResult:
         run: its reverse is itself); "forward" and "reversed" for a motion that comes back
         to its starting length.
     fraction_energy_rate_negative : float
-        Fraction of the time steps with dE/dt < 0 (corrected rate).
+        Fraction of the time steps with dE/dt < 0 (corrected rate), over the moving part
+        of the run (a run longer than its motion stands still after it).
     fraction_energy_rate_paper_negative : float
         The same with the printed Eq. (29).
     energy_start, energy_end, energy_max : float [J]
@@ -47,11 +48,12 @@ class DirectionResult:
         Time integrals of the three terms of dE/dt (the jerk's includes the jumps of E
         at the corners of the profile, where the jerk is an impulse).
     verdict : {"stable", "unstable", "mixed", "neutral"}
-        neutral: |dE/dt| within the energy balance's tolerance (``10 rtol · max E`` over the
-        run) for at least 95 % of the run — the energy is conserved, as on a stationary
-        hoist; otherwise stable: dE/dt < 0 for at least 95 % of the run; unstable:
-        dE/dt ≥ 0 for at least 95 %; otherwise mixed (the energy is pumped in over part of
-        the run and drained over another).
+        Read over the moving part of the run.  neutral: a hoist that does not move, or one
+        whose energy is conserved within the energy balance's tolerance (``10 rtol max E``;
+        |dE/dt| within it spread over the motion for 95 % of the samples); otherwise
+        stable: dE/dt < 0 for at least 95 % of the motion; unstable: dE/dt ≥ 0 for at
+        least 95 %; otherwise mixed (the energy is pumped in over part of the motion and
+        drained over another).
     result : SimulationResult
     history : EnergyHistory
     """
@@ -165,13 +167,26 @@ def _direction(motion, reverse: bool) -> str:
     return "reversed" if reverse else "forward"
 
 
-def _verdict(rate: np.ndarray, scale: float) -> str:
-    """stable / unstable / mixed from the sign of dE/dt [W], or neutral where |dE/dt| stays
-    within ``scale`` [W] (the energy balance's tolerance spread over the run)."""
-    if np.mean(np.abs(rate) <= scale) >= 0.95:
-        return "neutral"
+def _judge(r, E, k: np.ndarray) -> tuple[str, np.ndarray]:
+    """The verdict of one direction and the samples it reads: the moving part of the judged
+    samples ``k`` (a run longer than its motion stands still after it, with dE/dt = 0).
+
+    neutral: the hoist does not move, or over its motion |dE/dt| stays within the energy
+    balance's tolerance ``10 rtol max E`` spread over the motion for 95 % of the samples
+    and E changes by less than that tolerance; else by the sign of dE/dt (stable, unstable,
+    mixed)."""
+    v = np.abs(r.kin.v)
+    sel = k & (v > 1e-9 * v.max()) if v.max() > 0.0 else np.zeros_like(k)
+    if not sel.any():
+        return "neutral", k
+    t, rate, energy = r.time[sel], E.energy_rate[sel], E.energy[sel]
+    tol = ENERGY_FACTOR * r.case.solver.rtol * float(E.energy[k].max())
+    span = max(float(t[-1] - t[0]), float(np.finfo(float).tiny))
+    if (np.mean(np.abs(rate) <= tol / span) >= 0.95
+            and abs(float(energy[-1] - energy[0])) <= tol):
+        return "neutral", sel
     neg = float(np.mean(rate < 0))
-    return "stable" if neg >= 0.95 else "unstable" if neg <= 0.05 else "mixed"
+    return ("stable" if neg >= 0.95 else "unstable" if neg <= 0.05 else "mixed"), sel
 
 
 def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
@@ -219,12 +234,9 @@ def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
         # judged like the run's self-check: a descent ends at the anchors, where the guide
         # spring (and with it the conveyance mode's energy, E ∝ ω) grows without bound
         k = judged(r.time, r.kin.l, c.hoist.L)
-        t, rate = r.time[k], E.energy_rate[k]
-        neg = float(np.mean(rate < 0))
-        neg_paper = float(np.mean(E.energy_rate_paper[k] < 0))
-        span = max(float(t[-1] - t[0]), float(np.finfo(float).tiny))
-        tol = ENERGY_FACTOR * r.case.solver.rtol * float(E.energy[k].max()) / span
-        verdict = _verdict(rate, tol)
+        t, verdict, sel = r.time[k], *_judge(r, E, k)
+        neg = float(np.mean(E.energy_rate[sel] < 0))
+        neg_paper = float(np.mean(E.energy_rate_paper[sel] < 0))
         out.append(DirectionResult(
             _direction(motion, reverse), neg, neg_paper, float(E.energy[0]), float(E.energy[k][-1]),
             float(E.energy[k].max()), float(np.trapezoid(E.top_flux[k], t)),
