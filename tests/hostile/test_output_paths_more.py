@@ -301,3 +301,28 @@ def test_case_tables_are_inputs_even_with_overwrite(cli_main, tmp_path, name):
     no_traceback(out)
     user_error(out, "input", before=before, after=snapshot(tmp_path))
     assert (tmp_path / table).read_text() == text
+
+
+def test_an_existing_folder_is_staged_inside_itself(tmp_path, monkeypatch):
+    """`--plot .` replaces files inside the current folder one by one: it is staged there,
+    not in the parent (which need not be writable, e.g. /home, and may be another device:
+    a mount root failed with 'Invalid cross-device link' after r.nc was committed)."""
+    from hoistsim.app.outputs import Outputs
+
+    work = tmp_path / "w"
+    work.mkdir()
+    (work / "notes.txt").write_text("mine\n")
+    monkeypatch.chdir(work)
+    before = sorted(os.listdir(tmp_path))
+    with Outputs("simulate") as plan:
+        plan.folder("--plot", ".", ["fig5.png"])
+        plan.file("--out", "r.csv", "csv", header="time,length")
+        plan.ready()
+        staged = plan["--plot"]
+        assert Path(os.path.realpath(staged)).parent.parent == work.resolve()
+        assert sorted(os.listdir(tmp_path)) == before  # nothing staged in the parent
+        (staged / "fig5.png").write_bytes(b"png")
+        Path(plan["--out"]).write_text("time,length\n0,100\n")
+    assert (work / "fig5.png").read_bytes() == b"png" and (work / "r.csv").is_file()
+    assert (work / "notes.txt").read_text() == "mine\n"
+    assert not temporaries(tmp_path), temporaries(tmp_path)

@@ -97,8 +97,10 @@ def _head(p: Path, size: int) -> bytes | None:
 
 
 def _check_place(t: _Target) -> None:
-    """The nearest existing ancestor is a writable folder and the name fits NAME_MAX."""
-    q = t.path.parent
+    """The nearest existing ancestor is a writable folder and the name fits NAME_MAX (an
+    existing folder of files is written inside: it must be writable itself)."""
+    existing_folder = t.kind == "folder" and t.path.is_dir() and not t.path.is_symlink()
+    q = t.path if existing_folder else t.path.parent
     while not os.path.lexists(q):
         q = q.parent
     if not q.is_dir():

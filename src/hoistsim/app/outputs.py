@@ -84,6 +84,7 @@ class _Target:
     names: list[str] = field(default_factory=list)  # folder: the files written into it
     replace_ok: bool = False
     given: str = ""  # the path as the user wrote it (for the messages)
+    home: Path | None = None  # the folder its staging folder is in (set by _stage_dir)
 
     def shown(self, name: str | None = None) -> str:
         return self.given if name is None else os.path.join(self.given, name)
@@ -236,8 +237,12 @@ class Outputs:
         t.replace_ok = True
 
     def _stage_dir(self, t: _Target) -> Path:
-        parent = t.path.parent
+        """The staging folder of ``t``: beside it, or for an existing folder of files inside
+        it (its files are replaced one by one: the same device, and the parent of `.` need
+        not be writable)."""
+        parent = t.path if t.kind == "folder" and t.path.is_dir() else t.path.parent
         key = Path(os.path.realpath(parent))
+        t.home = key
         if key in self._staging:
             return self._staging[key]
         _remove_stale(parent)
@@ -268,7 +273,7 @@ class Outputs:
     def __getitem__(self, option: str) -> Path:
         """Where the command writes ``option`` (inside the staging folder)."""
         t = self.targets[option]
-        staged = self._staging[Path(os.path.realpath(t.path.parent))] / t.path.name
+        staged = self._staging[t.home] / t.path.name
         if t.kind in ("folder",) and not staged.exists():
             staged.mkdir()
         return staged
@@ -297,7 +302,7 @@ class Outputs:
     def _commit(self) -> None:
         for t in self.targets.values():
             staged = self[t.option] if t.kind != "zarr" else \
-                self._staging[Path(os.path.realpath(t.path.parent))] / t.path.name
+                self._staging[t.home] / t.path.name
             if not os.path.lexists(staged):
                 raise FileNotFoundError(f"{t.option}: {staged} was not written")  # a bug
             _mark(staged, t, self.command)
@@ -312,7 +317,7 @@ class Outputs:
             signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
     def _commit_one(self, t: _Target) -> None:
-        stage = self._staging[Path(os.path.realpath(t.path.parent))]
+        stage = self._staging[t.home]
         staged = stage / t.path.name
         if t.kind == "folder" and t.path.is_dir():
             for name in os.listdir(staged):
