@@ -157,6 +157,26 @@ def test_newmark_parameters_with_the_adaptive_integrator_are_refused(name, value
     """integrator = "auto" never reads beta and gamma: a value other than the default was
     silently ignored (the case-file contract refuses options nothing reads)."""
     with pytest.raises(hs.ParameterError, match=rf"`solver.{name}` = {value} is read by "
-                                                r"integrator = \"newmark\" alone"):
-        hs.SolverSettings(**{name: value})
-    assert getattr(hs.SolverSettings(integrator="newmark", **{name: value}), name) == value
+                                                r"`solver.integrator` = \"newmark\" alone"):
+        hs.SolverSettings(**{name: value}).check_newmark_keys()
+    hs.SolverSettings(integrator="newmark", **{name: value}).check_newmark_keys()
+
+
+def test_a_case_files_beta_runs_with_integrator_newmark_from_the_command_line(tmp_path):
+    """The case file's beta is read when --integrator newmark is given (the check runs on
+    the settings after the options); the reverse names --integrator."""
+    text = (ROOT / "examples" / "paper.toml").read_text().replace(
+        "dt = 0.01       # [s]", "dt = 0.05\nbeta = 0.3\ngamma = 0.6\nt_end = 5.0")
+    (tmp_path / "c.toml").write_text(text)
+    out = str(tmp_path / "r.nc")
+    r = CliRunner().invoke(main, ["simulate", str(tmp_path / "c.toml"), "--out", out,
+                                  "--integrator", "newmark", "--modes", "4"])
+    assert r.exit_code == 0, r.output
+    r = CliRunner().invoke(main, ["simulate", str(tmp_path / "c.toml"), "--out", out,
+                                  "--overwrite", "--modes", "4"])
+    assert r.exit_code == 2 and "`solver.integrator` = \"newmark\"" in r.output
+    text = text.replace("beta = 0.3", "beta = 0.3\nintegrator = \"newmark\"")
+    (tmp_path / "c.toml").write_text(text)
+    r = CliRunner().invoke(main, ["simulate", str(tmp_path / "c.toml"), "--out", out,
+                                  "--overwrite", "--integrator", "auto", "--modes", "4"])
+    assert r.exit_code == 2 and "`--integrator` = \"newmark\"" in r.output

@@ -267,6 +267,7 @@ def simulate(
     settings = case.solver.replace(method=method, formulation=formulation, basis=basis,
                                    modes=modes, dt=dt, elements=elements, order=order,
                                    integrator=integrator, rtol=rtol)
+    settings.check_newmark_keys()
     auto, asked = settings.auto_modes, settings
     method_auto = settings.method == AUTO_METHOD
     if method_auto:  # the modal run first; the direct options wait for a hand-over

@@ -65,6 +65,7 @@ def run_settings(case, **overrides):
     given = {k: v for k, v in overrides.items() if v is not None}
     try:
         settings = case.solver.replace(**given)
+        settings.check_newmark_keys()
     except ParameterError as err:
         msg = str(err)
         for k in given:

@@ -184,12 +184,6 @@ class SolverSettings:
                    if self.modes != "auto" else " with the printed formulation")
         else:
             reads, why = SOLVERS[self.method][2], ""
-        for name, default in (("beta", 0.25), ("gamma", 0.5)):
-            if self.integrator != "newmark" and getattr(self, name) != default:
-                raise ParameterError(
-                    f"`solver.{name}` = {getattr(self, name)!r} is read by integrator = "
-                    f"\"newmark\" alone (integrator = \"{self.integrator}\" chooses its steps "
-                    "from rtol); remove it or set integrator = \"newmark\"")
         for name in ("formulation", "basis", "quadrature", "elements", "order", "mesh"):
             if getattr(self, name) is not None and name not in reads:
                 users = [m for m, (_, _, opts) in SOLVERS.items() if name in opts]
@@ -197,6 +191,18 @@ class SolverSettings:
                     f"`solver.{name}` = {getattr(self, name)!r} is not used by method = "
                     f"\"{self.method}\"{why}; remove it or use method = \"{users[0]}\""
                 )
+
+    def check_newmark_keys(self) -> None:
+        """Refuse ``beta``/``gamma`` other than the defaults when the integrator is not
+        Newmark's (nothing would read them).  Checked on the settings a run uses, after
+        every override (a case file's beta with ``--integrator newmark`` is a Newmark run)."""
+        for name, default in (("beta", 0.25), ("gamma", 0.5)):
+            if self.integrator != "newmark" and getattr(self, name) != default:
+                raise ParameterError(
+                    f"`solver.{name}` = {getattr(self, name)!r} is read by "
+                    f"`solver.integrator` = \"newmark\" alone (it is \"{self.integrator}\", "
+                    f"which chooses its steps from rtol); remove {name} or set "
+                    "`solver.integrator` = \"newmark\"")
 
     @property
     def auto_modes(self) -> bool:
