@@ -299,3 +299,19 @@ def test_a_run_longer_than_its_motion_is_judged_on_the_motion():
     for a, b in zip(short.directions, long.directions, strict=True):
         assert a.direction == b.direction and a.verdict == b.verdict != "neutral"
         assert abs(a.fraction_energy_rate_negative - b.fraction_energy_rate_negative) < 0.02
+
+
+def test_stability_on_a_table_at_rest_to_round_off():
+    """A motion table with flat rows at its ends has v(0) of round-off (~1e-11 m/s): at rest
+    for stability's check and for the modal solver's initial sine alike (the solver demanded
+    v(0) == 0 exactly and blamed `initial.kind`, a key the user never wrote)."""
+    from hoistsim.model.motion import TableProfile
+
+    t = np.linspace(0.0, 16.0, 161)
+    ramp = 0.5 - 0.5 * np.cos(np.pi * np.clip((t - 4.0) / 8.0, 0.0, 1.0))
+    motion = TableProfile(t, 100.0 + 10.0 * ramp, smoothing=0.0)
+    v0 = abs(float(motion(np.array([0.0])).velocity[0]))
+    assert 0.0 < v0 < 1e-9  # not exactly zero: the spline's round-off
+    case = _hoist_at(dict(profile="stationary", l_start=100.0, duration=16.0))
+    res = stability(case.replace(motion=motion), progress=False, method="modal")
+    assert [d.direction for d in res.directions] == ["lowering", "hoisting"]

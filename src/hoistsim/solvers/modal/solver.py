@@ -213,7 +213,8 @@ class ModalModel:
         if self.initial.at_rest:
             return np.zeros(n), np.zeros(n)
         k0 = self.kin[slice(0, 1)]
-        if abs(float(k0.v[0])) > 0.0:
+        # at rest: v(0) = 0 up to a profile's round-off (stability's test, the same)
+        if abs(float(k0.v[0])) > 1e-9 * float(np.max(np.abs(self.kin.v))):
             raise ParameterError(
                 "`initial.kind` = \"sine\" needs the motion to start from rest (v(0) = 0); "
                 f"this motion starts at v = {float(k0.v[0]):g} m/s"
