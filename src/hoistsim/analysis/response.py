@@ -278,6 +278,7 @@ def simulate(
     time = case.time_grid()
     loads = prepare_loads(case.loads, case.hoist, case.motion)
     check_pulses(loads, settings)
+    check_load_sizes(case.hoist, case.motion(time), loads)
 
     def run_with(name, s, estimate=True):
         return _solve(case.replace(solver=s), s, get_solver(name), time, loads, progress,
@@ -327,7 +328,6 @@ def _solve_axis(case, settings, solver, time, prescribed, initial, progress, wha
     kin = prescribed(time)
     case.hoist.check_length("motion length", kin.l)
     case.hoist.check_acceleration("motion acceleration", kin.a)
-    check_load_sizes(case.hoist, kin, prescribed.loads)
     model = solver.build(case.hoist, kin, settings, initial, prescribed, estimate)
     update, close = progress_bar(model.n_work, progress, f"hoistsim {solver.name}{what}")
     try:

@@ -86,30 +86,42 @@ def check_case(case) -> None:
                 f"< {l_max:g} m")
 
 
-def check_load_sizes(hoist, kin, loads) -> None:
+#: the key that sets a load's size, by kind (for the refusal of one beyond any shaft)
+SIZE_KEY = {"pulse": "peak", "air": "coefficient", "table": "file"}
+
+
+def check_load_sizes(hoist, st, loads) -> None:
     """Raise if a load would sway the conveyance by more than the shaft: its quasi-static
     sway (force over the guide and rope stiffness, :func:`quasi_static_sway`) beyond ``L``
     is not a small sway, and the linear model does not hold (a 1e15 N pulse gave
-    3.5e11 m with exit 0)."""
-    from ..model.motion import MotionState
-    from ..model.sway import quasi_static_sway, static_sway
+    3.5e11 m with exit 0).  ``st`` is the motion on the run's grid, ``loads`` the prepared
+    loads in the case file's order (``loads[k]``)."""
+    from ..model.sway import quasi_static_sway
 
-    if not loads or static_sway(hoist, kin) <= hoist.L:
-        return
-    st = MotionState(kin.time, kin.l, kin.v, kin.a, kin.jerk)
+    zero = 0.0 * st.time
+    total = {}
     for k, load in enumerate(loads):
-        x = quasi_static_sway(hoist, kin.l, kin.a, load.force(st) + 0.0 * kin.time,
-                              load.rope_load(st) + 0.0 * kin.time)
+        F, f = load.force(st) + zero, load.rope_load(st) + zero
+        x = quasi_static_sway(hoist, st.length, st.acceleration, F, f)
         if x > hoist.L:
+            name = SIZE_KEY.get(load.kind)
+            key = f"loads[{k}].{name}" if name else f"loads[{k}]"
+            value = getattr(load, name, None) if name and name != "file" else None
+            shown = f" = {value:g}" if isinstance(value, int | float) else ""
             raise ParameterError(
-                f"`loads` ({load.kind} #{k + 1} on axis {load.axis}) would sway the "
+                f"`{key}`{shown} ({load.kind} load on axis {load.axis}) would sway the "
                 f"conveyance by about {x:.3g} m (its force over the guide and rope "
                 f"stiffness), more than the shaft (L = {hoist.L:g} m): not a small sway; "
                 "check its size and units (N, N/m)")
-    raise ParameterError(
-        f"the `loads` together would sway the conveyance by about {static_sway(hoist, kin):.3g}"
-        f" m, more than the shaft (L = {hoist.L:g} m): not a small sway; check their sizes "
-        "and units (N, N/m)")
+        F0, f0 = total.get(load.axis, (zero, zero))
+        total[load.axis] = (F0 + F, f0 + f)
+    for axis, (F, f) in total.items():
+        x = quasi_static_sway(hoist, st.length, st.acceleration, F, f)
+        if x > hoist.L:
+            raise ParameterError(
+                f"the `loads` on axis {axis} together would sway the conveyance by about "
+                f"{x:.3g} m, more than the shaft (L = {hoist.L:g} m): not a small sway; "
+                "check their sizes and units (N, N/m)")
 
 
 def check_finite(result) -> None:
