@@ -233,3 +233,11 @@ def test_a_single_element_says_its_discretisation_is_not_estimated():
     r = hs.simulate(_mid_shaft(modes=2, method="direct", elements=1), progress=False)
     assert not r.accuracy.reliable
     assert any("raise `solver.elements` (now 1) to 2 or more" in w for w in r.warnings)
+
+
+def test_advice_at_the_floor_of_rtol_does_not_ask_for_a_lower_rtol():
+    """At rtol = 1e-10, the smallest allowed, a warning cannot advise a lower rtol (which
+    would be refused): it says this is the floor."""
+    r = hs.simulate(_mid_shaft(modes=6, rtol=1e-10), method="modal", progress=False)
+    assert r.warnings and not any("lower `solver.rtol`" in w for w in r.warnings)
+    assert any("near the floor of round-off" in w for w in r.warnings)

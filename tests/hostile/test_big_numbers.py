@@ -89,3 +89,12 @@ def test_a_table_too_long_to_smooth_by_cross_validation_is_refused_up_front(cli_
     write_case(tmp_path / "case.toml", case_with({"motion": {
         "profile": "table", "file": "m.csv", "smoothing": 0.0}}))
     clean(invoke(cli_main, ["profile", "case.toml", "--out", "p.csv"], tmp_path), (0,))
+
+
+@pytest.mark.parametrize("kw", [dict(method="direct", elements=1e300), dict(modes=1e300),
+                                dict(method="direct", order=1e20)])
+def test_a_huge_whole_number_given_as_a_float_from_python(kw):
+    import hoistsim as hs
+
+    with pytest.raises(hs.ParameterError, match=r"is beyond any model"):
+        hs.SolverSettings(**kw)

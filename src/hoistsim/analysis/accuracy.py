@@ -34,6 +34,7 @@ import numpy as np
 from ..errors import SolverError
 from ..model.sway import sway_amplitude
 from ..solvers.base import Trajectory
+from ..solvers.settings import MIN_RTOL
 from ..solvers.stepping import zero_level
 from .energy import energy_history
 
@@ -187,7 +188,9 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
           f"value, {ymax:.3g} m)")
     step = (f"reduce `solver.dt` (now {settings.dt:g} s) or use integrator = \"auto\""
             if settings.integrator == "newmark" else
-            f"lower `solver.rtol` (now {rtol:g})")
+            f"lower `solver.rtol` (now {rtol:g})" if rtol >= 10.0 * MIN_RTOL else
+            f"`solver.rtol` = {rtol:g} is near the floor of round-off (it may not go below "
+            f"{MIN_RTOL:g}), so this is the accuracy the run can reach: raise `solver.rtol`")
     what = []
     if time_error is not None and time_error > rtol:
         what.append(f"the estimated time-integration error of the conveyance's sway is "

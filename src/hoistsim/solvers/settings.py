@@ -246,6 +246,9 @@ def _choice(name: str, value, options: dict[str, str]) -> None:
 
 def _whole(name: str, value, lowest: int, why: str = "") -> None:
     val.not_huge(f"solver.{name}", value)
+    if isinstance(value, float) and math.isfinite(value) and abs(value) > val.LARGEST_WHOLE:
+        raise ParameterError(f"`solver.{name}` = {value:g} is beyond any model (at most "
+                             f"{val.LARGEST_WHOLE:.0e}); use a whole number of a model's size")
     if isinstance(value, bool) or not isinstance(value, int | float) or (
             isinstance(value, float) and not (math.isfinite(value) and value.is_integer())):
         raise ParameterError(f"`solver.{name}` = {value!r} must be a whole number >= {lowest}")
