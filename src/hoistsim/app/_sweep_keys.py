@@ -19,17 +19,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .._schema import BOOLEAN, INTEGER_OR_AUTO, NUMBERS, TABLE
+from .._schema import BOOLEAN, INTEGER_OR_AUTO, NUMBERS
 from ..errors import ParameterError
-from .casefile import _ARRAYS, SCHEMA
+from .casefile import _ARRAYS, SCHEMA, file_keys
 
 #: values one ``--vary`` may list (the product is checked by app.budget.check_sweep)
 MAX_VALUES = 1_000_000
 #: ``table.name`` or, in an array of tables, ``table[index].name``
 _KEY = re.compile(r"(?P<table>[A-Za-z_]\w*)(?:\[(?P<index>\d{1,6})\])?\.(?P<name>\w+)")
-#: (table, name) of the keys whose text value names a file the case reads
-_FILE_KEYS = frozenset((t, n) for t, keys in SCHEMA.items() for n, spec in keys.items()
-                       if n == "file" or spec.kind == TABLE)
 
 
 
@@ -196,7 +193,7 @@ def _input_files(data: dict, base, cache: dict) -> dict[str, str]:
             if not isinstance(item, dict):
                 continue
             for name, value in item.items():
-                if (table, name) in _FILE_KEYS and isinstance(value, str):
+                if (table, name) in file_keys() and isinstance(value, str):
                     where = f"{table}[{k}].{name}" if isinstance(body, list) else \
                         f"{table}.{name}"
                     out[where] = _digest(((Path(base) if base else Path(".")) / value), cache)

@@ -17,6 +17,7 @@ given from Python.
 
 from __future__ import annotations
 
+import functools
 import math
 import tomllib
 from pathlib import Path
@@ -249,6 +250,19 @@ def _check_number(name: str, value, u: str) -> None:
     _not_huge(name, value, u)
     if not math.isfinite(value):
         raise CaseFileError(f"`{name}` = {value!r} must be a finite number{u}")
+
+
+@functools.lru_cache(maxsize=1)
+def file_keys() -> frozenset[tuple[str, str]]:
+    """``(table, key)`` of every key whose text value is the path of a file the case reads:
+    a number-or-table key, or a text key without fixed choices named ``file`` (or
+    ``*_file``) or described as a CSV."""
+    from .._schema import STRING, TABLE
+
+    return frozenset(
+        (table, name) for table, keys in SCHEMA.items() for name, spec in keys.items()
+        if spec.kind == TABLE or (spec.kind == STRING and not spec.choices and (
+            name == "file" or name.endswith("_file") or "csv" in (spec.help or "").lower())))
 
 
 def schema_markdown() -> str:

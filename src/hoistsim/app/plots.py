@@ -200,7 +200,8 @@ def fig8_stability(stability_result, path=None, *, ax=None):
                     fontsize=9)
         a.grid(alpha=0.3)
         lim = np.nanpercentile(np.abs(h.energy_rate), 99.5)
-        a.set_ylim(-1.3 * lim, 1.3 * lim)
+        if lim > 0.0:  # a stationary hoist: dE/dt = 0, matplotlib's own limits
+            a.set_ylim(-1.3 * lim, 1.3 * lim)
     ax[0].legend(loc="upper left", fontsize=7, ncol=2)
     ax[-1].set_xlabel("time t [s]")
     return _save(fig, path)

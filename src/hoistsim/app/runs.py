@@ -18,34 +18,20 @@ def limit() -> float:
 
 def case_inputs(case) -> list[Path]:
     """The case file and every file it names (an output must never replace one): the
-    value of each key that takes a CSV table (``motion.file``, ``excitation.file``,
-    ``loads.file``, ``shaft.clearance_x``/``_y``, ...), found from the case-file schema."""
-    from .casefile import SCHEMA
+    value of each key that takes a CSV table (:func:`~.casefile.file_keys`:
+    ``motion.file``, ``excitation.file``, ``loads.file``, ``shaft.clearance_x``/``_y``)."""
+    from .casefile import file_keys
 
+    keys = file_keys()
     paths = [case.path] if case.path else []
     base = case.path.parent if case.path else Path(".")
-    for table, keys in SCHEMA.items():
-        body = case.source.get(table)
+    for table, body in case.source.items():
         for item in body if isinstance(body, list) else [body]:
             if not isinstance(item, dict):
                 continue
-            for name, value in item.items():
-                spec = keys.get(name)
-                if isinstance(value, str) and value and spec is not None and _names_a_file(
-                        name, spec):
-                    paths.append(base / value)
+            paths += [base / value for name, value in item.items()
+                      if (table, name) in keys and isinstance(value, str) and value]
     return paths
-
-
-def _names_a_file(name: str, spec) -> bool:
-    """A key whose string value is the path of a file: a number-or-table key, or a string
-    key without fixed choices that is a ``file`` or is described as a CSV."""
-    from .._schema import STRING, TABLE
-
-    if spec.kind == TABLE:
-        return True
-    return spec.kind == STRING and not spec.choices and (
-        name == "file" or name.endswith("_file") or "csv" in (spec.help or "").lower())
 
 
 def load(path, plan):
