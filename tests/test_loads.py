@@ -356,3 +356,12 @@ def test_the_refusal_names_the_load_by_its_place_in_the_case_file():
              dict(kind="pulse", peak=1e15, duration=0.6, depth=105.0, axis="x")]
     with pytest.raises(ParameterError, match=r"^`loads\[2\]\.peak` = 1e\+15 \(pulse load"):
         hs.simulate(_loaded(*loads), progress=False)
+
+
+def test_a_force_table_after_the_run_is_refused():
+    from hoistsim.model.loads import TableLoad
+
+    late = TableLoad(t=np.linspace(50.0, 60.0, 5), F=np.full(5, 100.0))
+    with pytest.raises(ParameterError, match=r"`loads\[0\]\.file`: the force table starts at "
+                                             r"t = 50 s, when the run has ended"):
+        hs.simulate(_loaded().replace(loads=(late,)), progress=False)

@@ -94,13 +94,19 @@ def check_load_sizes(hoist, st, loads) -> None:
     """Raise if a load would sway the conveyance by more than the shaft: its quasi-static
     sway (force over the guide and rope stiffness, :func:`quasi_static_sway`) beyond ``L``
     is not a small sway, and the linear model does not hold (a 1e15 N pulse gave
-    3.5e11 m with exit 0).  ``st`` is the motion on the run's grid, ``loads`` the prepared
-    loads in the case file's order (``loads[k]``)."""
+    3.5e11 m with exit 0), or a force table that starts after the run (it would never
+    act).  ``st`` is the motion on the run's grid, ``loads`` the prepared loads in the case
+    file's order (``loads[k]``)."""
     from ..model.sway import quasi_static_sway
 
     zero = 0.0 * st.time
     total = {}
     for k, load in enumerate(loads):
+        if load.kind == "table" and load.t[0] >= st.time[-1]:
+            raise ParameterError(
+                f"`loads[{k}].file`: the force table starts at t = {load.t[0]:g} s, when the "
+                f"run has ended (t = {st.time[-1]:g} s), so it would never act; shift its "
+                "times or extend the run (`solver.t_end`)")
         F, f = load.force(st) + zero, load.rope_load(st) + zero
         x = quasi_static_sway(hoist, st.length, st.acceleration, F, f)
         if x > hoist.L:
