@@ -312,7 +312,7 @@ def test_a_load_beyond_any_shaft_is_refused(load, match):
     dict(profile="trapezoidal", l_start=100.0, l_end=110.0, v_max=2.0, a_max=0.75),
     dict(profile="stationary", l_start=300.0, duration=5.0)], ids=["travel", "stationary"])
 def test_a_pulse_at_a_depth_never_passed_is_refused(motion):
-    with pytest.raises(ParameterError, match=r"`loads.depth` = 300 m is never passed"):
+    with pytest.raises(ParameterError, match=r"`loads\[0\]\.depth` = 300 m is never passed"):
         hs.simulate(_loaded(dict(kind="pulse", peak=1e3, duration=0.5, depth=300.0,
                                  axis="x"), motion=motion), progress=False)
 

@@ -23,14 +23,13 @@ from .. import _validate as val
 from .._schema import NUMBER, REQUIRED, STRING, KeySpec, kind_builder
 from .._tables import read_two_columns
 from ..errors import ParameterError
+from .passages import PASSING_BAND, passages  # noqa: F401 - passages is this module's too
 
 __all__ = [
     "Load", "Coriolis", "AirLoad", "Pulse", "TableLoad", "Ramp", "OMEGA_EARTH", "AXES", "LOADS",
     "LOAD_KEYS", "build_loads", "prepare_loads", "axis_loads",
 ]
 
-#: [m] how far the conveyance must go past a pulse's depth to have passed it
-PASSING_BAND = 0.01
 #: the Earth's rate of rotation [rad/s]
 OMEGA_EARTH = 7.2921e-5
 #: the horizontal axes: "x" the plane of the head sheave (the excitation's), "y" normal to it
@@ -227,33 +226,6 @@ class Pulse(Load):
         return tuple(sorted({t + s * d / 2 for t in self.times for s in (-1.0, 1.0)}))
 
 
-def passages(motion, depth: float, duration: float) -> tuple[float, ...]:
-    """The times [s] at which the conveyance passes ``depth``: ``l − depth`` goes from one
-    side of a band of :data:`PASSING_BAND` to the other, on a fine grid (step
-    ``min(duration/20, 0.01 s)``), refined by bisection to round-off.  A rest at the depth
-    longer than the pulse (a spline through flat rows rings about it by 1e-14 to 1e-3 m)
-    is one passage, at the middle of the rest.  A motion that only reaches ``depth``
-    without passing it (an end of the travel, a stop) does not count."""
-    from scipy.optimize import brentq
-
-    T = float(motion.duration)
-    n = int(min(max(np.ceil(T / min(duration / 20.0, 0.01)), 2), 2_000_000))
-    t = np.linspace(0.0, T, n + 1)
-    gap = np.asarray(motion(t).length, dtype=float) - depth
-    side = np.where(gap > PASSING_BAND, 1, np.where(gap < -PASSING_BAND, -1, 0))
-    out = []
-    beyond = np.flatnonzero(side)
-    for i, j in zip(beyond[:-1], beyond[1:], strict=True):
-        if side[i] == side[j]:
-            continue
-        if j > i + 1 and t[j - 1] - t[i + 1] > duration:  # rests at the depth
-            out.append(float(0.5 * (t[i + 1] + t[j - 1])))
-        else:
-            out.append(brentq(lambda x: float(motion(np.array([x])).length[0]) - depth,
-                              t[i], t[j], xtol=1e-13, rtol=4 * np.finfo(float).eps))
-    return tuple(out)
-
-
 @dataclass(frozen=True, kw_only=True)
 class TableLoad(Load):
     """A tabulated force history on the conveyance, ``t [s], F [N]``, linearly interpolated;
@@ -389,8 +361,16 @@ def build_loads(tables, base=None) -> tuple[Load, ...]:
 
 
 def prepare_loads(loads, hoist, motion) -> tuple[Load, ...]:
-    """Every load bound to the hoist and the motion (:meth:`Load.prepare`)."""
-    return tuple(load.prepare(hoist, motion) for load in loads)
+    """Every load bound to the hoist and the motion (:meth:`Load.prepare`); a refusal names
+    the load by its place in the case file (``loads[k].depth``)."""
+    return tuple(_prepared(k, load, hoist, motion) for k, load in enumerate(loads))
+
+
+def _prepared(k: int, load: Load, hoist, motion) -> Load:
+    try:
+        return load.prepare(hoist, motion)
+    except ParameterError as err:
+        raise ParameterError(str(err).replace("`loads.", f"`loads[{k}].")) from None
 
 
 def axis_loads(loads, axis: str) -> tuple[Load, ...]:
