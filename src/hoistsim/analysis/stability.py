@@ -158,10 +158,10 @@ def _moves(motion) -> bool:
 
 
 def _direction(motion, reverse: bool) -> str:
-    st = motion(np.array([0.0, motion.duration]))
-    l0, l1 = st.length
-    if l1 != l0:
-        return "lowering" if l1 > l0 else "hoisting"
+    """By the net change of the length (beyond round-off of the travel)."""
+    ls = motion(np.linspace(0.0, float(motion.duration), 2001)).length
+    if abs(ls[-1] - ls[0]) > 1e-9 * max(1.0, float(np.ptp(ls))):
+        return "lowering" if ls[-1] > ls[0] else "hoisting"
     if not _moves(motion):
         return "stationary"
     return "reversed" if reverse else "forward"
