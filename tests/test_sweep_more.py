@@ -18,6 +18,8 @@ from hoistsim import ParameterError
 from hoistsim.app.cli import main
 from hoistsim.app.sweep import _apply, parse_vary, run_case, sweep
 
+from .hostile._support import group_reaped
+
 TINY = {
     "system": dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4),
     "motion": dict(profile="trapezoidal", l_start=5.0, l_end=25.0, v_max=6.0, a_max=0.75),
@@ -133,26 +135,18 @@ def test_parse_vary_refuses_what_is_not_one_value():
     assert parse_vary("loads[1].kind=pulse")[1] == ["pulse"]
 
 
-def test_cli_refuses_loads_key_without_index(tmp_path):
+@pytest.mark.parametrize("key, named", [("loads.peak", "loads[0].peak"),
+                                         ("loads[1].peak", "loads[0]")],
+                         ids=["without index", "an index the case does not have"])
+def test_cli_refuses_a_loads_key_it_cannot_apply(tmp_path, key, named):
     data = copy.deepcopy(TINY)
     data["loads"] = [dict(PULSE)]
     case = _write(tmp_path, data)
-    r = CliRunner().invoke(main, ["sweep", str(case), "--vary", "loads.peak=1000,2000",
+    r = CliRunner().invoke(main, ["sweep", str(case), "--vary", f"{key}=1000,2000",
                                   "--out", str(tmp_path / "o" / "s.nc"), "--workers", "1"])
     assert r.exit_code == 2, r.output
-    assert "'loads.peak'" in r.stderr and "loads[0].peak" in r.stderr
+    assert f"'{key}'" in r.stderr and named in r.stderr
     assert "internal error" not in r.stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["case.toml"]
-
-
-def test_cli_refuses_an_index_the_case_does_not_have(tmp_path):
-    data = copy.deepcopy(TINY)
-    data["loads"] = [dict(PULSE)]
-    case = _write(tmp_path, data)
-    r = CliRunner().invoke(main, ["sweep", str(case), "--vary", "loads[1].peak=1000,2000",
-                                  "--out", str(tmp_path / "o" / "s.nc"), "--workers", "1"])
-    assert r.exit_code == 2, r.output
-    assert "'loads[1].peak'" in r.stderr and "loads[0]" in r.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["case.toml"]
 
 
@@ -261,7 +255,7 @@ def test_ctrl_c_prints_no_worker_traceback(tmp_path):
          "system.m1=500,600,700", "--out", "s.nc", "--workers", "1", "--no-progress"],
         cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         start_new_session=True)
-    try:
+    with group_reaped(proc):
         t0 = time.monotonic()
         while proc.poll() is None and not _workers_of(proc.pid) and time.monotonic() - t0 < 30:
             time.sleep(0.05)
@@ -269,11 +263,6 @@ def test_ctrl_c_prints_no_worker_traceback(tmp_path):
         assert proc.poll() is None, proc.communicate()
         os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole group
         _, err = proc.communicate(timeout=60)
-    finally:
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
     assert proc.returncode == 130, err
     assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
     lines = [ln for ln in err.splitlines() if ln.strip()]

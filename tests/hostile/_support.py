@@ -6,6 +6,7 @@ conftest.py (``cli_main`` is passed in by the tests).
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import hashlib
 import math
@@ -13,6 +14,7 @@ import multiprocessing as mp
 import os
 import re
 import resource
+import signal
 import time
 import traceback
 from dataclasses import dataclass
@@ -31,6 +33,25 @@ TINY = {
     "solver": {"modes": 2, "dt": 0.1},
     "output": {"above_mass": [2.0]},
 }
+
+# the commands the hostile tests run on ``case.toml`` in their working folder
+PROFILE = ["profile", "case.toml", "--out", "p.csv"]
+SIMULATE = ["simulate", "case.toml", "--out", "r.nc"]
+STABILITY = ["stability", "case.toml", "--out", "s.csv"]
+FREQ_L = ["frequencies", "case.toml", "--lengths", "5:390:50", "--modes", "2", "--out", "f.csv"]
+FREQ_T = ["frequencies", "case.toml", "--modes", "2", "--out", "f.csv"]
+SWEEP = ["sweep", "case.toml", "--workers", "1", "--no-progress"]
+
+@contextlib.contextmanager
+def group_reaped(proc):
+    """``proc`` (started with ``start_new_session=True``) with its whole process group
+    killed on the way out, whatever the test did to it (no stray workers)."""
+    try:
+        yield proc
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+
 
 # a run of a few seconds, for the signal tests
 SLOW = copy.deepcopy(TINY)

@@ -9,10 +9,9 @@ from __future__ import annotations
 
 import pytest
 
-from ._support import TINY, case_with, clean, invoke, snapshot, user_error, write_case
+from ._support import SIMULATE, TINY, case_with, clean, invoke, snapshot, user_error, write_case
 
 HUGE = 10**400
-SIMULATE = ["simulate", "case.toml", "--out", "r.nc"]
 
 
 @pytest.mark.parametrize("key", ["system.m1", "system.L", "motion.v_max", "solver.modes",

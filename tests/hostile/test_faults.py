@@ -17,11 +17,18 @@ from pathlib import Path
 import pytest
 
 from ._support import (
+    FREQ_L,
+    FREQ_T,
+    PROFILE,
+    SIMULATE,
     SLOW,
+    STABILITY,
+    SWEEP,
     TINY,
     case_with,
     clean,
     diff,
+    group_reaped,
     invoke,
     no_traceback,
     snapshot,
@@ -29,14 +36,6 @@ from ._support import (
     user_error,
     write_case,
 )
-
-PROFILE = ["profile", "case.toml", "--out", "p.csv"]
-SIMULATE = ["simulate", "case.toml", "--out", "r.nc"]
-STABILITY = ["stability", "case.toml", "--out", "s.csv"]
-FREQ_L = ["frequencies", "case.toml", "--lengths", "5:390:50", "--modes", "2", "--out", "f.csv"]
-FREQ_T = ["frequencies", "case.toml", "--modes", "2", "--out", "f.csv"]
-SWEEP = ["sweep", "case.toml", "--workers", "1", "--no-progress"]
-
 
 # ----------------------------------------------------------------------------
 # 3. size budgets: refused up front (< 2 s, < 300 MB), exit 2, naming key and estimate
@@ -562,16 +561,11 @@ def test_signal_leaves_all_or_nothing(hoistsim_cmd, tmp_path, cmd, sig, trigger)
     proc = subprocess.Popen(hoistsim_cmd + args, cwd=tmp_path, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
     t0 = time.monotonic()
-    try:
+    with group_reaped(proc):
         _wait_for(tmp_path, trigger, t0, proc)
         if proc.poll() is None:
             proc.send_signal(sig)
         _, err = proc.communicate(timeout=60)
-    finally:
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
     time.sleep(0.2)
     present = [o for o in outputs if (tmp_path / o).exists()]
     assert present in ([], outputs), \

@@ -13,6 +13,9 @@ import pytest
 
 from ._support import (
     DELETE,
+    PROFILE,
+    SIMULATE,
+    STABILITY,
     TINY,
     case_with,
     clean,
@@ -24,11 +27,7 @@ from ._support import (
     user_error,
     write_case,
 )
-
-PROFILE = ["profile", "case.toml", "--out", "p.csv"]
-SIMULATE = ["simulate", "case.toml", "--out", "r.nc"]
-STABILITY = ["stability", "case.toml", "--out", "s.csv"]
-FREQ = ["frequencies", "case.toml", "--lengths", "5:390:50", "--modes", "2", "--out", "f.csv"]
+from ._support import FREQ_L as FREQ
 
 
 def _run(cli_main, tmp_path, data, args, **kw):

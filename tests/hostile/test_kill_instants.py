@@ -14,7 +14,7 @@ import time
 
 import pytest
 
-from ._support import SLOW, TINY, temporaries, write_case
+from ._support import SLOW, TINY, group_reaped, temporaries, write_case
 from .test_faults import MEDIUM, SIGNAL_CASE_OF, SIGNAL_RUNS
 
 N = int(os.environ.get("HOISTSIM_KILL_INSTANTS", "2"))
@@ -36,16 +36,11 @@ def test_random_instant(hoistsim_cmd, tmp_path, cmd, sig, delay):
     args, outputs = RUNS[cmd]
     proc = subprocess.Popen(hoistsim_cmd + args, cwd=tmp_path, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
-    try:
+    with group_reaped(proc):
         time.sleep(delay)
         if proc.poll() is None:
             proc.send_signal(sig)
         _, err = proc.communicate(timeout=90)
-    finally:
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
     present = [o for o in outputs if (tmp_path / o).exists()]
     assert present in ([], outputs), f"partial output: {present} (exit {proc.returncode})"
     assert not temporaries(tmp_path / "o"), temporaries(tmp_path / "o")

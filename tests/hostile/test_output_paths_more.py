@@ -13,6 +13,10 @@ from pathlib import Path
 import pytest
 
 from ._support import (
+    FREQ_T,
+    PROFILE,
+    SIMULATE,
+    STABILITY,
     TINY,
     case_with,
     clean,
@@ -24,11 +28,7 @@ from ._support import (
     write_case,
 )
 
-PROFILE = ["profile", "case.toml", "--out", "p.csv"]
-SIMULATE = ["simulate", "case.toml", "--out", "r.nc"]
-STABILITY = ["stability", "case.toml", "--out", "s.csv"]
 FREQ_L = ["frequencies", "case.toml", "--lengths", "5:20:5", "--modes", "2", "--out", "f.csv"]
-FREQ_T = ["frequencies", "case.toml", "--modes", "2", "--out", "f.csv"]
 SWEEP = ["sweep", "case.toml", "--workers", "1", "--no-progress", "--vary",
          "system.T0=1e4,2e4"]
 SHAFT = case_with({"shaft": {"clearance_x": 1.0}})

@@ -16,6 +16,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..model.excitation import NoExcitation
 from ..model.initial import InitialState
+from ..model.motion import AT_REST
 from .accuracy import ENERGY_FACTOR, judged
 from .case import Case
 from .energy import EnergyHistory
@@ -151,20 +152,17 @@ class StabilityResult:
         return ds
 
 
-def _moves(motion) -> bool:
-    """Whether the length changes at all during ``motion`` (sampled finely)."""
-    st = motion(np.linspace(0.0, float(motion.duration), 2001))
-    return bool(np.ptp(st.length) > 0.0)
+def _sampled(motion):
+    """``motion`` on 2001 times over its duration (a :class:`MotionState`)."""
+    return motion(np.linspace(0.0, float(motion.duration), 2001))
 
 
 def _direction(motion, reverse: bool) -> str:
     """By the net change of the length (beyond round-off of the travel)."""
-    ls = motion(np.linspace(0.0, float(motion.duration), 2001)).length
+    ls = _sampled(motion).length
     if abs(ls[-1] - ls[0]) > 1e-9 * max(1.0, float(np.ptp(ls))):
         return "lowering" if ls[-1] > ls[0] else "hoisting"
-    if not _moves(motion):
-        return "stationary"
-    return "reversed" if reverse else "forward"
+    return "reversed" if reverse else "forward" if np.ptp(ls) > 0.0 else "stationary"
 
 
 def _judge(r, E, k: np.ndarray) -> tuple[str, np.ndarray]:
@@ -176,7 +174,7 @@ def _judge(r, E, k: np.ndarray) -> tuple[str, np.ndarray]:
     and E changes by less than that tolerance; else by the sign of dE/dt (stable, unstable,
     mixed)."""
     v = np.abs(r.kin.v)
-    sel = k & (v > 1e-9 * v.max()) if v.max() > 0.0 else np.zeros_like(k)
+    sel = k & (v > AT_REST * v.max()) if v.max() > 0.0 else np.zeros_like(k)
     if not sel.any():
         return "neutral", k
     t, rate, energy = r.time[sel], E.energy_rate[sel], E.energy[sel]
@@ -204,10 +202,9 @@ def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
     **solver
         Passed to :func:`hoistsim.simulate` (``modes``, ``dt``, ...).
     """
-    ends = case.motion(np.array([0.0, float(case.motion.duration)])).velocity
-    v_max = float(np.max(np.abs(case.motion(
-        np.linspace(0.0, float(case.motion.duration), 2001)).velocity)))
-    if np.any(np.abs(ends) > 1e-9 * v_max):  # round-off of a profile's end: at rest
+    st = _sampled(case.motion)
+    ends, v_max = st.velocity[[0, -1]], float(np.max(np.abs(st.velocity)))
+    if np.any(np.abs(ends) > AT_REST * v_max):
         key = "motion.file" if getattr(case.motion, "kind", "") == "table" else "motion"
         raise ParameterError(
             f"`{key}`: stability starts the free vibration y = A sin(πx/l) from rest in both "
@@ -217,7 +214,7 @@ def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
             "v = 0 at its ends)")
     out = []
     motions = [(case.motion, False)]
-    if _moves(case.motion):  # a stationary hoist's reverse is itself: one run
+    if np.ptp(st.length) > 0.0:  # a stationary hoist's reverse is itself: one run
         motions.append((case.motion.reversed(), True))
     for motion, reverse in motions:
         # free vibration: no excitation and no lateral loads (their work is not the hoist's)

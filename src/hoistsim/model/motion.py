@@ -30,6 +30,10 @@ __all__ = [
     "time_grid",
 ]
 
+#: a speed within this fraction of the motion's largest is rest (a profile's or a table
+#: spline's round-off at its ends: 4e-16 m/s at 2 m/s, 5e-13 m/s for a table's flat rows)
+AT_REST = 1e-9
+
 
 @dataclass(frozen=True)
 class MotionState:

@@ -13,6 +13,7 @@ from ...model.initial import InitialState
 from ...model.jet import Jet
 from ...model.kinematics import Kinematics
 from ...model.modes import gauss_legendre
+from ...model.motion import AT_REST
 from ...model.sway import sway_amplitude
 from ..base import EnergyTerms, Trajectory
 from ..integrators.newmark import newmark, richardson_error
@@ -213,8 +214,7 @@ class ModalModel:
         if self.initial.at_rest:
             return np.zeros(n), np.zeros(n)
         k0 = self.kin[slice(0, 1)]
-        # at rest: v(0) = 0 up to a profile's round-off (stability's test, the same)
-        if abs(float(k0.v[0])) > 1e-9 * float(np.max(np.abs(self.kin.v))):
+        if abs(float(k0.v[0])) > AT_REST * float(np.max(np.abs(self.kin.v))):
             raise ParameterError(
                 "`initial.kind` = \"sine\" needs the motion to start from rest (v(0) = 0); "
                 f"this motion starts at v = {float(k0.v[0]):g} m/s"
