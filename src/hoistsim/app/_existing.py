@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import json
 import os
-import re
 import stat
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -131,7 +130,7 @@ def _is_ours(p: Path, t: _Target, command: str) -> bool:
             if data is None or t.header is None:
                 return False
             first = data.split(b"\n", 1)[0].decode("utf-8").rstrip("\r")
-            return _header_is_ours(first, t.header, command, t.option)
+            return _header_is_ours(first, t.header)
         if t.kind == "nc":
             if _head(p, 8) is None:  # not a regular file: netCDF would block on it
                 return False
@@ -147,56 +146,11 @@ def _is_ours(p: Path, t: _Target, command: str) -> bool:
     return False
 
 
-_OMEGA = re.compile(r"omega_(\d+)")
-_NUMBER = r"(?:\d+(?:\.\d*)?|\.\d+)(?:e[-+]?\d+)?"
-
-
-def _omegas(stem: str, n: int) -> list[str]:
-    return [f"{stem}_{i}" for i in range(1, n + 1)]
-
-
-def _header_is_ours(line: str, header: str | re.Pattern, command: str, option: str) -> bool:
-    """Whether ``line`` is exactly a header line that ``command`` writes at ``option``.
-
-    ``header`` is what the command declares: a pattern of the whole line, or the line
-    itself, or -- for the outputs whose columns depend on the options -- their leading
-    columns, which extend as each command writes them (and nothing else):
-
-    * frequencies --out: ``length`` or ``time,length``, then ``omega_1..omega_n`` (the
-      number of modes), and along the motion with --derivatives ``omega_dot_1..n``,
-      ``omega_ddot_1..n``;
-    * frequencies --crossings: ``mode,frequency,time,length,rising``;
-    * simulate --csv: then one ``displacement_above_mass_<d>`` per point above the mass;
-    * stability --out: the table's first columns, then the columns appended since
-      (a table of an earlier version, with fewer columns, is ours too).
-    """
-    if isinstance(header, re.Pattern):
-        return header.fullmatch(line) is not None
-    cols, lead = line.split(","), header.split(",")
-    if command == "frequencies" and option == "--out":
-        lead = [c for c in lead if not _OMEGA.fullmatch(c)]
-        rest = cols[len(lead):]
-        if cols[:len(lead)] != lead or not rest:
-            return False
-        if rest == _omegas("omega", len(rest)):
-            return True
-        n = len(rest) // 3
-        return lead[:1] == ["time"] and 3 * n == len(rest) and \
-            rest == _omegas("omega", n) + _omegas("omega_dot", n) + _omegas("omega_ddot", n)
-    if command == "frequencies" and option == "--crossings" and \
-            header == "mode,frequency,time":
-        return line == "mode,frequency,time,length,rising"
-    if cols[:len(lead)] != lead:
-        return False
-    rest = cols[len(lead):]
-    if command == "simulate" and option == "--csv":
-        return all(re.fullmatch(f"displacement_above_mass_{_NUMBER}", c) for c in rest)
-    if command == "stability" and option == "--out":
-        from ..analysis.stability import StabilityResult
-
-        every = list(StabilityResult.COLUMNS)
-        return cols == every[:len(cols)] and len(cols) >= len(lead)
-    return not rest
+def _header_is_ours(line: str, header) -> bool:
+    """Whether ``line`` is a header line the command writes: ``header`` is that line, or
+    for an output whose columns depend on the options a predicate of the line, declared by
+    the command beside the code that writes it."""
+    return header(line) if callable(header) else line == header
 
 
 def _read_marker(folder: Path) -> dict | None:

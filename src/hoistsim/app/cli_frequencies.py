@@ -43,6 +43,26 @@ def _parse_lengths(text: str, L: float):
 
 
 # ----------------------------------------------------------------------------
+CROSSINGS_HEADER = ("mode", "frequency", "time", "length", "rising")
+
+
+def _frequency_header(lead: list[str]):
+    """Whether a header line is one ``frequencies --out`` writes, for any number of modes:
+    ``lead``, then ``omega_1..omega_n`` (along the motion with --derivatives, then
+    ``omega_dot_1..n`` and ``omega_ddot_1..n``)."""
+    def omegas(stem: str, n: int) -> list[str]:
+        return [f"{stem}_{i}" for i in range(1, n + 1)]
+
+    def ours(line: str) -> bool:
+        cols = line.split(",")
+        rest, n = cols[len(lead):], (len(cols) - len(lead)) // 3
+        return cols[:len(lead)] == lead and bool(rest) and (
+            rest == omegas("omega", len(rest)) or lead[0] == "time" and 3 * n == len(rest)
+            and rest == omegas("omega", n) + omegas("omega_dot", n) + omegas("omega_ddot", n))
+
+    return ours
+
+
 @main.command()
 @click.argument("case", type=click.Path(dir_okay=False))
 @click.option("--lengths", metavar="START:STOP:STEP",
@@ -90,9 +110,10 @@ def frequencies(case, lengths, modes, method, accel, rail, rail_stiffness, const
 
     _refuse_unused(lengths, method, accel, rail, rail_stiffness)
     with Outputs("frequencies") as plan:
-        plan.file("--out", out, "csv", header="length,omega_1" if lengths else "time,length")
+        plan.file("--out", out, "csv", header=_frequency_header(
+            ["length"] if lengths else ["time", "length"]))
         if crossings_out is not None:
-            plan.file("--crossings", crossings_out, "csv", header="mode,frequency,time")
+            plan.file("--crossings", crossings_out, "csv", header=",".join(CROSSINGS_HEADER))
         if plot is not None:
             plan.file("--plot", plot, "plot")
         c = load(case, plan)
@@ -224,7 +245,7 @@ def _along_motion(c, used, modes, method, Omega, kw, frozen_acceleration, deriva
                                plan["--plot"], excitation=Omega)
     if crossings_out:
         cr = hist.crossings
-        write_csv(plan["--crossings"], ["mode", "frequency", "time", "length", "rising"],
+        write_csv(plan["--crossings"], list(CROSSINGS_HEADER),
                   [[x.mode for x in cr], [x.frequency for x in cr], [x.time for x in cr],
                    [x.length for x in cr], [float(x.rising) for x in cr]])
     write_csv(plan["--out"], header, cols)

@@ -92,7 +92,7 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
     with Outputs("simulate") as plan:
         plan.file("--out", out, "nc")
         if csv:
-            plan.file("--csv", Path(out).with_suffix(".csv"), "csv", header=CSV_HEADER)
+            plan.file("--csv", Path(out).with_suffix(".csv"), "csv", header=_simulate_header)
         if plot_dir is not None:
             plan.folder("--plot", plot_dir, ["fig5.png", "fig6.png", "fig7.png"])
         c = load(case, plan)
@@ -144,6 +144,25 @@ def _off_rope(res) -> None:
 CSV_HEADER = "time,length,velocity,acceleration,excitation,mass_displacement"
 
 
+def _simulate_header(line: str) -> bool:
+    """``simulate --csv``'s header: :data:`CSV_HEADER`, then one
+    ``displacement_above_mass_<d>`` per rope point above the conveyance."""
+    import re
+
+    cols, lead = line.split(","), CSV_HEADER.split(",")
+    return cols[:len(lead)] == lead and all(
+        re.fullmatch(r"displacement_above_mass_[0-9.e+-]+", c) for c in cols[len(lead):])
+
+
+def _stability_header(line: str) -> bool:
+    """``stability --out``'s header, or that of an earlier version of it, with fewer of the
+    columns appended since (a table of ours all the same)."""
+    from ..analysis.stability import StabilityResult
+
+    cols, every = line.split(","), list(StabilityResult.COLUMNS)
+    return len(StabilityResult.FIRST_COLUMNS) <= len(cols) and cols == every[:len(cols)]
+
+
 def _plots(res, folder) -> None:
     from . import plots
 
@@ -191,7 +210,6 @@ def stability(case, out, amplitude, method, modes, dt, integrator, rtol, plot_di
     import math
     from pathlib import Path
 
-    from ..analysis.stability import StabilityResult
     from ..analysis.stability import stability as run
     from .io import write_netcdf, write_table
     from .outputs import Outputs
@@ -199,7 +217,7 @@ def stability(case, out, amplitude, method, modes, dt, integrator, rtol, plot_di
 
     with Outputs("stability") as plan:
         # a table of an earlier version (fewer columns) is ours too
-        plan.file("--out", out, "csv", header=",".join(StabilityResult.FIRST_COLUMNS))
+        plan.file("--out", out, "csv", header=_stability_header)
         plan.file("--out (its NetCDF sibling)", Path(out).with_suffix(".nc"), "nc")
         if plot_dir is not None:
             plan.folder("--plot", plot_dir, ["fig8.png"])

@@ -80,7 +80,7 @@ class _Target:
     option: str
     path: Path
     kind: str  # csv | nc | plot | zarr | folder
-    header: str | re.Pattern | None = None  # csv: what the header line of our result is
+    header: object = None  # csv: our header line, or a predicate of the line
     names: list[str] = field(default_factory=list)  # folder: the files written into it
     replace_ok: bool = False
     given: str = ""  # the path as the user wrote it (for the messages)
@@ -101,10 +101,9 @@ class Outputs:
         self._made_parents: list[Path] = []
 
     # -------------------------------------------------------------- declaring
-    def file(self, option: str, path, kind: str, header: str | re.Pattern | None = None
-             ) -> None:
+    def file(self, option: str, path, kind: str, header=None) -> None:
         """A file output; ``header`` (csv): the first line of the file the command writes,
-        or its leading columns (see :func:`_header_is_ours`), or a pattern of the line."""
+        or, where its columns depend on the options, a predicate of the line."""
         p = _normal(_nonempty(option, path))
         allowed = SUFFIXES[kind]
         if p.suffix.lower() not in allowed:
