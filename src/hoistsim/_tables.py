@@ -92,4 +92,15 @@ def smoothing_spline(table: str, t, y, lam):
     if not ok:
         raise ParameterError(f"`{table}.smoothing` = {lam!r} gives a non-finite spline of "
                              f"`{table}.file`; use a smaller smoothing or 0")
+    span = float(np.ptp(y))
+    off = float(np.max(np.abs(spline(t) - y)))
+    if lam is not None and lam > 0 and off > FLATTENED * span:
+        raise ParameterError(
+            f"`{table}.smoothing` = {lam:g} flattens `{table}.file`: the spline departs from "
+            f"its rows by up to {off:.3g} ({100 * off / span:.3g} % of the table's range, "
+            f"{span:.3g}); use a smaller smoothing (0 interpolates)")
     return spline
+
+
+#: a given smoothing may move the spline off the rows by at most this fraction of their range
+FLATTENED = 0.25

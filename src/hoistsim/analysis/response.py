@@ -8,6 +8,7 @@ solver's own energy terms — that converts itself to an ``xarray.Dataset``.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -24,11 +25,18 @@ from ..solvers.base import Trajectory
 from .accuracy import Accuracy, axis_answer, judged, merge_accuracy
 from .auto_method import choose_method, modal_settings
 from .auto_modes import choose_modes
+from .budget import check_api_run
 from .case import Case
 from .energy import EnergyHistory, add_energies
 from .progress import progress_bar
 from .resonance import Crossing, resonance_crossings
-from .sanity import check_finite, check_load_sizes, check_pulses
+from .sanity import (
+    check_finite,
+    check_load_sizes,
+    check_pulses,
+    check_resolution,
+    idle_pulses,
+)
 from .variables import ENERGY_VARIABLES, spec
 
 __all__ = ["SimulationResult", "simulate"]
@@ -268,6 +276,7 @@ def simulate(
                                    modes=modes, dt=dt, elements=elements, order=order,
                                    integrator=integrator, rtol=rtol)
     settings.check_newmark_keys()
+    check_api_run(case.replace(solver=settings), settings)  # no MemoryError from Python
     auto, asked = settings.auto_modes, settings
     method_auto = settings.method == AUTO_METHOD
     if method_auto:  # the modal run first; the direct options wait for a hand-over
@@ -278,6 +287,7 @@ def simulate(
     time = case.time_grid()
     loads = prepare_loads(case.loads, case.hoist, case.motion)
     check_pulses(loads, settings)
+    check_resolution(case, loads, settings)
     check_load_sizes(case.hoist, case.motion(time), loads)
 
     def run_with(name, s, estimate=True):
@@ -300,8 +310,13 @@ def simulate(
         if name == "direct" and auto:  # the modal run's story is not this answer's
             note = _projected(settings.modes, name)
 
-    return _result(case, settings, name, *x, y, modes_note=note, method_note=method_note,
-                   asked=asked.method, tried=tried)
+    res = _result(case, settings, name, *x, y, modes_note=note, method_note=method_note,
+                  asked=asked.method, tried=tried)
+    idle = idle_pulses(loads, float(time[-1]))
+    if idle:  # a load the run leaves out: the answer is not the case's
+        res = dataclasses.replace(res, accuracy=dataclasses.replace(
+            res.accuracy, warnings=res.accuracy.warnings + idle))
+    return res
 
 
 def _projected(n: int, name: str) -> str:

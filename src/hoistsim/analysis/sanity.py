@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import ParameterError, SolverError
 from ..model.loads import Pulse
 
-__all__ = ["check_case", "check_finite", "check_pulses"]
+__all__ = ["check_case", "check_finite", "check_pulses", "check_resolution", "idle_pulses"]
 
 
 def _amplitudes(case) -> list[tuple[str, float]]:
@@ -30,6 +30,9 @@ def _amplitudes(case) -> list[tuple[str, float]]:
         out.append(("initial.amplitude", abs(float(case.initial.amplitude))))
     return out
 
+
+#: [m] the least non-zero excitation or initial amplitude (a nanometre)
+MIN_AMPLITUDE = 1e-9
 
 #: an excitation table ending inside the run must end at rest: |e| within this fraction of
 #: the table's largest |e|, |de/dt| within this fraction of its largest |de/dt|
@@ -67,6 +70,12 @@ def check_case(case) -> None:
     off rest, and rope points that are never paid out."""
     L = case.hoist.L
     for key, a in _amplitudes(case):
+        if 0.0 < a < MIN_AMPLITUDE:
+            raise ParameterError(
+                f"`{key}` = {a:.3g} m is below {MIN_AMPLITUDE:g} m: a sway that small is "
+                "under what the error control and the energy balance resolve (their "
+                "tolerances scale with it and reach round-off); the model is linear, so run "
+                "with an amplitude of millimetres or centimetres and scale the answer")
         if a > L:
             raise ParameterError(
                 f"`{key}` = {a:g} m is larger than the shaft (L = {L:g} m): the sway would "
@@ -76,6 +85,8 @@ def check_case(case) -> None:
         case.source.get("output"), dict) else None
     if given is None or not case.output.above_mass:
         return
+    # over the whole motion: a run that `solver.t_end` cuts short keeps the case's points
+    # (NaN where the rope is shorter, which `simulate` notes)
     t = np.linspace(0.0, float(case.motion.duration), 2001)
     l_max = float(np.max(case.motion(t).length))
     for k, d in enumerate(case.output.above_mass):
@@ -85,6 +96,10 @@ def check_case(case) -> None:
                 f"head sheave is at most {l_max:g} m long during the motion; use a distance "
                 f"< {l_max:g} m")
 
+
+#: [m/s] ventilation air faster than this is beyond any shaft's (a sway too large is then
+#: blamed on `air_velocity`, not on the force coefficient)
+MAX_AIR_VELOCITY = 100.0
 
 #: the key that sets a load's size, by kind (for the refusal of one beyond any shaft)
 SIZE_KEY = {"pulse": "peak", "air": "coefficient", "table": "file"}
@@ -111,6 +126,8 @@ def check_load_sizes(hoist, st, loads) -> None:
         x = quasi_static_sway(hoist, st.length, st.acceleration, F, f)
         if x > hoist.L:
             name = SIZE_KEY.get(load.kind)
+            if load.kind == "air" and abs(load.air_velocity) > MAX_AIR_VELOCITY:
+                name = "air_velocity"  # a draught beyond any shaft's makes this force
             key = f"loads[{k}].{name}" if name else f"loads[{k}]"
             value = getattr(load, name, None) if name and name != "file" else None
             shown = f" = {value:g}" if isinstance(value, int | float) else ""
@@ -128,6 +145,20 @@ def check_load_sizes(hoist, st, loads) -> None:
                 f"the `loads` on axis {axis} together would sway the conveyance by about "
                 f"{x:.3g} m, more than the shaft (L = {hoist.L:g} m): not a small sway; "
                 "check their sizes and units (N, N/m)")
+
+
+def idle_pulses(loads, t_end: float) -> tuple[str, ...]:
+    """A warning for each pulse whose passages all come after the run ends (``solver.t_end``
+    cuts the motion short: the pulse never acts, and the answer leaves it out)."""
+    out = []
+    for k, load in enumerate(loads):
+        times = getattr(load, "times", ())
+        if load.kind == "pulse" and times and min(times) - 0.5 * load.duration >= t_end:
+            where = (f"at depth {load.depth:g} m " if load.depth is not None else "")
+            out.append(f"`loads[{k}]`, the pulse {where}passed at t = {min(times):.4g} s, "
+                       f"never acts: the run ends first (`solver.t_end` = {t_end:g} s); "
+                       "extend the run to include it")
+    return tuple(out)
 
 
 def check_finite(result) -> None:
@@ -162,3 +193,113 @@ def check_pulses(loads, settings) -> None:
                 f"`solver.dt` = {settings.dt:g} s cannot resolve a pulse of "
                 f"{load.duration:g} s; use dt <= {load.duration / 10.0:g} s (duration/10; "
                 "duration/40 for 0.05 % of its impulse)")
+
+
+#: the output grid resolves an input when its linear interpolant through the grid's samples
+#: is within this fraction (L1, over the run) of the input itself: about 8 samples per
+#: period of a sine (ω dt ≤ π/4), a pulse sampled 10 times (docs/loads.md §8)
+RESOLUTION = 0.05
+#: ω dt at most this for a harmonic excitation: 8 samples per period
+MAX_PHASE_STEP = np.pi / 4.0
+#: subdivisions of each output interval on which the interpolation error is measured
+_FINE = 16
+#: the most intervals of a grid the search for a resolving dt tries (16 samples each)
+_MAX_SEARCH = 50_000
+
+
+def _integral(y: np.ndarray, t: np.ndarray) -> float:
+    """The trapezoidal ``∫ y dt``."""
+    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t)))
+
+
+def interpolation_loss(f, t0: float, t1: float, dt: float, breaks=()) -> float:
+    """``∫|f − f_dt| / ∫|f|`` over ``[t0, t1]`` [s]: how much of ``f`` the linear interpolant
+    ``f_dt`` through its samples every ``dt`` [s] (from 0) loses, measured on ``dt/16`` and
+    at ``breaks`` (the corners of a piecewise-linear ``f``, where it is then exact)."""
+    k0, k1 = int(np.floor(t0 / dt)), int(np.ceil(t1 / dt))
+    grid = dt * np.arange(k0, k1 + 1, dtype=float)
+    fine = (grid[:-1, None] + (dt / _FINE) * np.arange(_FINE)).ravel()
+    b = np.asarray(breaks, dtype=float)
+    tf = np.unique(np.concatenate([fine, grid[-1:], b[(b >= grid[0]) & (b <= grid[-1])]]))
+    exact = f(tf)
+    whole = _integral(np.abs(exact), tf)
+    if not whole > 0.0:
+        return 0.0
+    return _integral(np.abs(exact - np.interp(tf, grid, f(grid))), tf) / whole
+
+
+def _resolving_dt(f, t0, t1, dt, breaks) -> float | None:
+    """The largest ``dt/2^k`` that resolves ``f`` (:data:`RESOLUTION`), or None if none does
+    on a grid of at most :data:`_MAX_SEARCH` intervals."""
+    h = dt
+    while (t1 - t0) / h < _MAX_SEARCH:
+        h *= 0.5
+        if interpolation_loss(f, t0, t1, h, breaks) <= RESOLUTION:
+            return h
+    return None
+
+
+def _advice(f, t0, t1, dt, breaks, fallback: str) -> str:
+    h = _resolving_dt(f, t0, t1, dt, breaks)
+    return f"use `solver.dt` <= {h:.3g} s" if h is not None else fallback
+
+
+def check_resolution(case, loads, settings) -> None:
+    """Refuse an output interval ``solver.dt`` that cannot sample an input of the run.
+
+    ``dt`` is the step of ``integrator = "newmark"`` and, under ``"auto"``, the grid on which
+    the response is given and the energy balance integrated: a force table or an excitation
+    that changes within ``dt`` is then dropped or aliased (a 5 ms force table fell between
+    two samples and was not felt, exit 0), or its work is missed by the energy balance (a
+    false blow-up).  Refused, naming the input and the ``dt`` that resolves it: a harmonic
+    excitation with ω dt > π/4 (fewer than 8 samples per period), a force table or an
+    excitation acceleration that the grid's linear interpolant misses by more than
+    :data:`RESOLUTION` (L1).
+    """
+    dt, t_end = float(settings.dt), float(case.t_end)
+    exc = case.excitation
+    freqs = getattr(exc, "frequencies", ()) or ()
+    amps = getattr(exc, "amplitudes", None)
+    for k, w in enumerate(freqs):
+        if amps is not None and float(amps[k]) == 0.0:
+            continue
+        if float(w) * dt > MAX_PHASE_STEP:
+            key = "excitation.frequency" if len(freqs) == 1 else f"excitation.frequencies[{k}]"
+            raise ParameterError(
+                f"`{key}` = {float(w):g} rad/s is sampled {2 * np.pi / (float(w) * dt):.2g} "
+                f"times per period by `solver.dt` = {dt:g} s (the output grid, and the step "
+                f"of Newmark): its motion would be aliased; use dt <= "
+                f"{MAX_PHASE_STEP / float(w):.3g} s (8 samples per period) or a lower "
+                "frequency")
+    if getattr(exc, "kind", None) == "table":
+        t0, t1 = max(0.0, float(exc.t[0])), min(t_end, float(exc.t[-1]))
+        if t1 > t0:
+            def acc(t):
+                return exc.evaluate(t)[2]
+            loss = interpolation_loss(acc, t0, t1, dt, exc.breakpoints())
+            gaps = np.diff(exc.t)
+            gap, at = float(gaps.min()), float(exc.t[int(np.argmin(gaps))])
+            if loss > RESOLUTION:
+                raise ParameterError(
+                    f"`excitation.file`: the acceleration of the tabulated head-sheave "
+                    f"motion changes faster than `solver.dt` = {dt:g} s samples it (its "
+                    f"linear interpolant on that grid is {100 * loss:.3g} % off); "
+                    + _advice(acc, t0, t1, dt, exc.breakpoints(), "space its rows further "
+                              f"apart (its closest are {gap:.3g} s apart, at t = {at:g} s)")
+                    + " or smooth the table more (`excitation.smoothing`)")
+    for k, load in enumerate(loads):
+        if getattr(load, "kind", None) != "table":
+            continue
+        t0, t1 = max(0.0, float(load.t[0])), min(t_end, float(load.t[-1]))
+        if t1 <= t0:
+            continue
+
+        def force(t, load=load):
+            return np.interp(t, load.t, load.F, left=0.0, right=0.0)
+        loss = interpolation_loss(force, t0, t1, dt, load.t)
+        if loss > RESOLUTION:
+            raise ParameterError(
+                f"`loads[{k}].file`: the force table changes faster than `solver.dt` = "
+                f"{dt:g} s samples it (its linear interpolant on that grid loses "
+                f"{100 * loss:.3g} % of it: the force would be missed or aliased); "
+                + _advice(force, t0, t1, dt, load.t, "space its rows further apart"))
