@@ -133,7 +133,7 @@ def test_budget_of_auto_counts_the_modal_run_and_two_direct_runs(tmp_path):
     the next, up to MAX_AUTO_ELEMENTS): over the budget, the refusal names `solver.method`."""
     import dataclasses
 
-    from hoistsim.app.budget import check_run
+    from hoistsim.analysis.budget import check_run
 
     case = _anchor(tmp_path)
     s = case.solver

@@ -21,13 +21,18 @@ key or option that makes the problem large, the estimate and the fix (exit 2).
 
 from __future__ import annotations
 
+import contextvars
 import math
 import os
 
 from ..errors import ParameterError
 
-__all__ = ["memory_budget", "check_run", "check_grid", "count_lengths", "check_frequencies",
-           "check_sweep", "MAX_WORK", "MAX_SINES"]
+__all__ = ["memory_budget", "check_run", "check_api_run", "check_grid", "count_lengths",
+           "check_frequencies", "check_sweep", "MAX_WORK", "MAX_SINES"]
+
+#: how a refusal says to raise the budget (the CLI's option; :func:`check_api_run` says
+#: its own)
+_raise = contextvars.ContextVar("budget_raise", default="or raise --max-memory")
 
 #: operations a single command may plan (about an hour at 3e8 useful operations per second)
 MAX_WORK = 1e12
@@ -94,7 +99,7 @@ def memory_budget(text: str | None = None) -> float:
 def _refuse(key: str, value, need: float, limit: float, fix: str, what: str) -> None:
     raise ParameterError(
         f"`{key}` = {value} makes this run need about {_fmt(need)} of memory ({what}), over "
-        f"the budget of {_fmt(limit)}; {fix}, or raise --max-memory")
+        f"the budget of {_fmt(limit)}; {fix}, {_raise.get()}")
 
 
 def steps(case, dt: float, names: dict) -> float:
@@ -196,7 +201,7 @@ def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float
     runs at once (the one before and the next, up to the most elements it may grow to):
     the modal run plus twice the largest direct one."""
     if settings.method == "auto":
-        from ..analysis.auto_method import MAX_AUTO_ELEMENTS, direct_settings, modal_settings
+        from .auto_method import MAX_AUTO_ELEMENTS, direct_settings, modal_settings
 
         need = check_run(case, modal_settings(settings), names, limit, runs)
         if settings.auto_modes and settings.formulation != "paper":
@@ -216,7 +221,9 @@ def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float
     need = runs * held * (n_t * per + build)
     if need <= limit:
         return need
-    if n_t * 8 * 40 * runs > limit:
+    # the grid is to blame when even a model of the default size would not fit on it
+    # (a motion of 10^6 samples), the model's size otherwise
+    if n_t * (8 * 40 * _DEFAULTS["modes"] + 8 * 40) * runs * held > limit:
         key, value = _time_key(case, names)
         _refuse(key, value, need, limit, "use a larger time step or " + _shorter(case),
                 f"{n_t:.3g} time steps × {_fmt(per)}")
@@ -230,10 +237,17 @@ def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float
     return need  # pragma: no cover
 
 
-def check_grid(case, names: dict, limit: float, per_step: float = 8 * 60.0) -> float:
-    """Refuse a time grid (``profile``, ``frequencies`` along the motion) over the budget."""
+def check_grid(case, names: dict, limit: float, per_step: float = 8 * 60.0,
+               sized: tuple[str, object, float] | None = None) -> float:
+    """Refuse a time grid (``profile``, ``frequencies`` along the motion) over the budget.
+
+    ``sized = (key, value, bytes)``: the part of ``per_step`` an option sets (``--modes``),
+    blamed when the grid alone would fit."""
     n_t = steps(case, case.solver.dt, names)
     need = n_t * per_step
+    if need > limit and sized is not None and n_t * (per_step - sized[2]) <= 0.5 * limit:
+        _refuse(sized[0], sized[1], need, limit, f"ask for a smaller `{sized[0]}`",
+                f"{n_t:.3g} time steps × {_fmt(per_step)}")
     if need > limit:
         key, value = _time_key(case, names)
         _refuse(key, value, need, limit, "use a larger time step or a shorter run",
@@ -280,3 +294,14 @@ def check_sweep(counts: dict[str, int], workers: int, limit: float) -> float:
         raise ParameterError(f"`--workers` = {workers} is more than 4 × the {os.cpu_count()} "
                              f"CPUs of this machine; use at most {cap}")
     return cases
+
+
+def check_api_run(case, settings) -> None:
+    """Refuse, from Python, a run that would not fit in the memory this process may use at
+    all (the CLI has checked its own, smaller budget before): ``hs.simulate(case,
+    dt=1e-9)`` is a ParameterError naming ``solver.dt``, not a MemoryError."""
+    token = _raise.set("or use a machine with more memory")
+    try:
+        check_run(case, settings, {}, _available(), runs=1)
+    finally:
+        _raise.reset(token)

@@ -24,7 +24,7 @@ def _parse_lengths(text: str, L: float):
         raise ParameterError(
             f"`--lengths` = {text!r} needs finite START <= STOP and STEP > 0 [m], e.g. 5:390:5"
         )
-    from .budget import count_lengths
+    from ..analysis.budget import count_lengths
     from .runs import limit
 
     count_lengths(start, stop, step, limit())
@@ -173,8 +173,8 @@ def _used_hoist(hoist, rail, rail_stiffness):
 
 def _at_lengths(c, lengths, modes, method, accel, rail, rail_stiffness, constant_tension,
                 plot, out, plan) -> None:
+    from ..analysis.budget import check_frequencies
     from ..analysis.frequencies import natural_frequencies
-    from .budget import check_frequencies
     from .io import write_csv
     from .runs import limit
 
@@ -218,13 +218,14 @@ def _along_motion(c, used, modes, method, Omega, kw, frozen_acceleration, deriva
     """``frequencies`` without ``--lengths``: ω_i(t) along the case's motion."""
     import numpy as np
 
+    from ..analysis.budget import check_frequencies, check_grid
     from ..analysis.frequencies import natural_frequencies
     from ..analysis.resonance import frequencies_along
-    from .budget import check_frequencies, check_grid
     from .io import write_csv
     from .runs import limit
 
-    n_t = check_grid(c, {}, limit(), per_step=8 * 60.0 + 8 * 12 * modes)
+    n_t = check_grid(c, {}, limit(), per_step=8 * 60.0 + 8 * 12 * modes,
+                     sized=("--modes", modes, 8 * 12 * modes))
     check_frequencies(n_t * (4 if plot else 1), modes, method, "solver.dt", limit())
     t = c.time_grid()
     hist = frequencies_along(used, c.motion, t, modes, method=method, excitation_frequencies=Omega,
@@ -268,7 +269,7 @@ def _along_motion(c, used, modes, method, Omega, kw, frozen_acceleration, deriva
 @_guarded
 def profile(case, out, plot) -> None:
     """The winding motion of CASE on the solver's time grid (Fig. 2)."""
-    from .budget import check_grid
+    from ..analysis.budget import check_grid
     from .io import write_csv
     from .outputs import Outputs
     from .runs import limit, load

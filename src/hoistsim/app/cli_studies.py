@@ -46,7 +46,7 @@ def _paper_budget() -> None:
     case's run, twice (the runs follow one another; the results kept for the figures are
     small beside a run: measured peak 440 MB resident, the estimate 270 MB above the
     interpreter's)."""
-    from .budget import _fmt, check_run
+    from ..analysis.budget import _fmt, check_run
     from .casefile import load_case
     from .report import PAPER_CASE
     from .runs import limit
@@ -71,7 +71,7 @@ def _paper_budget() -> None:
 @_guarded
 def report(case, out, method, progress) -> None:
     """An engineering report of the hoist in CASE: frequencies, sway, energy, stability."""
-    from .budget import check_frequencies, check_grid
+    from ..analysis.budget import check_frequencies, check_grid
     from .outputs import Outputs
     from .report import CLEARANCE_FILES, REPORT_FILES, case_report
     from .runs import check_budget, limit, load, run_settings
@@ -144,7 +144,7 @@ def sweep_cmd(case, varies, out, workers, scheduler, plot_dir, progress) -> None
 def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock):
     from pathlib import Path
 
-    from .budget import check_sweep
+    from ..analysis.budget import check_sweep
     from .io import write_netcdf, write_zarr
     from .outputs import Outputs
     from .runs import limit, load

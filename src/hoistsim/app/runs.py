@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .budget import check_run, memory_budget
+from ..analysis.budget import check_run, memory_budget
 from .shell import max_memory
 
 __all__ = ["case_inputs", "limit", "load", "run_settings", "check_budget"]
