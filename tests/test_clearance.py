@@ -204,6 +204,12 @@ def test_metres_no_run_passes_are_not_reported():
     assert r.depth.max() == 120.0 and r.depth.min() == 20.0
     assert not np.any((r.depth > 35.0) & (r.depth < 105.0))
     assert np.all(r.sway_x > 0)
+    # ... and the verdict says the check is partial, naming the depths it covers
+    lo, hi = np.split(r.depth, np.flatnonzero(np.diff(r.depth) > 1) + 1)
+    span = f"{lo[0]:g}-{lo[-1]:g} m and {hi[0]:g}-{hi[-1]:g} m"
+    assert f"PARTIAL: only depths {span} checked" in r.verdict
+    assert any("`solver.t_end` = 5 s ends each run" in w for w in r.warnings)
+    assert r.to_dataset().attrs["checked_depths"] == span
 
 
 def test_an_axis_nothing_moves_is_said(tmp_path):

@@ -68,6 +68,10 @@ class Accuracy:
     energy_quadrature : float or None
         The part of ``energy_balance`` the output grid's quadrature of dE/dt can explain
         (:attr:`EnergyHistory.quadrature_error`).
+    estimated : bool
+        False when the model is too small for the error of its size to be estimated (fewer
+        than 3 modes, one element): ``truncation_error`` is then None and the answer is
+        not reliable.
     """
 
     rtol: float
@@ -76,6 +80,7 @@ class Accuracy:
     energy_balance: float | None
     warnings: tuple[str, ...] = ()
     energy_quadrature: float | None = None
+    estimated: bool = True
 
     @property
     def reliable(self) -> bool:
@@ -186,7 +191,11 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
     of = ("its largest value" if ymax >= floor else
           f"atol/rtol = {floor:.3g} m (what counts as zero, over rtol: more than its largest "
           f"value, {ymax:.3g} m)")
+    stable_beta = 0.25 * (settings.gamma + 0.5) ** 2  # unconditional stability from here
     step = (f"reduce `solver.dt` (now {settings.dt:g} s) or use integrator = \"auto\""
+            + ("" if settings.beta >= stable_beta - 1e-12 else
+               f", or raise `solver.beta` (now {settings.beta:g}) to at least "
+               f"{stable_beta:g}, where Newmark is unconditionally stable")
             if settings.integrator == "newmark" else
             f"lower `solver.rtol` (now {rtol:g})" if rtol >= 10.0 * MIN_RTOL else
             f"`solver.rtol` = {rtol:g} is near the floor of round-off (it may not go below "
@@ -223,7 +232,8 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
         raise SolverError("the run did not converge (a blow-up): "
                           + "; ".join(what or ["its result is not finite"])
                           + "; no result is given")
-    return Accuracy(rtol, time_error, truncation, balance, tuple(what), quad)
+    return Accuracy(rtol, time_error, truncation, balance, tuple(what), quad,
+                    unestimated is None)
 
 
 def _unestimated(model, traj, name: str) -> str | None:
@@ -256,7 +266,8 @@ def merge_accuracy(x: Accuracy, y: Accuracy) -> Accuracy:
                     worse(x.truncation_error, y.truncation_error),
                     worse(x.energy_balance, y.energy_balance),
                     x.warnings + tuple(f"on axis y, {w}" for w in y.warnings),
-                    worse(x.energy_quadrature, y.energy_quadrature))
+                    worse(x.energy_quadrature, y.energy_quadrature),
+                    x.estimated and y.estimated)
 
 
 def axis_answer(case, settings, kin, model, traj, modes_note="", name="modal",

@@ -67,7 +67,10 @@ class ClearanceResult:
         runs' self-checks).
     warnings : tuple of str
         The runs' accuracy warnings, and a note for an axis that nothing moves or that
-        ``[shaft]`` does not check.
+        ``[shaft]`` does not check, or for depths the runs leave out.
+    covered : str or None
+        The depths checked when ``solver.t_end`` ends the runs before their motion (the
+        check is then partial, and its verdict says so); None when every depth is.
     """
 
     depth: np.ndarray
@@ -84,6 +87,7 @@ class ClearanceResult:
     directions: tuple[str, ...]
     sway_error: float
     warnings: tuple[str, ...]
+    covered: str | None = None
 
     def __post_init__(self) -> None:
         for name in ("depth", "sway_x", "sway_y", "sway", "clearance", "margin",
@@ -98,13 +102,21 @@ class ClearanceResult:
     @property
     def reliable(self) -> bool:
         """True when the sway the verdict rests on is within its tolerance in every run: the
-        estimated time-integration and truncation errors of Y at most ``solver.rtol``.  (An
-        energy balance over its tolerance is a warning, not the verdict's number.)"""
+        estimated time-integration and truncation errors of Y at most ``solver.rtol``, and
+        estimated at all (not on fewer than 3 modes or one element).  (An energy balance
+        over its tolerance is a warning, not the verdict's number.)"""
+        return self._doubt() is None
+
+    def _doubt(self) -> str | None:
+        """Why the sway is not to be trusted, or None."""
         for r in self.results:
             a = r.accuracy
+            if not a.estimated:
+                return ("the sway's error is not estimated on so small a model, see the "
+                        "warnings")
             if any(e is not None and e > a.rtol for e in (a.time_error, a.truncation_error)):
-                return False
-        return True
+                return "the sway's estimated error exceeds solver.rtol, see the warnings"
+        return None
 
     @property
     def verdict(self) -> str:
@@ -113,13 +125,17 @@ class ClearanceResult:
         head = "clearances kept" if self.passed else "CLEARANCE VIOLATED"
         text = (f"{head}: least margin {1e3 * w.margin:.4g} mm on axis {w.axis} at depth "
                 f"{w.depth:g} m, t = {w.time:.2f} s while {w.direction}")
-        if not self.reliable:
-            text += (" (UNRELIABLE: the sway's estimated error exceeds solver.rtol, see the "
-                     "warnings)")
-        elif abs(w.margin) <= self.sway_error:
-            text += (f" (within the sway's estimated error, {1e3 * self.sway_error:.2g} mm, "
-                     "of zero)")
-        return text
+        notes = []
+        doubt = self._doubt()
+        if doubt is not None:
+            notes.append(f"UNRELIABLE: {doubt}")
+        if self.covered is not None:
+            notes.append(f"PARTIAL: only depths {self.covered} checked, `solver.t_end` ends "
+                         "the runs early")
+        if abs(w.margin) <= self.sway_error:
+            notes.append(f"within the sway's estimated error, {1e3 * self.sway_error:.2g} mm, "
+                         "of zero")
+        return text + (f" ({'; '.join(notes)})" if notes else "")
 
     def columns(self) -> dict[str, np.ndarray]:
         """The CSV columns ``depth,sway_x,sway_y,sway,clearance,margin`` [m]."""
@@ -143,7 +159,8 @@ class ClearanceResult:
                  "sway_error_units": "m", "directions": ", ".join(self.directions),
                  "worst_depth": w.depth, "worst_time": w.time, "worst_direction": w.direction,
                  "worst_axis": w.axis, "worst_margin": w.margin, "verdict": self.verdict,
-                 "warnings": " | ".join(self.warnings)}
+                 "warnings": " | ".join(self.warnings),
+                 "checked_depths": self.covered or "every depth of the motion"}
         coords = {"depth": ("depth", np.asarray(self.depth),
                             {"units": "m", "long_name": "depth of the conveyance below the "
                              "head sheave, l"})}
@@ -265,10 +282,25 @@ def clearance(case: Case, progress: bool | None = None,
     worst = Worst(float(depth[row]), float(runs[run].time[at]), _moving(runs[run].kin.v[at]),
                   axis, float(margin[row]))
     notes = tuple(f"{direction_of(r)}: {w}" for r in runs for w in r.warnings)
+    covered = _covered(case, depth)
+    if covered is not None:
+        notes += (f"`solver.t_end` = {case.t_end:g} s ends each run before its motion "
+                  f"({case.motion.duration:.6g} s): only depths {covered} are checked; "
+                  "remove `solver.t_end` to check every depth the conveyance travels",)
     return ClearanceResult(
         depth, sway["x"], sway["y"], sway["r"], clear, margin, cl["x"], cl["y"], sf, worst,
         tuple(runs), tuple(direction_of(r) for r in runs), _sway_error(runs),
-        notes + _unloaded(case, sway))
+        notes + _unloaded(case, sway), covered)
+
+
+def _covered(case: Case, depth: np.ndarray) -> str | None:
+    """The checked depths as ranges ("20–29 m and 111–120 m") when ``solver.t_end`` cuts the
+    runs short of their motion, else None."""
+    if case.solver.t_end is None or case.t_end >= case.motion.duration * (1.0 - 1e-12):
+        return None
+    cut = np.flatnonzero(np.diff(depth) > 1.0) + 1
+    spans = [(float(p[0]), float(p[-1])) for p in np.split(depth, cut) if p.size]
+    return " and ".join(f"{a:g}-{b:g} m" for a, b in spans)
 
 
 def _unloaded(case: Case, sway: dict) -> tuple[str, ...]:
@@ -277,7 +309,10 @@ def _unloaded(case: Case, sway: dict) -> tuple[str, ...]:
     for a in ("x", "y"):
         checked = a in case.shaft.axes
         if checked and not np.any(sway[a] > 0):
-            causes = "no [[loads]] on it" + (" and no excitation" if a == "x" else "")
+            loaded = any(load.axis == a for load in case.loads)
+            causes = "its [[loads]] do not move it" if loaded else "no [[loads]] on it"
+            if a == "x" and case.excitation.kind == "none":
+                causes += " and no excitation"
             out.append(f"nothing moves the conveyance on axis {a} ({causes}): its check is "
                        "kept trivially")
         elif not checked and np.any(sway[a] > 0):
