@@ -30,6 +30,9 @@ def finite(name: str, value, unit: str = "") -> float:
     """Return ``value`` as a finite float or raise naming ``name``."""
     if isinstance(value, bool):
         raise ParameterError(f"`{name}` = {value!r} must be a number{_u(unit)}, not a boolean")
+    if isinstance(value, str | bytes):
+        raise ParameterError(f"`{name}` = {value!r} must be a number{_u(unit)}, not text "
+                             "(no quotes)")
     not_huge(name, value, unit)
     try:
         x = float(value)
@@ -72,14 +75,19 @@ def time_table(name: str, t, y, label: str) -> tuple:
     if t.ndim != 1 or t.shape != y.shape or t.size < 5:
         raise ParameterError(f"`{name}` must hold at least 5 rows of two columns t [s], {label}")
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(y))):
-        raise ParameterError(f"`{name}` holds a non-finite value; remove it")
+        k = int(np.flatnonzero(~(np.isfinite(t) & np.isfinite(y)))[0])
+        raise ParameterError(f"`{name}` holds a non-finite value in data row {k + 1} (t = "
+                             f"{float(t[k])!r}, {label.split()[0]} = {float(y[k])!r}); remove "
+                             "or fix it")
     big = max(float(np.max(np.abs(t))), float(np.max(np.abs(y))))
     if big > 1e9:
         raise ParameterError(f"`{name}` holds the value {big:g}, beyond any hoist (times up "
                              "to 1e9 s, lengths and displacements up to 1e9 m); check the "
                              "columns and their units")
     if np.any(np.diff(t) <= 0):
-        raise ParameterError(f"`{name}`: times must be strictly increasing")
+        k = int(np.flatnonzero(np.diff(t) <= 0)[0])
+        raise ParameterError(f"`{name}`: times must be strictly increasing (data row {k + 2} "
+                             f"has t = {float(t[k + 1])!r} s after {float(t[k])!r} s)")
     return t, y
 
 

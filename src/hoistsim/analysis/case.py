@@ -23,6 +23,15 @@ from ..solvers.settings import SolverSettings
 __all__ = ["Case", "OutputSettings"]
 
 
+#: significant digits of a rope point's distance in its CSV column's name
+NAME_DIGITS = 12
+
+
+def point_name(d: float) -> str:
+    """A rope point's distance [m] as its column names show it (``30``, ``12.5``)."""
+    return f"{float(d):.{NAME_DIGITS}g}"
+
+
 @dataclass(frozen=True, kw_only=True)
 class OutputSettings:
     """What to report (the ``[output]`` table).
@@ -54,9 +63,22 @@ class OutputSettings:
                 )
         depths = tuple(val.finite(f"output.depths[{k}]", d, "m")
                        for k, d in enumerate(self.depths))
+        for table, values in (("above_mass", above), ("depths", depths)):
+            names = [point_name(d) for d in values]
+            for k, name in enumerate(names):
+                if name in names[:k]:
+                    j = names.index(name)
+                    raise ParameterError(
+                        f"`output.{table}[{k}]` = {values[k]!r} m repeats `output.{table}[{j}]` = "
+                        f"{values[j]!r} m (to the {NAME_DIGITS} digits its column is named "
+                        "by); give each point once")
         object.__setattr__(self, "above_mass", above)
         object.__setattr__(self, "depths", depths)
         n = self.field_points
+        if isinstance(n, bool):
+            raise ParameterError(
+                f"`output.field_points` = {str(n).lower()} must be 0 (no field) or a whole "
+                "number >= 2")
         val.not_huge("output.field_points", n)
         if isinstance(n, bool) or not isinstance(n, int) or n < 0 or n == 1:
             raise ParameterError(

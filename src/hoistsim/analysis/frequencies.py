@@ -40,6 +40,7 @@ from typing import Literal
 
 import numpy as np
 
+from .. import _validate as val
 from ..errors import ParameterError, SolverError
 from ..model.hoist import Hoist
 from ..model.jet import Jet
@@ -112,6 +113,18 @@ def _solve(f, lo, hi, args, what: str) -> np.ndarray:
 # ----------------------------------------------------------------------------
 # the driver
 # ----------------------------------------------------------------------------
+def _numbers(name: str, value) -> np.ndarray:
+    """``value`` as a float array (at least 1-D), or a ParameterError naming ``name``."""
+    if isinstance(value, str | bytes) or (isinstance(value, np.ndarray)
+                                          and value.dtype.kind not in "iuf"):
+        raise ParameterError(f"`{name}` = {value!r} must be numbers")
+    try:
+        return np.atleast_1d(np.asarray(value, dtype=float))
+    except (TypeError, ValueError):
+        raise ParameterError(f"`{name}` = {value!r} must be numbers (a number or an array "
+                             "of them)") from None
+
+
 def natural_frequencies(
     hoist: Hoist,
     lengths,
@@ -146,11 +159,29 @@ def natural_frequencies(
     omega : (n_l, N) ndarray
         Ascending natural frequencies [rad/s].
     """
-    l = np.atleast_1d(np.asarray(lengths, dtype=float))
+    l = _numbers("lengths", lengths)
+    if l.ndim != 1:
+        raise ParameterError(f"`lengths` has shape {l.shape}: give one length per row, a 1-D "
+                             "array of lengths [m]")
     hoist.check_length("lengths", l)
-    a = np.broadcast_to(np.asarray(accel, dtype=float), l.shape)
+    a = _numbers("accel", accel)
+    if a.ndim > 1 or a.size not in (1, l.size):
+        raise ParameterError(f"`accel` has shape {a.shape}: give one acceleration [m/s^2] or "
+                             f"one per length ({l.size})")
+    if not np.all(np.isfinite(a)):
+        raise ParameterError("`accel` holds a non-finite value; give finite accelerations "
+                             "[m/s^2]")
+    a = np.broadcast_to(a.reshape(-1) if a.size > 1 else a.reshape(()), l.shape)
     hoist.check_acceleration("accel", a)
     n_modes = check_modes(n_modes)
+    if method not in ("modified", "constant", "exact", "numerical"):
+        raise ParameterError(f"`method` = {method!r} is not known; use \"modified\", "
+                             "\"constant\", \"exact\" or \"numerical\"")
+    if method == "numerical" and (isinstance(n_cheb, bool)
+                                  or not isinstance(n_cheb, int | np.integer)
+                                  or not 2 <= n_cheb <= 4000):
+        raise ParameterError(f"`n_cheb` = {n_cheb!r} must be a whole number from 2 to 4000 "
+                             "(the Chebyshev degree; raised to 2 n_modes + 8 if lower)")
     if method == "numerical":
         return _numerical(hoist, l, a, n_modes, n_cheb)
     L2, A2 = l[:, None], a[:, None]
@@ -283,8 +314,15 @@ def harmonic_response(hoist: Hoist, length: float, Omega: float, x, accel: float
     """
     from scipy import special
 
+    length = val.finite("length", length, "m")
     hoist.check_length("length", length)
-    x = np.asarray(x, dtype=float)
+    Omega = val.positive("Omega", Omega, "rad/s")
+    accel = val.finite("accel", accel, "m/s^2")
+    hoist.check_acceleration("accel", accel)
+    x = _numbers("x", x)
+    if np.any(~np.isfinite(x)) or np.any(x < 0.0) or np.any(x > length * (1 + 1e-12)):
+        raise ParameterError(f"`x` must hold depths 0 <= x <= l = {length:g} m below the "
+                             "head sheave")
     ga = hoist.g - accel
     s = length - x + hoist.m1 / hoist.rho1
     z = 2.0 * Omega * np.sqrt(s / ga)

@@ -115,7 +115,11 @@ def _read_text(path: Path) -> str:
 
 
 def case_from_dict(data: dict, *, base: Path | None = None, path: Path | None = None) -> Case:
-    """Validate a parsed case (``dict`` of tables) and build a :class:`Case`."""
+    """Validate a parsed case (``dict`` of tables) and build a :class:`Case`.
+
+    From Python, numpy scalars and arrays and tuples are taken as the numbers and lists a
+    TOML file would hold (``np.int64(530)``, ``np.float32(0.3)``, ``np.array([10.0])``)."""
+    data = _plain(data)
     check_schema(data)
     _check_sines(data.get("excitation"))
     try:
@@ -139,13 +143,28 @@ def case_from_dict(data: dict, *, base: Path | None = None, path: Path | None = 
 
 
 def _check_sines(body) -> None:
-    from .budget import MAX_SINES
+    from ..analysis.budget import MAX_SINES
 
     for k in ("amplitudes", "frequencies", "phases"):
         if isinstance(body, dict) and len(body.get(k) or ()) > MAX_SINES:
             raise CaseFileError(f"`excitation.{k}` has {len(body[k])} sines; hoistsim sums at "
                                 f"most {MAX_SINES}: merge close frequencies or use kind = "
                                 "\"table\"")
+
+
+def _plain(value):
+    """``value`` with numpy scalars as Python numbers, arrays and tuples as lists (deeply)."""
+    import numpy as np
+
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _plain(value.tolist()) if value.ndim else _plain(value.item())
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
 
 
 def _tuples(body: dict) -> dict:

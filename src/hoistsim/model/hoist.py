@@ -40,6 +40,9 @@ GuideStiffness = Literal["paper", "exact"]
 GUIDE_STIFFNESS = {"paper": "Eq. (8), default", "exact": "heavy guide rope"}
 
 
+#: [m] the shortest hoisting rope a motion may have (a millimetre)
+MIN_LENGTH = 1e-3
+
 @dataclass(frozen=True, kw_only=True)
 class Hoist:
     """A cable-guided hoist (SI units).
@@ -218,16 +221,24 @@ class Hoist:
         return 0.5 * np.sqrt(ga / self.rho1) * (np.sqrt(self.m1 + self.rho1 * l) + np.sqrt(self.m1))
 
     def check_length(self, name: str, l) -> None:
-        """Raise unless every ``l`` lies in ``0 < l <= L`` (the conveyance within the guides)."""
+        """Raise unless every ``l`` lies in ``MIN_LENGTH <= l <= L`` (the conveyance within the
+        guides, a millimetre of rope at least)."""
         arr = np.asarray(l, dtype=float)
         bad = ~np.isfinite(arr) | (arr <= 0.0) | (arr > self.L * (1 + 1e-12))
+        short = ~bad & (arr < MIN_LENGTH)
+        if np.any(short) and not np.any(bad):
+            x = float(np.min(arr))
+            raise ParameterError(
+                f"`{name}` = {x:g} m leaves less than {1e3 * MIN_LENGTH:g} mm of hoisting rope "
+                "below the head sheave: the rope's modes there are beyond any time step (the "
+                f"run blows up); start or end the motion at l >= {MIN_LENGTH:g} m")
         if np.any(bad):
             wrong = arr[bad]
             x = (wrong[np.isnan(wrong)].flat[0] if np.isnan(wrong).any()
                  else wrong.flat[np.argmax(np.abs(wrong - self.L / 2))])
             raise ParameterError(
-                f"`{name}` = {x:g} m puts the conveyance outside the guide ropes (l = {x:g} m): "
-                f"it needs 0 < l <= L = {self.L:g} m"
+                f"`{name}` = {x:.10g} m puts the conveyance outside the guide ropes (l = "
+                f"{x:.10g} m): it needs 0 < l <= L = {self.L:.10g} m"
             )
 
     def check_acceleration(self, name: str, a) -> None:

@@ -102,8 +102,10 @@ class Coriolis(Load):
         return dataclasses.replace(self, m1=hoist.m1, rho1=hoist.rho1)
 
     def acceleration(self, st) -> np.ndarray:
-        """``a_c = 2 Ω v cos φ`` [m/s²]."""
-        return 2.0 * OMEGA_EARTH * np.cos(np.radians(self.latitude)) * np.asarray(st.velocity)
+        """``a_c = 2 Ω v cos φ`` [m/s²] (exactly 0 at a pole: cos(π/2) is 6e-17 in floats,
+        a load of round-off that the self-check would judge as a real one)."""
+        c = 0.0 if abs(self.latitude) == 90.0 else np.cos(np.radians(self.latitude))
+        return 2.0 * OMEGA_EARTH * c * np.asarray(st.velocity)
 
     def force(self, st) -> np.ndarray:
         return self._mass("m1") * self.acceleration(st)

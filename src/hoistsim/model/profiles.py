@@ -9,6 +9,7 @@ import numpy as np
 from .._schema import NUMBER, STRING, KeySpec, kind_builder
 from .._tables import read_two_columns
 from ..errors import ParameterError
+from .hoist import MIN_LENGTH
 from .motion import TableProfile, s_curve, stationary, trapezoidal
 
 __all__ = ["MOTION_KEYS", "PROFILES", "build_motion"]
@@ -18,9 +19,11 @@ def _check_within_guides(hoist, body: dict) -> None:
     for name in ("l_start", "l_end"):
         if name in body and not 0.0 < body[name] <= hoist.L:
             raise ParameterError(
-                f"`motion.{name}` = {body[name]:g} m puts the conveyance outside the guide "
-                f"ropes: it needs 0 < {name} <= system.L = {hoist.L:g} m"
+                f"`motion.{name}` = {body[name]:.10g} m puts the conveyance outside the "
+                f"guide ropes: it needs 0 < {name} <= system.L = {hoist.L:.10g} m"
             )
+        if name in body:
+            hoist.check_length(f"motion.{name}", body[name])
 
 
 def _check_not_slack(hoist, body: dict) -> None:
@@ -50,10 +53,32 @@ def _build_stationary(body, hoist, base):
 
 def _build_table(body, hoist, base):
     t, l = read_two_columns(base, "motion.file", body["file"])
+    hoist.check_length("motion.file", l)  # the rows themselves
     motion = TableProfile(t, l, body.get("smoothing"))
-    st = motion(np.linspace(0.0, motion.duration, 20 * t.size))
-    hoist.check_length("motion.file", st.length)
-    hoist.check_acceleration("motion.file", st.acceleration)
+    times = np.linspace(0.0, motion.duration, 20 * t.size)
+    st = motion(times)
+    how = ("its smoothing spline (`motion.smoothing` = "
+           f"{body['smoothing']!r})" if body.get("smoothing") is not None else
+           "its smoothing spline (the smoothing chosen by cross-validation)")
+    try:
+        hoist.check_length("motion.file", st.length)
+    except ParameterError:
+        bad = (st.length > hoist.L) | (st.length < MIN_LENGTH)
+        k = int(np.argmax(np.where(bad, np.abs(st.length - 0.5 * hoist.L), -np.inf)))
+        raise ParameterError(
+            f"`motion.file`: every row lies within the guide ropes, but {how} reaches "
+            f"l = {st.length[k]:.6g} m at t = {times[k]:.4g} s, outside 0 < l <= L = "
+            f"{hoist.L:g} m: a cubic spline rounds a corner of the table (a stop at once, "
+            "with the speed jumping to zero) by overshooting it; let the table decelerate "
+            "to rest over a few rows, or end it short of the anchors") from None
+    a = st.acceleration
+    if np.any(~np.isfinite(a)) or np.any(a >= hoist.g):
+        k = int(np.argmax(np.where(np.isfinite(a), a, np.inf)))
+        raise ParameterError(
+            f"`motion.file`: {how} accelerates the conveyance at {a[k]:.4g} m/s^2 at t = "
+            f"{times[k]:.4g} s, which would make the hoisting rope slack (it needs a < g = "
+            f"{hoist.g:g} m/s^2); smooth the table (a larger `motion.smoothing`) or space "
+            "its rows further apart, so that it describes a motion a winder can make")
     return motion
 
 

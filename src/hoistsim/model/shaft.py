@@ -25,6 +25,11 @@ __all__ = ["Shaft", "build_shaft", "AXES"]
 AXES = ("x", "y")
 
 
+#: [m] the widest clearance a shaft can have (a shaft is metres across)
+MAX_CLEARANCE = 50.0
+#: the largest safety factor on the clearance
+MAX_SAFETY_FACTOR = 100.0
+
 @dataclass(frozen=True, kw_only=True)
 class Shaft:
     """The ``[shaft]`` table.
@@ -62,6 +67,11 @@ class Shaft:
         if sf < 1.0:
             raise ParameterError(f"`shaft.safety_factor` = {sf:g} is below 1, which would let "
                                  "the sway use more than the clearance; use a value >= 1")
+        if sf > MAX_SAFETY_FACTOR:
+            raise ParameterError(f"`shaft.safety_factor` = {sf:g} leaves the sway less than "
+                                 f"1/{MAX_SAFETY_FACTOR:g} of the clearance, beyond any design "
+                                 "rule; use a factor between 1 and "
+                                 f"{MAX_SAFETY_FACTOR:g} (typically 1.5 to 3)")
         object.__setattr__(self, "safety_factor", sf)
         if not isinstance(self.both_directions, bool):
             raise ParameterError(f"`shaft.both_directions` = {self.both_directions!r} must be "
@@ -74,7 +84,12 @@ class Shaft:
             if isinstance(value, str):
                 tables[axis] = _depth_table(name, self.base, value)
             else:
-                object.__setattr__(self, f"clearance_{axis}", v.positive(name, value, "m"))
+                c = v.positive(name, value, "m")
+                if c > MAX_CLEARANCE:
+                    raise ParameterError(
+                        f"`{name}` = {c:g} m is wider than any shaft (at most "
+                        f"{MAX_CLEARANCE:g} m); give the clearance in metres (e.g. 0.3)")
+                object.__setattr__(self, f"clearance_{axis}", c)
         object.__setattr__(self, "_tables", tables)
 
     @property
@@ -117,10 +132,12 @@ def _depth_table(name: str, base: Path | None, file: str) -> tuple[np.ndarray, n
     if d.size < 2 or np.any(np.diff(d) <= 0):
         raise ParameterError(f"`{name}` = {file!r}: the depths must increase from row to row "
                              "(at least two rows)")
-    if np.any(~np.isfinite(c)) or np.any(c <= 0) or np.any(~np.isfinite(d)):
-        k = int(np.flatnonzero(~np.isfinite(c) | (c <= 0) | ~np.isfinite(d))[0])
+    bad = ~np.isfinite(c) | (c <= 0) | ~np.isfinite(d) | (c > MAX_CLEARANCE)
+    if np.any(bad):
+        k = int(np.flatnonzero(bad)[0])
         raise ParameterError(f"`{name}` = {file!r}: row {k + 1} has clearance {c[k]:g} m at "
-                             f"depth {d[k]:g} m; clearances must be positive finite numbers")
+                             f"depth {d[k]:g} m; clearances must be positive finite numbers "
+                             f"of at most {MAX_CLEARANCE:g} m (metres)")
     return d, c
 
 

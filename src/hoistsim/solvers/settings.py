@@ -151,13 +151,7 @@ class SolverSettings:
         object.__setattr__(self, "rtol", rtol)
         if self.atol is not None:
             object.__setattr__(self, "atol", val.positive("solver.atol", self.atol, "m"))
-        beta, gamma = val.finite("solver.beta", self.beta), val.finite("solver.gamma", self.gamma)
-        if not 0.0 <= beta <= 0.5:
-            raise ParameterError(f"`solver.beta` = {beta:g} must lie in [0, 0.5]; 0.25 is standard")
-        if not 0.0 < gamma <= 1.0:
-            raise ParameterError(f"`solver.gamma` = {gamma:g} must lie in (0, 1]; 0.5 is standard")
-        object.__setattr__(self, "beta", beta)
-        object.__setattr__(self, "gamma", gamma)
+        self._check_newmark_values()
         if self.quadrature is not None:
             _whole("quadrature", self.quadrature, 1)
             n = self.n_modes
@@ -171,6 +165,19 @@ class SolverSettings:
             if getattr(self, name) is not None:
                 _whole(name, getattr(self, name), 1)
         self._check_solver_keys()
+
+    def _check_newmark_values(self) -> None:
+        """``beta`` in [0, 0.5] and ``gamma`` in [0.5, 1], as floats."""
+        beta, gamma = val.finite("solver.beta", self.beta), val.finite("solver.gamma", self.gamma)
+        if not 0.0 <= beta <= 0.5:
+            raise ParameterError(f"`solver.beta` = {beta:g} must lie in [0, 0.5]; 0.25 is standard")
+        if not 0.5 <= gamma <= 1.0:
+            raise ParameterError(
+                f"`solver.gamma` = {gamma:g} must lie in [0.5, 1]: below 0.5 Newmark adds "
+                "negative damping and grows without bound on an undamped system; 0.5 is "
+                "standard (no numerical damping)")
+        object.__setattr__(self, "beta", beta)
+        object.__setattr__(self, "gamma", gamma)
 
     def _check_solver_keys(self) -> None:
         """Refuse an option the solver(s) of ``method`` never read.  ``"auto"`` reads the
