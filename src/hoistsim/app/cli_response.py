@@ -122,6 +122,10 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
                + ("" if choice == "given" else f"; method {choice}"), err=True)
     click.echo(f"max |Y| = {Ymax:.6g} m at t = {t_max:.2f} s, "
                f"l = {np.interp(t_max, res.time, res.kin.l):.2f} m")
+    if res.mass_displacement_y is not None:
+        Ymax, t_max = peak(res.time, res.mass_displacement_y)
+        click.echo(f"max |Y| on axis y = {Ymax:.6g} m at t = {t_max:.2f} s, "
+                   f"l = {np.interp(t_max, res.time, res.kin.l):.2f} m")
 
 
 def _off_rope(res) -> None:
@@ -150,8 +154,11 @@ def _simulate_header(line: str) -> bool:
     import re
 
     cols, lead = line.split(","), CSV_HEADER.split(",")
+    rest = cols[len(lead):]
+    if rest and rest[-1] == "mass_displacement_y":
+        rest = rest[:-1]
     return cols[:len(lead)] == lead and all(
-        re.fullmatch(r"displacement_above_mass_[0-9.e+-]+", c) for c in cols[len(lead):])
+        re.fullmatch(r"displacement_(above_mass|at_depth)_[0-9.e+-]+", c) for c in rest)
 
 
 def _stability_header(line: str) -> bool:
@@ -173,12 +180,22 @@ def _plots(res, folder) -> None:
 
 
 def _csv(res, path, write_csv) -> None:
+    """``simulate --csv``: :data:`CSV_HEADER`, the rope points above the conveyance, then (when
+    the run has them) the fixed depths and the sway on axis y [m]."""
+    from ..analysis.case import point_name
+
     k = res.kin
     cols = [res.time, k.l, k.v, k.a, k.e, res.mass_displacement]
     header = CSV_HEADER.split(",")
     for j, d in enumerate(res.above_mass):
-        header.append(f"displacement_above_mass_{d:g}")
+        header.append(f"displacement_above_mass_{point_name(d)}")
         cols.append(res.displacement_above_mass[:, j])
+    for j, d in enumerate(res.depths):
+        header.append(f"displacement_at_depth_{point_name(d)}")
+        cols.append(res.displacement_at_depth[:, j])
+    if res.mass_displacement_y is not None:
+        header.append("mass_displacement_y")
+        cols.append(res.mass_displacement_y)
     write_csv(path, header, cols)
 
 

@@ -116,6 +116,13 @@ class Outputs:
         p = _normal(_nonempty(option, path))
         if kind == "zarr" and p.suffix != ".zarr":
             raise ParameterError(f"`{option}` = {str(path)!r} must end in .zarr")
+        files = {x for k, xs in SUFFIXES.items() if k != "zarr" for x in xs} | {".html", ".json"}
+        if kind == "folder" and p.suffix.lower() in files:
+            raise ParameterError(
+                f"`{option}` = {str(path)!r} names a folder (the command writes "
+                f"{', '.join(names) if 0 < len(names) <= 3 else 'its files'} into it), but its "
+                f"{p.suffix!r} ending is that of a file (the format follows the name); give a "
+                "folder name without it")
         self.targets[option] = _Target(option, p, kind, names=list(names), given=str(path))
 
     def add_inputs(self, *paths) -> None:

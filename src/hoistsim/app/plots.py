@@ -8,6 +8,8 @@ to ``path`` when one is given (format from the file suffix) and returns it.
 
 from __future__ import annotations
 
+import contextlib
+import logging
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -45,6 +47,19 @@ def _axes(ax, *args, **kwargs):
     return first.figure, (np.asarray(ax) if isinstance(ax, list | tuple) else ax)
 
 
+@contextlib.contextmanager
+def _quiet_postscript():
+    """PostScript has no transparency: matplotlib renders the translucent bands opaque and
+    logs so on stderr, where a command promises only its own lines."""
+    log = logging.getLogger("matplotlib.backends.backend_ps")
+    level = log.level
+    log.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        log.setLevel(level)
+
+
 def _save(fig, path):
     """Save to one path or to each of several (e.g. PNG and SVG), atomically; close a figure
     of our own once saved.  Returns the figure."""
@@ -52,7 +67,7 @@ def _save(fig, path):
         return fig
     fig.tight_layout()
     for p in (path if isinstance(path, list | tuple) else [path]):
-        with atomic_path(p) as tmp:
+        with atomic_path(p) as tmp, _quiet_postscript():
             fmt = Path(p).suffix.lstrip(".") or "png"
             fig.savefig(tmp, dpi=150, bbox_inches="tight", format=fmt,
                         metadata={"Creator": CREATOR["value"]})

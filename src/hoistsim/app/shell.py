@@ -182,7 +182,33 @@ def max_memory() -> str | None:
     return click.get_current_context().meta.get("hoistsim.max_memory")
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+class _Group(click.Group):
+    """The command group, whose usage errors read like every other refusal: one line
+    ``hoistsim: error: ...`` with the option, the value and where help is (exit 2), not
+    click's usage block."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True,
+             **extra):
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, False, **extra)
+        try:
+            rv = super().main(args, prog_name, complete_var, False, **extra)
+        except click.ClickException as err:
+            if type(err).__name__ == "NoArgsIsHelpError":  # bare `hoistsim`: the help
+                err.show()
+                sys.exit(err.exit_code)
+            ctx = getattr(err, "ctx", None)
+            where = (f" (see `{ctx.command_path} --help`)" if ctx is not None else "")
+            click.echo(f"hoistsim: error: {err.format_message().rstrip('.')}{where}", err=True)
+            sys.exit(err.exit_code)
+        except click.Abort as err:  # Ctrl-C or end of input before a command took over
+            interrupted = isinstance(err.__context__ or err.__cause__, KeyboardInterrupt)
+            click.echo("hoistsim: interrupted" if interrupted else "Aborted!", err=True)
+            sys.exit(130 if interrupted else 1)
+        sys.exit(rv if isinstance(rv, int) and not isinstance(rv, bool) else 0)
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="hoistsim")
 @click.option("--debug", is_flag=True, help="Show the traceback of an internal error.")
 @click.pass_context
