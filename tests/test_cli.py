@@ -100,7 +100,7 @@ BAD = [
     ("above_mass", "[30.0, -1.0]", "`output.above_mass[1]` = -1 m is negative"),
     ("profile", '"parabolic"', "`motion.profile` = 'parabolic' is not known"),
     ("kind", '"square"', "`excitation.kind` = 'square' is not known"),
-    ("v_max", "true", "`motion.v_max` = True must be a number"),
+    ("v_max", "true", "`motion.v_max` = true must be a number"),
 ]
 
 

@@ -74,9 +74,9 @@ def test_a_smooth_force_table_sampled_finely_is_accepted(tmp_path):
 
 def test_an_excitation_the_grid_aliases_is_refused():
     with pytest.raises(ParameterError, match=r"`excitation\.frequency` = 1e\+06 rad/s.*"
-                                             r"use dt <= 7\.85e-07 s"):
+                                             r"use dt <= 1\.57e-06 s \(4 samples"):
         hs.simulate(_case(excitation=dict(SINE, frequency=1e6)), progress=False)
-    ok = _case(excitation=dict(SINE, frequency=0.99 * np.pi / 4 / 0.01))
+    ok = _case(excitation=dict(SINE, frequency=0.99 * np.pi / 2 / 0.01))
     check_resolution(ok, (), ok.solver)
 
 
@@ -224,7 +224,7 @@ def test_a_long_motion_is_blamed_on_its_length_not_the_modes():
     """j_max = 1e-9 m/s³ makes a motion of hours: the grid, not the 6 modes, is too big."""
     case = case_from_dict(_data(motion=dict(MOTION, profile="s-curve", j_max=1e-9)))
     with pytest.raises(ParameterError, match=r"`solver\.dt` = 0\.01 s makes .*j_max"):
-        check_run(case, case.solver, {}, 1e8)
+        check_run(case, case.solver, {}, 1e9)
 
 
 # ----------------------------------------------------------------------------
@@ -266,3 +266,92 @@ def test_simulate_reports_and_writes_the_sway_on_axis_y(tmp_path):
     line = [s for s in r.stdout.splitlines() if s.startswith("max |Y| on axis y = ")]
     assert line and float(line[0].split("= ")[1].split()[0]) == pytest.approx(
         np.max(np.abs(y)), rel=1e-5)
+
+
+# ----------------------------------------------------------------------------
+# the review of these checks: what they must not refuse, and their wiring
+# ----------------------------------------------------------------------------
+def test_simulate_refuses_a_force_table_the_grid_drops(tmp_path):
+    f = _write(tmp_path / "f.csv", [5.0, 5.001, 5.002, 5.003, 5.004, 5.005],
+               [0.0, 1e3, 2e3, 1e3, 0.0, 0.0])
+    with pytest.raises(ParameterError, match=r"`loads\[0\]\.file`: the force table changes"):
+        hs.simulate(_case(loads=[dict(kind="table", axis="x", file=f)]), progress=False)
+
+
+def test_a_noisy_measured_force_table_is_accepted(tmp_path):
+    """A record at 1 kHz with 5 % noise: the hoist filters the noise out, the grid keeps the
+    force (a 1 % change of the answer between dt = 0.01 s and 0.00125 s)."""
+    t = np.arange(0.0, 17.0, 1e-3)
+    F = 200.0 * np.sin(0.5 * t) ** 2
+    F = F + 0.05 * 200.0 * np.random.default_rng(1).standard_normal(t.size)
+    case = _case(loads=[dict(kind="table", axis="x", file=_write(tmp_path / "f.csv", t, F))])
+    check_resolution(case, prepare_loads(case.loads, case.hoist, case.motion), case.solver)
+
+
+def test_the_sine_limit_is_that_of_the_integrator():
+    """Newmark steps on the grid (8 samples per period); the error-controlled integrator only
+    samples its answer on it (4 per period)."""
+    w = 0.75 * np.pi / 2 / 0.01  # 3π/8 per sample
+    auto = _case(excitation=dict(SINE, frequency=w))
+    check_resolution(auto, (), auto.solver)
+    newmark = _case(excitation=dict(SINE, frequency=w),
+                    solver=dict(modes=6, integrator="newmark"))
+    with pytest.raises(ParameterError, match="8 samples per period"):
+        check_resolution(newmark, (), newmark.solver)
+
+
+def test_the_amplitude_floor_is_the_sways_not_each_components():
+    _case(excitation=dict(kind="sines", amplitudes=[0.02, 1e-12], frequencies=[3.0, 5.0]))
+    _case(excitation=SINE, initial=dict(kind="sine", amplitude=1e-12))
+    # a load sets the sway: a negligible excitation beside it is not refused
+    _case(excitation=dict(SINE, amplitude=1e-12),
+          loads=[dict(kind="coriolis", latitude=0.0, east="x")])
+
+
+def test_numpy_whole_numbers_as_settings():
+    r = hs.simulate(_case(), modes=np.int64(4), progress=False)
+    assert r.settings["modes"] == 4 and type(r.settings["modes"]) is int
+
+
+def test_frequencies_from_python_have_a_budget(paper_hoist):
+    with pytest.raises(ParameterError, match=r"`n_modes`: 1 points × 100000 modes"):
+        hs.natural_frequencies(paper_hoist, [5.0], 100000, method="numerical")
+
+
+def test_frequencies_along_the_motion_blame_the_modes(tmp_path):
+    r = CliRunner().invoke(main, ["frequencies", "examples/paper.toml", "--out",
+                                  str(tmp_path / "f.csv"), "--modes", "100000"])
+    assert r.exit_code == 2 and "`--modes` = 100000 makes this run need" in r.stderr
+
+
+def test_a_draught_beyond_any_shaft_is_blamed_for_its_force():
+    load = dict(kind="air", coefficient=0.05, area=6.0, air_velocity=1e9, axis="x")
+    with pytest.raises(ParameterError, match=r"`loads\[0\]\.air_velocity` = 1e\+09"):
+        hs.simulate(_case(loads=[load]), progress=False)
+
+
+def test_a_newmark_blow_up_below_the_stable_beta_names_beta():
+    """beta = 0 is the explicit central difference: unstable at dt = 0.01 s on the rope's
+    high modes; the error names solver.beta and the value where Newmark is stable."""
+    case = _case(excitation=SINE, solver=dict(modes=30, integrator="newmark", beta=0.0))
+    with pytest.raises(hs.SolverError, match=r"raise `beta` \(now 0\) to at least 0\.25"):
+        hs.simulate(case, progress=False)
+
+
+def test_the_report_states_the_sway_on_axis_y(tmp_path):
+    toml = tmp_path / "c.toml"
+    toml.write_text("[system]\nrho1=1.8\nrho2=1.0\nm1=530.0\nL=395.0\nT0=3e4\n[motion]\n"
+                    "profile='trapezoidal'\nl_start=5.0\nl_end=60.0\nv_max=6.0\na_max=0.75\n"
+                    "[solver]\nmodes=6\n[[loads]]\nkind='coriolis'\nlatitude=0.0\neast='y'\n")
+    r = CliRunner().invoke(main, ["report", str(toml), "--out", str(tmp_path / "rep")])
+    assert r.exit_code == 0, r.output
+    line = [s for s in r.stdout.splitlines() if "on axis y:" in s]
+    assert line and float(line[0].split(": ")[1].split()[0]) > 0.01  # mm
+    assert "largest sway of the conveyance on axis y" in (tmp_path / "rep" / "report.html"
+                                                          ).read_text()
+
+
+def test_stability_names_itself_for_an_unknown_keyword():
+    with pytest.raises(TypeError, match=r"stability\(\) got an unexpected keyword argument "
+                                        r"'bogus'"):
+        hs.stability(_case(), bogus=3, progress=False)

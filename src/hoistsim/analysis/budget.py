@@ -27,12 +27,22 @@ import os
 
 from ..errors import ParameterError
 
-__all__ = ["memory_budget", "check_run", "check_api_run", "check_grid", "count_lengths",
-           "check_frequencies", "check_sweep", "MAX_WORK", "MAX_SINES"]
+__all__ = ["memory_budget", "check_run", "check_api_run", "check_api_frequencies", "allow",
+           "check_grid", "count_lengths", "check_frequencies", "check_sweep", "MAX_WORK",
+           "MAX_SINES"]
 
 #: how a refusal says to raise the budget (the CLI's option; :func:`check_api_run` says
 #: its own)
 _raise = contextvars.ContextVar("budget_raise", default="or raise --max-memory")
+#: the budget the command line has checked its run against (``--max-memory``): a run from
+#: Python inside a command is held to the larger of it and the process's memory
+_cli_limit = contextvars.ContextVar("budget_cli_limit", default=0.0)
+
+
+def allow(limit: float) -> float:
+    """Record the command line's budget [bytes] (see :func:`check_api_run`); returns it."""
+    _cli_limit.set(float(limit))
+    return limit
 
 #: operations a single command may plan (about an hour at 3e8 useful operations per second)
 MAX_WORK = 1e12
@@ -267,18 +277,18 @@ def count_lengths(start: float, stop: float, step: float, limit: float) -> float
 
 
 def check_frequencies(n_points: float, modes: int, method: str, key_points: str,
-                      limit: float) -> None:
+                      limit: float, key_modes: str = "--modes") -> None:
     """Refuse ``frequencies`` whose arrays or root search would not fit."""
     m = float(modes)
     need = n_points * m * 8 * 12
     work = n_points * (8 * (2 * m + 20) ** 3 if method == "numerical" else 200 * m * m)
     if need <= limit and work <= MAX_WORK:
         return
-    key = "--modes" if m * m > n_points else key_points
+    key = key_modes if m * m > n_points else key_points
     raise ParameterError(
         f"`{key}`: {n_points:.3g} points × {modes} modes ({method}) need about {_fmt(need)} "
         f"of memory and {work:.2g} operations (budget {_fmt(limit)}, {MAX_WORK:.0e} "
-        f"operations); ask for fewer modes or points, or raise --max-memory")
+        f"operations); ask for fewer modes or points, {_raise.get()}")
 
 
 def check_sweep(counts: dict[str, int], workers: int, limit: float) -> float:
@@ -302,6 +312,16 @@ def check_api_run(case, settings) -> None:
     dt=1e-9)`` is a ParameterError naming ``solver.dt``, not a MemoryError."""
     token = _raise.set("or use a machine with more memory")
     try:
-        check_run(case, settings, {}, _available(), runs=1)
+        check_run(case, settings, {}, max(_available(), _cli_limit.get()), runs=1)
+    finally:
+        _raise.reset(token)
+
+
+def check_api_frequencies(n_points: float, modes: int, method: str) -> None:
+    """:func:`check_frequencies` from Python, against the memory this process may use."""
+    token = _raise.set("or use a machine with more memory")
+    try:
+        check_frequencies(float(n_points), modes, method, "lengths",
+                          max(_available(), _cli_limit.get()), key_modes="n_modes")
     finally:
         _raise.reset(token)

@@ -174,6 +174,9 @@ def natural_frequencies(
     a = np.broadcast_to(a.reshape(-1) if a.size > 1 else a.reshape(()), l.shape)
     hoist.check_acceleration("accel", a)
     n_modes = check_modes(n_modes)
+    from .budget import check_api_frequencies
+
+    check_api_frequencies(l.size, n_modes, method)
     if method not in ("modified", "constant", "exact", "numerical"):
         raise ParameterError(f"`method` = {method!r} is not known; use \"modified\", "
                              "\"constant\", \"exact\" or \"numerical\"")

@@ -69,13 +69,16 @@ def check_case(case) -> None:
     """Raise for amplitudes beyond the shaft, an excitation table that ends inside the run
     off rest, and rope points that are never paid out."""
     L = case.hoist.L
+    sizes = [(a, key) for key, a in _amplitudes(case) if a > 0.0]
+    largest = max(sizes, default=None)
+    if largest is not None and largest[0] < MIN_AMPLITUDE and not case.loads:
+        key, a = largest[1], largest[0]
+        raise ParameterError(
+            f"`{key}` = {a:.3g} m is below {MIN_AMPLITUDE:g} m: a sway that small is under "
+            "what the error control and the energy balance resolve (their tolerances scale "
+            "with it and reach round-off); the model is linear, so run with an amplitude of "
+            "millimetres or centimetres and scale the answer")
     for key, a in _amplitudes(case):
-        if 0.0 < a < MIN_AMPLITUDE:
-            raise ParameterError(
-                f"`{key}` = {a:.3g} m is below {MIN_AMPLITUDE:g} m: a sway that small is "
-                "under what the error control and the energy balance resolve (their "
-                "tolerances scale with it and reach round-off); the model is linear, so run "
-                "with an amplitude of millimetres or centimetres and scale the answer")
         if a > L:
             raise ParameterError(
                 f"`{key}` = {a:g} m is larger than the shaft (L = {L:g} m): the sway would "
@@ -199,8 +202,14 @@ def check_pulses(loads, settings) -> None:
 #: is within this fraction (L1, over the run) of the input itself: about 8 samples per
 #: period of a sine (ω dt ≤ π/4), a pulse sampled 10 times (docs/loads.md §8)
 RESOLUTION = 0.05
-#: ω dt at most this for a harmonic excitation: 8 samples per period
-MAX_PHASE_STEP = np.pi / 4.0
+#: ω dt at most this for a harmonic excitation: 8 samples per period for Newmark (its step),
+#: 4 under the error-controlled integrator (the grid only samples the answer and
+#: integrates the energy balance)
+MAX_PHASE_STEP = {"newmark": np.pi / 4.0, "auto": np.pi / 2.0}
+#: a force table may lose this fraction (L1) on the grid: measured tables carry noise the
+#: hoist filters out (5 % white noise on a record sampled at 1 kHz loses 8 %), but a pulse
+#: sampled fewer than about 3 times is lost
+FORCE_RESOLUTION = 0.10
 #: subdivisions of each output interval on which the interpolation error is measured
 _FINE = 16
 #: the most intervals of a grid the search for a resolving dt tries (16 samples each)
@@ -228,19 +237,19 @@ def interpolation_loss(f, t0: float, t1: float, dt: float, breaks=()) -> float:
     return _integral(np.abs(exact - np.interp(tf, grid, f(grid))), tf) / whole
 
 
-def _resolving_dt(f, t0, t1, dt, breaks) -> float | None:
-    """The largest ``dt/2^k`` that resolves ``f`` (:data:`RESOLUTION`), or None if none does
-    on a grid of at most :data:`_MAX_SEARCH` intervals."""
+def _resolving_dt(f, t0, t1, dt, breaks, within: float = RESOLUTION) -> float | None:
+    """The largest ``dt/2^k`` that resolves ``f`` (loses at most ``within``), or None if none
+    does on a grid of at most :data:`_MAX_SEARCH` intervals."""
     h = dt
     while (t1 - t0) / h < _MAX_SEARCH:
         h *= 0.5
-        if interpolation_loss(f, t0, t1, h, breaks) <= RESOLUTION:
+        if interpolation_loss(f, t0, t1, h, breaks) <= within:
             return h
     return None
 
 
-def _advice(f, t0, t1, dt, breaks, fallback: str) -> str:
-    h = _resolving_dt(f, t0, t1, dt, breaks)
+def _advice(f, t0, t1, dt, breaks, fallback: str, within: float = RESOLUTION) -> str:
+    h = _resolving_dt(f, t0, t1, dt, breaks, within)
     return f"use `solver.dt` <= {h:.3g} s" if h is not None else fallback
 
 
@@ -263,14 +272,15 @@ def check_resolution(case, loads, settings) -> None:
     for k, w in enumerate(freqs):
         if amps is not None and float(amps[k]) == 0.0:
             continue
-        if float(w) * dt > MAX_PHASE_STEP:
+        most = MAX_PHASE_STEP.get(settings.integrator, np.pi / 4.0)
+        if float(w) * dt > most:
             key = "excitation.frequency" if len(freqs) == 1 else f"excitation.frequencies[{k}]"
             raise ParameterError(
                 f"`{key}` = {float(w):g} rad/s is sampled {2 * np.pi / (float(w) * dt):.2g} "
                 f"times per period by `solver.dt` = {dt:g} s (the output grid, and the step "
                 f"of Newmark): its motion would be aliased; use dt <= "
-                f"{MAX_PHASE_STEP / float(w):.3g} s (8 samples per period) or a lower "
-                "frequency")
+                f"{most / float(w):.3g} s ({2 * np.pi / most:.0f} samples per period) or a "
+                "lower frequency")
     if getattr(exc, "kind", None) == "table":
         t0, t1 = max(0.0, float(exc.t[0])), min(t_end, float(exc.t[-1]))
         if t1 > t0:
@@ -283,10 +293,11 @@ def check_resolution(case, loads, settings) -> None:
                 raise ParameterError(
                     f"`excitation.file`: the acceleration of the tabulated head-sheave "
                     f"motion changes faster than `solver.dt` = {dt:g} s samples it (its "
-                    f"linear interpolant on that grid is {100 * loss:.3g} % off); "
+                    f"linear interpolant on that grid is {100 * loss:.3g} % off); smooth the "
+                    "table (`excitation.smoothing`, e.g. 1e-4: a record's noise makes an "
+                    "interpolating spline's acceleration wild), or "
                     + _advice(acc, t0, t1, dt, exc.breakpoints(), "space its rows further "
-                              f"apart (its closest are {gap:.3g} s apart, at t = {at:g} s)")
-                    + " or smooth the table more (`excitation.smoothing`)")
+                              f"apart (its closest are {gap:.3g} s apart, at t = {at:g} s)"))
     for k, load in enumerate(loads):
         if getattr(load, "kind", None) != "table":
             continue
@@ -297,9 +308,10 @@ def check_resolution(case, loads, settings) -> None:
         def force(t, load=load):
             return np.interp(t, load.t, load.F, left=0.0, right=0.0)
         loss = interpolation_loss(force, t0, t1, dt, load.t)
-        if loss > RESOLUTION:
+        if loss > FORCE_RESOLUTION:
             raise ParameterError(
                 f"`loads[{k}].file`: the force table changes faster than `solver.dt` = "
                 f"{dt:g} s samples it (its linear interpolant on that grid loses "
                 f"{100 * loss:.3g} % of it: the force would be missed or aliased); "
-                + _advice(force, t0, t1, dt, load.t, "space its rows further apart"))
+                + _advice(force, t0, t1, dt, load.t, "space its rows further apart",
+                          FORCE_RESOLUTION))

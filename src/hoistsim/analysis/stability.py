@@ -187,6 +187,11 @@ def _judge(r, E, k: np.ndarray) -> tuple[str, np.ndarray]:
     return ("stable" if neg >= 0.95 else "unstable" if neg <= 0.05 else "mixed"), sel
 
 
+#: the settings :func:`stability` passes to :func:`hoistsim.simulate`
+_SIMULATE_KEYS = frozenset({"formulation", "basis", "modes", "dt", "elements", "order",
+                            "integrator", "rtol"})
+
+
 def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
               progress: bool | None = None, **solver) -> StabilityResult:
     """Free vibration along the case's motion and its reverse (a stationary hoist: once),
@@ -202,6 +207,11 @@ def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
     **solver
         Passed to :func:`hoistsim.simulate` (``modes``, ``dt``, ...).
     """
+    unknown = sorted(set(solver) - _SIMULATE_KEYS)
+    if unknown:
+        raise TypeError(f"stability() got an unexpected keyword argument {unknown[0]!r}; it "
+                        "takes amplitude, method, progress and "
+                        + ", ".join(sorted(_SIMULATE_KEYS)))
     st = _sampled(case.motion)
     ends, v_max = st.velocity[[0, -1]], float(np.max(np.abs(st.velocity)))
     if np.any(np.abs(ends) > AT_REST * v_max):

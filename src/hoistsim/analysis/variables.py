@@ -97,6 +97,8 @@ _ALL = (
     Variable("omega_ddot", _TM, "rad/s^3", "d2 omega / dt2"),
     # one number per case (sweeps, reports)
     Variable("max_mass_displacement", (), "m", "largest lateral displacement of the conveyance"),
+    Variable("max_mass_displacement_y", (), "m",
+             "largest displacement of the conveyance on axis y (0 without loads on it)"),
     Variable("time_of_max", (), "s", "time of the largest conveyance displacement"),
     Variable("length_at_max", (), "m", "rope length at the largest conveyance displacement"),
     Variable("max_rope_displacement", (), "m", "largest displacement of the followed rope points"),
@@ -124,6 +126,7 @@ SUMMARY_VARIABLES = (
     "max_mass_displacement", "time_of_max", "length_at_max", "max_rope_displacement",
     "max_energy", "n_crossings", "first_crossing_time", "first_crossing_length",
     "stability_fraction_lowering", "stability_fraction_hoisting", "min_clearance_margin",
+    "max_mass_displacement_y",
 )
 
 

@@ -209,7 +209,7 @@ def _check_table(table: str, body: dict, where: str, schema=None) -> None:
     for name, value in body.items():
         if name not in schema:
             raise CaseFileError(
-                f"unknown key `{table}.{name}` = {value!r}; known keys of {where} are "
+                f"unknown key `{table}.{name}` = {_toml(value)}; known keys of {where} are "
                 + ", ".join(schema)
             )
         check_type(f"{table}.{name}", value, schema[name])
@@ -223,14 +223,14 @@ def check_type(name: str, value, spec: KeySpec) -> None:
     u = f" [{spec.unit}]" if spec.unit else ""
     if spec.kind == STRING:
         if not isinstance(value, str):
-            raise CaseFileError(f"`{name}` = {value!r} must be a string (in quotes)")
+            raise CaseFileError(f"`{name}` = {_toml(value)} must be a string (in quotes)")
     elif spec.kind == INTEGER:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise CaseFileError(f"`{name}` = {value!r} must be a whole number")
+            raise CaseFileError(f"`{name}` = {_toml(value)} must be a whole number")
         _not_huge(name, value, u)
     elif spec.kind == INTEGER_OR_AUTO:
         if value != "auto" and (isinstance(value, bool) or not isinstance(value, int)):
-            raise CaseFileError(f"`{name}` = {value!r} must be a whole number or \"auto\"")
+            raise CaseFileError(f"`{name}` = {_toml(value)} must be a whole number or \"auto\"")
         _not_huge(name, value, u)
     elif spec.kind == NUMBER:
         _check_number(name, value, u)
@@ -248,7 +248,8 @@ def check_type(name: str, value, spec: KeySpec) -> None:
             _check_number(name, value, u)
     elif spec.kind == NUMBERS:
         if not isinstance(value, list):
-            raise CaseFileError(f"`{name}` = {value!r} must be a list of numbers{u}, e.g. [30.0]")
+            raise CaseFileError(f"`{name}` = {_toml(value)} must be a list of numbers{u}, "
+                                "e.g. [30.0]")
         for k, item in enumerate(value):
             _check_number(f"{name}[{k}]", item, u)
 
@@ -263,9 +264,14 @@ def _not_huge(name: str, value, u: str) -> None:
                             f"most {LARGEST_WHOLE:.0e}); check the value and its units")
 
 
+def _toml(value) -> str:
+    """A value as the case file spells it (``true``, not Python's ``True``)."""
+    return str(value).lower() if isinstance(value, bool) else repr(value)
+
+
 def _check_number(name: str, value, u: str) -> None:
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise CaseFileError(f"`{name}` = {value!r} must be a number{u}")
+        raise CaseFileError(f"`{name}` = {_toml(value)} must be a number{u}")
     _not_huge(name, value, u)
     if not math.isfinite(value):
         raise CaseFileError(f"`{name}` = {value!r} must be a finite number{u}")

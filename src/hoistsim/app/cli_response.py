@@ -241,6 +241,12 @@ def stability(case, out, amplitude, method, modes, dt, integrator, rtol, plot_di
         c = load(case, plan)
         if not (math.isfinite(amplitude) and amplitude != 0):
             raise ParameterError(f"`--amplitude` = {amplitude:g} m must be a non-zero number")
+        from ..analysis.sanity import MIN_AMPLITUDE
+
+        if abs(amplitude) < MIN_AMPLITUDE:
+            raise ParameterError(f"`--amplitude` = {amplitude:g} m is below {MIN_AMPLITUDE:g} "
+                                 "m, under what the error control resolves; the model is "
+                                 "linear: use e.g. 0.01 and scale the answer")
         if abs(amplitude) > c.hoist.L:
             raise ParameterError(f"`--amplitude` = {amplitude:g} m is larger than the shaft "
                                  f"(L = {c.hoist.L:g} m); use a small amplitude, e.g. 0.01")

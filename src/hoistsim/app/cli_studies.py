@@ -88,6 +88,10 @@ def report(case, out, method, progress) -> None:
     click.echo(f"largest sway of the conveyance: {1e3 * summary['max_mass_displacement']:.2f} "
                f"mm at t = {summary['time_of_max']:.2f} s, "
                f"l = {summary['length_at_max']:.1f} m")
+    if summary.get("max_mass_displacement_y") is not None:
+        Yy, ty = summary["max_mass_displacement_y"]
+        click.echo(f"largest sway of the conveyance on axis y: {1e3 * Yy:.2f} mm at "
+                   f"t = {ty:.2f} s")
     for d, v, f in summary["stability"]:
         click.echo(f"{d}: {v} (dE/dt < 0 for {100 * f:.0f} % of the run)")
     if "clearance_verdict" in summary:

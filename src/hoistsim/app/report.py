@@ -246,6 +246,29 @@ E.</li></ul>
 
 
 # ----------------------------------------------------------------------------
+def _summary_rows(summary: dict, rtol: float) -> list[tuple[str, str]]:
+    """The report's summary table, ``(what, value)`` rows with their units."""
+    Ymax, tY = summary["max_mass_displacement"], summary["time_of_max"]
+    return [("largest sway of the conveyance", f"{Ymax * 1e3:.2f} mm at t = {tY:.2f} s, "
+             f"l = {summary['length_at_max']:.1f} m"),
+            *([] if summary["max_mass_displacement_y"] is None else [
+                ("largest sway of the conveyance on axis y",
+                 f"{summary['max_mass_displacement_y'][0] * 1e3:.2f} mm at t = "
+                 f"{summary['max_mass_displacement_y'][1]:.2f} s")]),
+            ("largest sway of the rope points above it",
+             f"{summary['max_rope_displacement'] * 1e3:.2f} mm"),
+            ("largest vibration energy", f"{summary['max_energy']:.4g} J at t = "
+             f"{summary['time_of_max_energy']:.2f} s"),
+            ("resonance crossings (ω_i = Ω)", "; ".join(
+                f"mode {m} at t = {t:.2f} s, l = {x:.1f} m" for m, t, x in
+                summary["crossings"]) or "none"),
+            ("stability of the free vibration", "; ".join(
+                f"{d}: {v} (dE/dt < 0 for {100 * f:.0f} %)" for d, v, f in
+                summary["stability"])),
+            ("accuracy (self-check)", "; ".join(summary["warnings"]) or
+             f"within the requested accuracy (solver.rtol = {rtol:g})")]
+
+
 def case_report(case: Case, out: str | Path, *, method: str | None = None,
                 progress: bool | None = None) -> dict:
     """The engineering report of any hoist in folder ``out``; returns the summary."""
@@ -272,6 +295,8 @@ def case_report(case: Case, out: str | Path, *, method: str | None = None,
         "length_at_max": float(np.interp(tY, res.time, res.kin.l)),
         "max_rope_displacement": float(np.nanmax(np.abs(y_above))) if y_above.size else 0.0,
         "max_energy": float(E.energy.max()),
+        "max_mass_displacement_y": (None if res.mass_displacement_y is None else
+                                    peak(res.time, res.mass_displacement_y)),
         "time_of_max_energy": float(res.time[np.argmax(E.energy)]),
         "crossings": [(c.mode, c.time, c.length) for c in res.crossings],
         "stability": [(d.direction, d.stated_verdict, d.fraction_energy_rate_negative)
@@ -279,20 +304,7 @@ def case_report(case: Case, out: str | Path, *, method: str | None = None,
         "warnings": [*res.warnings, *(f"{d.direction}: {w}" for d in stab.directions
                                       for w in d.warnings)],
     }
-    rows = [("largest sway of the conveyance", f"{Ymax * 1e3:.2f} mm at t = {tY:.2f} s, "
-             f"l = {summary['length_at_max']:.1f} m"),
-            ("largest sway of the rope points above it",
-             f"{summary['max_rope_displacement'] * 1e3:.2f} mm"),
-            ("largest vibration energy", f"{summary['max_energy']:.4g} J at t = "
-             f"{summary['time_of_max_energy']:.2f} s"),
-            ("resonance crossings (ω_i = Ω)", "; ".join(
-                f"mode {m} at t = {t:.2f} s, l = {x:.1f} m" for m, t, x in
-                summary["crossings"]) or "none"),
-            ("stability of the free vibration", "; ".join(
-                f"{d}: {v} (dE/dt < 0 for {100 * f:.0f} %)" for d, v, f in
-                summary["stability"])),
-            ("accuracy (self-check)", "; ".join(summary["warnings"]) or
-             f"within the requested accuracy (solver.rtol = {res.accuracy.rtol:g})")]
+    rows = _summary_rows(summary, res.accuracy.rtol)
     table = "<table>" + "".join(f"<tr><th>{html.escape(a)}</th><td>{html.escape(b)}</td></tr>"
                                 for a, b in rows) + "</table>"
     sections = [("Summary", table),

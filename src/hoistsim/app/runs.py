@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..analysis.budget import check_run, memory_budget
+from ..analysis.budget import allow, check_run, memory_budget
 from .shell import max_memory
 
 __all__ = ["case_inputs", "limit", "load", "run_settings", "check_budget"]
@@ -13,7 +13,7 @@ __all__ = ["case_inputs", "limit", "load", "run_settings", "check_budget"]
 
 def limit() -> float:
     """The memory budget of this command [bytes] (``--max-memory`` or the default)."""
-    return memory_budget(max_memory())
+    return allow(memory_budget(max_memory()))
 
 
 def case_inputs(case) -> list[Path]:

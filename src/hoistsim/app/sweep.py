@@ -68,6 +68,8 @@ def run_case(data: dict, base: str | None = None, settings: dict | None = None) 
             max_rope_displacement=float(np.nanmax(np.abs(above))) if np.isfinite(above).any()
             else math.nan,
             max_energy=float(E.energy.max()), n_crossings=float(len(res.crossings)),
+            max_mass_displacement_y=(0.0 if res.mass_displacement_y is None else
+                                     float(np.max(np.abs(res.mass_displacement_y)))),
         )
         if res.crossings:
             out.update(first_crossing_time=res.crossings[0].time,

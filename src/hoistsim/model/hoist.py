@@ -230,8 +230,8 @@ class Hoist:
             x = float(np.min(arr))
             raise ParameterError(
                 f"`{name}` = {x:g} m leaves less than {1e3 * MIN_LENGTH:g} mm of hoisting rope "
-                "below the head sheave: the rope's modes there are beyond any time step (the "
-                f"run blows up); start or end the motion at l >= {MIN_LENGTH:g} m")
+                "below the head sheave: the rope's modes there are beyond any time step (a "
+                f"run blows up); use l >= {MIN_LENGTH:g} m")
         if np.any(bad):
             wrong = arr[bad]
             x = (wrong[np.isnan(wrong)].flat[0] if np.isnan(wrong).any()

@@ -112,6 +112,10 @@ class SolverSettings:
                            "the conveyance (default) or \"uniform\"", choices=tuple(MESHES))
 
     def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):  # numpy numbers from Python are numbers
+            v = getattr(self, f.name)
+            if type(v).__module__ == "numpy" and getattr(v, "shape", None) == ():
+                object.__setattr__(self, f.name, v.item())
         if self.modes != "auto":
             if isinstance(self.modes, str):
                 raise ParameterError(f"`solver.modes` = {self.modes!r} must be a whole number "
@@ -252,6 +256,8 @@ def _choice(name: str, value, options: dict[str, str]) -> None:
 
 
 def _whole(name: str, value, lowest: int, why: str = "") -> None:
+    if type(value).__module__ == "numpy" and hasattr(value, "item"):
+        value = value.item()  # np.int64(6) from Python is the number 6
     val.not_huge(f"solver.{name}", value)
     if isinstance(value, float) and math.isfinite(value) and abs(value) > val.LARGEST_WHOLE:
         raise ParameterError(f"`solver.{name}` = {value:g} is beyond any model (at most "

@@ -165,11 +165,11 @@ def _integrate(time, step, q0, qd0, qdd0, beta, gamma, progress) -> NewmarkResul
             qd[k + 1] = vs + c4[k] * acc
             if (k & 1023) == 1023:
                 if not np.all(np.isfinite(q[k + 1])):
-                    _nonfinite(time, q, k + 1)
+                    _nonfinite(time, q, k + 1, beta, gamma)
                 if progress is not None:
                     progress(k + 1)
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
-        _nonfinite(time, q, nt - 1)
+        _nonfinite(time, q, nt - 1, beta, gamma)
     if progress is not None:
         progress(nt - 1)
     return NewmarkResult(q, qd, qdd, beta, gamma)
@@ -213,12 +213,16 @@ class _singular_is_error:
         return False
 
 
-def _nonfinite(time, q, upto) -> None:
+def _nonfinite(time, q, upto, beta, gamma) -> None:
     bad = np.flatnonzero(~np.all(np.isfinite(q[: upto + 1]), axis=1))  # first bad row
     t_bad = time[bad[0]] if bad.size else time[upto]
+    stable = 0.25 * (gamma + 0.5) ** 2  # unconditional stability from this beta on
+    why = ("" if beta >= stable - 1e-12 else
+           f"; with beta = {beta:g} below (gamma + 1/2)^2/4 it is only conditionally stable: "
+           f"raise `beta` (now {beta:g}) to at least {stable:g}, or shorten the step")
     raise SolverError(
         f"the Newmark state became non-finite at t = {t_bad:g} s: the step is too long for "
-        "the system (or its input is not finite)"
+        f"the system (or its input is not finite){why}"
     )
 
 
