@@ -1,5 +1,6 @@
 """Shared fixtures: the paper's hoist and a very different, deep and heavy one."""
 
+import contextlib
 from pathlib import Path
 
 import pytest
@@ -40,3 +41,19 @@ def paper_hoist() -> Hoist:
 def deep_hoist() -> Hoist:
     """A deep skip hoist: heavy rope and payload, stiff exact guide stiffness."""
     return Hoist(rho1=8.5, rho2=4.0, m1=12000.0, L=1200.0, T0=2.0e5, guide_stiffness="exact")
+
+
+@contextlib.contextmanager
+def local_client(n_workers: int):
+    """A dask.distributed client on ``n_workers`` local single-thread worker processes
+    (the sweep tests' engine; each test module keeps one for its duration)."""
+    from dask.distributed import Client, LocalCluster
+
+    cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                           dashboard_address=":0")
+    c = Client(cluster)
+    try:
+        yield c
+    finally:
+        c.close()
+        cluster.close()

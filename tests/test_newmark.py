@@ -52,6 +52,22 @@ def test_undamped_oscillator_phase_and_energy():
         np.testing.assert_allclose(r.q[:, 0], np.cos(wh * t), atol=1e-9)
 
 
+def test_gamma_below_half_grows_at_its_negative_damping_rate():
+    """Why solver.gamma < 0.5 is refused: on q̈ + ω² q = 0 Newmark's numerical damping ratio
+    is ξ ≈ (γ − ½) ωΔt/2, negative below ½, so the energy grows as exp((½ − γ) ω² Δt t)
+    whatever the step; γ = ½ keeps it."""
+    w, T = 2.0, 20.0
+    for nt in (2001, 4001):
+        t = np.linspace(0, T, nt)
+        one = np.ones((nt, 1, 1))
+        r = newmark(t, one, 0 * one, w**2 * one, np.zeros((nt, 1)), np.array([1.0]),
+                    np.array([0.0]), beta=0.25, gamma=0.4)
+        E = 0.5 * r.q_dot[:, 0] ** 2 + 0.5 * w**2 * r.q[:, 0] ** 2
+        dt = t[1] - t[0]
+        assert E[-1] / E[0] == pytest.approx(np.exp(0.1 * w**2 * dt * T), rel=2e-3)
+        assert E[-1] > E[0]
+
+
 def test_damped_forced_oscillator_steady_state():
     m, c, k, F0, W = 2.0, 0.8, 50.0, 3.0, 4.0
     t = np.linspace(0, 60, 60001)

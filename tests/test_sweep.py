@@ -9,6 +9,8 @@ from hoistsim import ParameterError
 from hoistsim.app.cli import main
 from hoistsim.app.sweep import SUMMARY_VARIABLES, _apply, parse_vary, run_case, sweep
 
+from .conftest import local_client
+
 TINY = {
     "system": dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4),
     "motion": dict(profile="trapezoidal", l_start=5.0, l_end=25.0, v_max=6.0, a_max=0.75),
@@ -34,14 +36,8 @@ def _tiny_toml(folder):
 
 @pytest.fixture(scope="module")
 def client():
-    from dask.distributed import Client, LocalCluster
-
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                           dashboard_address=":0")
-    c = Client(cluster)
-    yield c
-    c.close()
-    cluster.close()
+    with local_client(2) as c:
+        yield c
 
 
 def test_parse_vary():

@@ -18,6 +18,7 @@ from hoistsim import ParameterError
 from hoistsim.app.cli import main
 from hoistsim.app.sweep import _apply, parse_vary, run_case, sweep
 
+from .conftest import local_client
 from .hostile._support import group_reaped
 
 TINY = {
@@ -60,14 +61,8 @@ def _excitation_table(path: Path, scale: float = 1.0) -> None:
 
 @pytest.fixture(scope="module")
 def client():
-    from dask.distributed import Client, LocalCluster
-
-    cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
-                           dashboard_address=":0")
-    c = Client(cluster)
-    yield c
-    c.close()
-    cluster.close()
+    with local_client(1) as c:
+        yield c
 
 
 # ----------------------------------------------------------------------------

@@ -21,6 +21,7 @@ key or option that makes the problem large, the estimate and the fix (exit 2).
 
 from __future__ import annotations
 
+import contextlib
 import contextvars
 import math
 import os
@@ -310,18 +311,23 @@ def check_api_run(case, settings) -> None:
     """Refuse, from Python, a run that would not fit in the memory this process may use at
     all (the CLI has checked its own, smaller budget before): ``hs.simulate(case,
     dt=1e-9)`` is a ParameterError naming ``solver.dt``, not a MemoryError."""
-    token = _raise.set("or use a machine with more memory")
-    try:
-        check_run(case, settings, {}, max(_available(), _cli_limit.get()), runs=1)
-    finally:
-        _raise.reset(token)
+    with _from_python() as limit:
+        check_run(case, settings, {}, limit, runs=1)
 
 
 def check_api_frequencies(n_points: float, modes: int, method: str) -> None:
     """:func:`check_frequencies` from Python, against the memory this process may use."""
+    with _from_python() as limit:
+        check_frequencies(float(n_points), modes, method, "lengths", limit,
+                          key_modes="n_modes")
+
+
+@contextlib.contextmanager
+def _from_python():
+    """The budget of a call from Python (the process's memory, or a command's larger
+    ``--max-memory``), with refusals that do not point at a command-line option."""
     token = _raise.set("or use a machine with more memory")
     try:
-        check_frequencies(float(n_points), modes, method, "lengths",
-                          max(_available(), _cli_limit.get()), key_modes="n_modes")
+        yield max(_available(), _cli_limit.get())
     finally:
         _raise.reset(token)

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
+from ..model.loads import axis_loads
 from .case import Case
 from .response import SimulationResult, simulate
 
@@ -309,8 +310,8 @@ def _unloaded(case: Case, sway: dict) -> tuple[str, ...]:
     for a in ("x", "y"):
         checked = a in case.shaft.axes
         if checked and not np.any(sway[a] > 0):
-            loaded = any(load.axis == a for load in case.loads)
-            causes = "its [[loads]] do not move it" if loaded else "no [[loads]] on it"
+            causes = ("its [[loads]] do not move it" if axis_loads(case.loads, a)
+                      else "no [[loads]] on it")
             if a == "x" and case.excitation.kind == "none":
                 causes += " and no excitation"
             out.append(f"nothing moves the conveyance on axis {a} ({causes}): its check is "

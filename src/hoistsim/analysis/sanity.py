@@ -286,6 +286,7 @@ def check_resolution(case, loads, settings) -> None:
         if t1 > t0:
             def acc(t):
                 return exc.evaluate(t)[2]
+
             loss = interpolation_loss(acc, t0, t1, dt, exc.breakpoints())
             gaps = np.diff(exc.t)
             gap, at = float(gaps.min()), float(exc.t[int(np.argmin(gaps))])
@@ -304,14 +305,11 @@ def check_resolution(case, loads, settings) -> None:
         t0, t1 = max(0.0, float(load.t[0])), min(t_end, float(load.t[-1]))
         if t1 <= t0:
             continue
-
-        def force(t, load=load):
-            return np.interp(t, load.t, load.F, left=0.0, right=0.0)
-        loss = interpolation_loss(force, t0, t1, dt, load.t)
+        loss = interpolation_loss(load.at, t0, t1, dt, load.t)
         if loss > FORCE_RESOLUTION:
             raise ParameterError(
                 f"`loads[{k}].file`: the force table changes faster than `solver.dt` = "
                 f"{dt:g} s samples it (its linear interpolant on that grid loses "
                 f"{100 * loss:.3g} % of it: the force would be missed or aliased); "
-                + _advice(force, t0, t1, dt, load.t, "space its rows further apart",
+                + _advice(load.at, t0, t1, dt, load.t, "space its rows further apart",
                           FORCE_RESOLUTION))

@@ -220,12 +220,19 @@ class Hoist:
             return 0.5 * (ga / self.rho1).sqrt() * (top + np.sqrt(self.m1))
         return 0.5 * np.sqrt(ga / self.rho1) * (np.sqrt(self.m1 + self.rho1 * l) + np.sqrt(self.m1))
 
+    def off_guides(self, l) -> np.ndarray:
+        """Where ``l`` [m] is no length a hoist can have: not finite, outside the guide
+        ropes (``0 < l <= L``) or shorter than :data:`MIN_LENGTH` (boolean, shaped like l)."""
+        arr = np.asarray(l, dtype=float)
+        with np.errstate(invalid="ignore"):
+            return ~np.isfinite(arr) | (arr < MIN_LENGTH) | (arr > self.L * (1 + 1e-12))
+
     def check_length(self, name: str, l) -> None:
         """Raise unless every ``l`` lies in ``MIN_LENGTH <= l <= L`` (the conveyance within the
         guides, a millimetre of rope at least)."""
         arr = np.asarray(l, dtype=float)
         bad = ~np.isfinite(arr) | (arr <= 0.0) | (arr > self.L * (1 + 1e-12))
-        short = ~bad & (arr < MIN_LENGTH)
+        short = self.off_guides(arr) & ~bad
         if np.any(short) and not np.any(bad):
             x = float(np.min(arr))
             raise ParameterError(

@@ -257,9 +257,12 @@ class TableLoad(Load):
                 "motion starts (t = 0), so it would never act; shift its times")
         return self
 
+    def at(self, t) -> np.ndarray:
+        """F [N] at times ``t`` [s]: linear between the rows, zero outside the table."""
+        return np.interp(np.asarray(t, dtype=float), self.t, self.F, left=0.0, right=0.0)
+
     def force(self, st) -> np.ndarray:
-        t = np.asarray(st.time, dtype=float)
-        return np.interp(t, self.t, self.F, left=0.0, right=0.0)
+        return self.at(st.time)
 
     def breakpoints(self) -> tuple[float, ...]:
         """Every row: the force is linear between them, with corners at each (and a jump

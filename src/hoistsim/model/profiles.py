@@ -9,7 +9,6 @@ import numpy as np
 from .._schema import NUMBER, STRING, KeySpec, kind_builder
 from .._tables import read_two_columns
 from ..errors import ParameterError
-from .hoist import MIN_LENGTH
 from .motion import TableProfile, s_curve, stationary, trapezoidal
 
 __all__ = ["MOTION_KEYS", "PROFILES", "build_motion"]
@@ -60,17 +59,15 @@ def _build_table(body, hoist, base):
     how = ("its smoothing spline (`motion.smoothing` = "
            f"{body['smoothing']!r})" if body.get("smoothing") is not None else
            "its smoothing spline (the smoothing chosen by cross-validation)")
-    try:
-        hoist.check_length("motion.file", st.length)
-    except ParameterError:
-        bad = (st.length > hoist.L) | (st.length < MIN_LENGTH)
-        k = int(np.argmax(np.where(bad, np.abs(st.length - 0.5 * hoist.L), -np.inf)))
+    off = hoist.off_guides(st.length)
+    if np.any(off):
+        k = int(np.argmax(off))  # the first time the spline leaves the guide ropes
         raise ParameterError(
             f"`motion.file`: every row lies within the guide ropes, but {how} reaches "
             f"l = {st.length[k]:.6g} m at t = {times[k]:.4g} s, outside 0 < l <= L = "
             f"{hoist.L:g} m: a cubic spline rounds a corner of the table (a stop at once, "
             "with the speed jumping to zero) by overshooting it; let the table decelerate "
-            "to rest over a few rows, or end it short of the anchors") from None
+            "to rest over a few rows, or end it short of the anchors")
     a = st.acceleration
     if np.any(~np.isfinite(a)) or np.any(a >= hoist.g):
         k = int(np.argmax(np.where(np.isfinite(a), a, np.inf)))

@@ -256,8 +256,6 @@ def _choice(name: str, value, options: dict[str, str]) -> None:
 
 
 def _whole(name: str, value, lowest: int, why: str = "") -> None:
-    if type(value).__module__ == "numpy" and hasattr(value, "item"):
-        value = value.item()  # np.int64(6) from Python is the number 6
     val.not_huge(f"solver.{name}", value)
     if isinstance(value, float) and math.isfinite(value) and abs(value) > val.LARGEST_WHOLE:
         raise ParameterError(f"`solver.{name}` = {value:g} is beyond any model (at most "
