@@ -72,7 +72,7 @@ def test_undamped_harmonic(method):
     assert np.max(np.abs(r.q[:, 0] - np.cos(w * t))) < 1e-5
     assert np.max(np.abs(r.qd[:, 0] + w * np.sin(w * t))) < 1e-4
     assert np.max(np.abs(r.qdd[:, 0] + w * w * np.cos(w * t))) < 1e-3
-    assert r.status == "success" and r.n_system_calls < r.n_steps
+    assert r.n_system_calls < r.n_steps
 
 
 def test_damped():

@@ -9,7 +9,7 @@ import pytest
 from click.testing import CliRunner
 
 import hoistsim as hs
-from hoistsim.analysis.frequencies import METHODS
+from hoistsim.analysis.frequencies import FREQUENCY_METHODS as METHODS
 from hoistsim.app.casefile import KEYS_BEGIN, KEYS_END, SCHEMA, case_from_dict, schema_markdown
 from hoistsim.app.cli import main
 from hoistsim.app.shell import FREQUENCY_METHODS

@@ -31,7 +31,7 @@ _PUBLIC = {
     "load_case": "app.casefile", "case_from_dict": "app.casefile",
     "NoExcitation": "model.excitation", "Sines": "model.excitation",
     "TableExcitation": "model.excitation", "sine": "model.excitation",
-    "METHODS": "analysis.frequencies", "Crossing": "analysis.resonance",
+    "FREQUENCY_METHODS": "analysis.frequencies", "Crossing": "analysis.resonance",
     "FrequencyHistory": "analysis.resonance", "frequencies_along": "analysis.resonance",
     "natural_frequencies": "analysis.frequencies", "resonance_crossings": "analysis.resonance",
     "harmonic_response": "analysis.frequencies",
@@ -39,8 +39,12 @@ _PUBLIC = {
     "MotionState": "model.motion", "TableProfile": "model.motion", "s_curve": "model.motion",
     "stationary": "model.motion", "time_grid": "model.motion", "trapezoidal": "model.motion",
     "SolverSettings": "solvers.settings", "SOLVERS": "solvers",
-    "SimulationResult": "analysis.response", "simulate": "analysis.response",
+    "SimulationResult": "analysis.simulation", "simulate": "analysis.simulation",
     "EnergyHistory": "analysis.energy", "stability": "analysis.stability",
+    "clearance": "analysis.clearance", "ClearanceResult": "analysis.clearance",
+    "peak": "analysis.summary", "Shaft": "model.shaft", "GuideLayout": "model.guides",
+    "Load": "model.loads", "Coriolis": "model.loads", "AirLoad": "model.loads",
+    "Pulse": "model.loads", "TableLoad": "model.loads", "Ramp": "model.loads",
     "StabilityResult": "analysis.stability", "VARIABLES": "analysis.variables",
 }
 

@@ -23,7 +23,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..model.loads import axis_loads
 from .case import Case
-from .response import SimulationResult, simulate
+from .simulation import SimulationResult, simulate
 
 __all__ = ["ClearanceResult", "Worst", "clearance", "depth_envelope", "direction_of",
            "CSV_HEADER"]

@@ -50,10 +50,10 @@ from ..model.spectrum import (
     sine_frequencies,
 )
 
-__all__ = ["METHODS", "natural_frequencies"]
+__all__ = ["FREQUENCY_METHODS", "natural_frequencies"]
 
 Method = Literal["modified", "constant", "exact", "numerical"]
-METHODS: tuple[str, ...] = ("modified", "constant", "exact", "numerical")
+FREQUENCY_METHODS: tuple[str, ...] = ("modified", "constant", "exact", "numerical")
 _TOL = {"xrtol": 4 * np.finfo(float).eps, "xatol": 1e-300, "fatol": 0.0, "frtol": 0.0}
 
 
@@ -206,7 +206,8 @@ def natural_frequencies(
             lambda om, i, l, a, w: _exact_phase_function(om, i, l, a, w, hoist),
             lo, hi, (i, L2, A2, w), method,
         )
-    raise ParameterError(f"`method` = {method!r} is not known; use one of {', '.join(METHODS)}")
+    raise ParameterError(f"`method` = {method!r} is not known; use one of "
+                         f"{', '.join(FREQUENCY_METHODS)}")
 
 
 # ----------------------------------------------------------------------------

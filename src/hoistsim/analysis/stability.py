@@ -20,7 +20,7 @@ from ..model.motion import AT_REST
 from .accuracy import ENERGY_FACTOR, judged
 from .case import Case
 from .energy import EnergyHistory
-from .response import SimulationResult, simulate
+from .simulation import SimulationResult, simulate
 from .variables import ENERGY_VARIABLES, dataset
 
 __all__ = ["DirectionResult", "StabilityResult", "stability"]

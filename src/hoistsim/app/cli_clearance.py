@@ -7,7 +7,7 @@ import sys
 import click
 
 from ..errors import ParameterError
-from ..solvers import METHODS
+from ..solvers import SOLVER_METHODS
 from .cli_response import MODES, _accuracy_options
 from .shell import _guarded, _key_help, main, output_options, warn
 
@@ -20,7 +20,7 @@ from .shell import _guarded, _key_help, main, output_options, warn
 @click.option("--plot", type=str, default=None,
               help="The drawing: sway envelopes against depth with the clearance lines "
                    "(.png, .pdf or .svg).")
-@click.option("--method", type=click.Choice(list(METHODS)), default=None,
+@click.option("--method", type=click.Choice(list(SOLVER_METHODS)), default=None,
               help="Solver (default: the case's, auto).")
 @click.option("--modes", type=MODES, default=None, help=f"{_key_help('modes')}.")
 @click.option("--dt", type=float, default=None, help=f"{_key_help('dt')}.")
@@ -45,7 +45,7 @@ def clearance_cmd(case, out, plot, method, modes, dt, integrator, rtol, progress
     from ..analysis.clearance import CSV_HEADER, clearance
     from .io import write_csv, write_netcdf
     from .outputs import Outputs
-    from .runs import check_budget, load, run_settings
+    from .prepare import check_budget, load, run_settings
 
     kind = {".nc": "nc", ".csv": "csv"}.get(Path(out).suffix.lower())
     if kind is None:

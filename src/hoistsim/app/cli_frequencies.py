@@ -25,7 +25,7 @@ def _parse_lengths(text: str, L: float):
             f"`--lengths` = {text!r} needs finite START <= STOP and STEP > 0 [m], e.g. 5:390:5"
         )
     from ..analysis.budget import count_lengths
-    from .runs import limit
+    from .prepare import limit
 
     count_lengths(start, stop, step, limit())
     n = int(np.floor((stop - start) / step + 1e-9))
@@ -106,7 +106,7 @@ def frequencies(case, lengths, modes, method, accel, rail, rail_stiffness, const
                 derivatives, frozen_acceleration, crossings_out, out, plot) -> None:
     """Natural frequencies [rad/s] of the hoist in CASE against rope length or time."""
     from .outputs import Outputs
-    from .runs import load
+    from .prepare import load
 
     _refuse_unused(lengths, method, accel, rail, rail_stiffness)
     with Outputs("frequencies") as plan:
@@ -176,7 +176,7 @@ def _at_lengths(c, lengths, modes, method, accel, rail, rail_stiffness, constant
     from ..analysis.budget import check_frequencies
     from ..analysis.frequencies import natural_frequencies
     from .io import write_csv
-    from .runs import limit
+    from .prepare import limit
 
     hoist = c.hoist
     used = _used_hoist(hoist, rail, rail_stiffness)
@@ -222,7 +222,7 @@ def _along_motion(c, used, modes, method, Omega, kw, frozen_acceleration, deriva
     from ..analysis.frequencies import natural_frequencies
     from ..analysis.resonance import frequencies_along
     from .io import write_csv
-    from .runs import limit
+    from .prepare import limit
 
     n_t = check_grid(c, {}, limit(), per_step=8 * 60.0 + 8 * 12 * modes,
                      sized=("--modes", modes, 8 * 12 * modes))
@@ -272,7 +272,7 @@ def profile(case, out, plot) -> None:
     from ..analysis.budget import check_grid
     from .io import write_csv
     from .outputs import Outputs
-    from .runs import limit, load
+    from .prepare import limit, load
 
     with Outputs("profile") as plan:
         plan.file("--out", out, "csv", header="time,length,velocity,acceleration")

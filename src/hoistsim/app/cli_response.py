@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from ..errors import ParameterError
-from ..solvers import METHODS
+from ..solvers import SOLVER_METHODS
 from ..solvers.integrators import INTEGRATORS
 from ..solvers.settings import BASES, FORMULATIONS
 from .shell import _guarded, _key_help, main, output_options, warn
@@ -48,8 +48,8 @@ def _accuracy_options(fn):
 @click.option("--out", required=True, type=str,
               help="Output NetCDF file (time [s], mode, above_mass [m]; every variable with "
                    "units).")
-@click.option("--method", type=click.Choice(list(METHODS)), default=None,
-              help="; ".join(f"{k}: {d}" for k, d in METHODS.items())
+@click.option("--method", type=click.Choice(list(SOLVER_METHODS)), default=None,
+              help="; ".join(f"{k}: {d}" for k, d in SOLVER_METHODS.items())
                    + " (overrides solver.method).")
 @click.option("--elements", type=click.IntRange(min=1), default=None,
               help=f"Direct solver: {_key_help('elements')}.")
@@ -83,11 +83,11 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
 
     import numpy as np
 
-    from ..analysis.response import simulate
+    from ..analysis.simulation import simulate
     from ..analysis.summary import peak
     from .io import write_csv, write_netcdf
     from .outputs import Outputs
-    from .runs import check_budget, load, run_settings
+    from .prepare import check_budget, load, run_settings
 
     with Outputs("simulate") as plan:
         plan.file("--out", out, "nc")
@@ -209,7 +209,7 @@ def _csv(res, path, write_csv) -> None:
                    "verdict); the energy series go to the NetCDF file of the same name.")
 @click.option("--amplitude", type=float, default=0.01, show_default=True,
               help="Initial amplitude A [m] of y(x,0) = A sin(pi x/l(0)), at rest, e = 0.")
-@click.option("--method", type=click.Choice(list(METHODS)), default=None,
+@click.option("--method", type=click.Choice(list(SOLVER_METHODS)), default=None,
               help="Solver (default: the case's, auto).")
 @click.option("--modes", type=MODES, default=None,
               help=f"{_key_help('modes')}.")
@@ -230,7 +230,7 @@ def stability(case, out, amplitude, method, modes, dt, integrator, rtol, plot_di
     from ..analysis.stability import stability as run
     from .io import write_netcdf, write_table
     from .outputs import Outputs
-    from .runs import check_budget, load, run_settings
+    from .prepare import check_budget, load, run_settings
 
     with Outputs("stability") as plan:
         # a table of an earlier version (fewer columns) is ours too

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from ..errors import ParameterError
-from ..solvers import METHODS
+from ..solvers import SOLVER_METHODS
 from .shell import _guarded, main, output_options, warn
 
 
@@ -48,8 +48,8 @@ def _paper_budget() -> None:
     interpreter's)."""
     from ..analysis.budget import _fmt, check_run
     from .casefile import load_case
+    from .prepare import limit
     from .report import PAPER_CASE
-    from .runs import limit
 
     case = load_case(PAPER_CASE)
     need, budget = check_run(case, case.solver, {}, float("inf"), runs=2), limit()
@@ -63,7 +63,7 @@ def _paper_budget() -> None:
 @click.argument("case", type=click.Path(dir_okay=False))
 @click.option("--out", required=True, type=str,
               help="Folder for the figures (PNG, SVG), data (NetCDF, CSV) and report.html.")
-@click.option("--method", type=click.Choice(list(METHODS)), default=None,
+@click.option("--method", type=click.Choice(list(SOLVER_METHODS)), default=None,
               help="Solver (default: the case's, auto).")
 @click.option("--progress/--no-progress", default=None,
               help="Progress bars on stderr (default: only on a terminal).")
@@ -73,8 +73,8 @@ def report(case, out, method, progress) -> None:
     """An engineering report of the hoist in CASE: frequencies, sway, energy, stability."""
     from ..analysis.budget import check_frequencies, check_grid
     from .outputs import Outputs
+    from .prepare import check_budget, limit, load, run_settings
     from .report import CLEARANCE_FILES, REPORT_FILES, case_report
-    from .runs import check_budget, limit, load, run_settings
 
     with Outputs("report") as plan:
         plan.folder("--out", out, REPORT_FILES + CLEARANCE_FILES)
@@ -151,7 +151,7 @@ def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock):
     from ..analysis.budget import check_sweep
     from .io import write_netcdf, write_zarr
     from .outputs import Outputs
-    from .runs import limit, load
+    from .prepare import limit, load
     from .sweep import check_keys, parse_vary, sweep
 
     with Outputs("sweep") as plan:

@@ -20,7 +20,7 @@ from .._version import __version__
 from ..analysis.case import Case
 from ..analysis.frequencies import natural_frequencies
 from ..analysis.resonance import frequencies_along
-from ..analysis.response import simulate
+from ..analysis.simulation import simulate
 from ..analysis.stability import stability
 from ..analysis.summary import peak
 from . import plots

@@ -12,8 +12,8 @@ from .._version import __version__
 from ..errors import HoistsimError, ParameterError, SolverError
 from ..solvers.settings import SolverSettings
 
-#: the frequency methods (analysis.frequencies.METHODS), listed here so that --help imports
-#: no numerics; a test checks that the two agree
+#: the frequency methods (analysis.frequencies.FREQUENCY_METHODS), listed here so that
+#: --help imports no numerics; a test checks that the two agree
 FREQUENCY_METHODS = ("modified", "constant", "exact", "numerical")
 _SOLVER_KEYS = SolverSettings.keys()
 

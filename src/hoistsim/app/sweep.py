@@ -50,7 +50,7 @@ def run_case(data: dict, base: str | None = None, settings: dict | None = None) 
     Returns a dict with the keys of :data:`SUMMARY_VARIABLES` (NaN where a case failed)
     and ``error`` (empty when the case ran).
     """
-    from ..analysis.response import simulate
+    from ..analysis.simulation import simulate
     from ..analysis.stability import stability
     from ..analysis.summary import peak
 

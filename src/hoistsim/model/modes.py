@@ -27,7 +27,7 @@ import numpy as np
 from .hoist import Hoist
 from .jet import Jet
 from .kinematics import Kinematics
-from .phase_table import LengthTable
+from .length_table import LengthTable
 from .spectrum import implicit_jet, modified_frequencies, sine_residual
 
 __all__ = ["TrueModes", "gauss_legendre"]
@@ -101,7 +101,7 @@ class TrueModes:
         return implicit_jet(residual, theta0, length, zero)
 
     def table(self, lo: float, hi: float) -> LengthTable | None:
-        """The phases tabulated on ``[lo, hi]`` [m] (:mod:`hoistsim.model.phase_table`):
+        """The phases tabulated on ``[lo, hi]`` [m] (:mod:`hoistsim.model.length_table`):
         ``Θ_i(l)``, ``dΘ_i/dl`` and ``d²Θ_i/dl²`` from the root solve at ``v = 1, a = 0``.
 
         Built once per basis and span in a process (:func:`_length_table`): the two axes of

@@ -14,7 +14,7 @@ import importlib
 
 from ..errors import ParameterError
 
-__all__ = ["SOLVERS", "METHODS", "AUTO_METHOD", "get_solver"]
+__all__ = ["SOLVERS", "SOLVER_METHODS", "AUTO_METHOD", "get_solver"]
 
 #: name -> (module defining ``SOLVER``, what it is, the ``[solver]`` keys only it reads)
 SOLVERS: dict[str, tuple[str, str, tuple[str, ...]]] = {
@@ -29,7 +29,7 @@ SOLVERS: dict[str, tuple[str, str, tuple[str, ...]]] = {
 #: (:mod:`hoistsim.analysis.auto_method`)
 AUTO_METHOD = "auto"
 #: every value of ``solver.method`` -> what it is
-METHODS: dict[str, str] = {
+SOLVER_METHODS: dict[str, str] = {
     AUTO_METHOD: "modal, or direct where the modal truncation cannot meet rtol; default",
     "modal": "Galerkin on time-varying true modes",
     "direct": SOLVERS["direct"][1],
@@ -41,6 +41,6 @@ def get_solver(name: str):
     if name not in SOLVERS:
         raise ParameterError(
             f"`solver.method` = {name!r} is not known; use "
-            + " or ".join(f'"{k}" ({d})' for k, d in METHODS.items())
+            + " or ".join(f'"{k}" ({d})' for k, d in SOLVER_METHODS.items())
         )
     return importlib.import_module(SOLVERS[name][0]).SOLVER

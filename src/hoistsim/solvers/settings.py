@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from .. import _validate as val
 from .._schema import INTEGER, INTEGER_OR_AUTO, NUMBER, STRING, key, keys_of
 from ..errors import ParameterError
-from . import AUTO_METHOD, METHODS, SOLVERS, get_solver
+from . import AUTO_METHOD, SOLVER_METHODS, SOLVERS, get_solver
 from .integrators import INTEGRATORS
 
 __all__ = ["SolverSettings", "FORMULATIONS", "BASES", "MESHES", "AUTO_MODES", "MAX_AUTO_MODES"]
@@ -87,7 +87,7 @@ class SolverSettings:
     t_end: float | None = key(None, kind=NUMBER, unit="s",
                               help="end time (default: the end of the motion)")
     method: str = key(AUTO_METHOD, kind=STRING, help="solver; \"auto\": modal, or direct where "
-                      "the modal truncation cannot meet rtol", choices=tuple(METHODS))
+                      "the modal truncation cannot meet rtol", choices=tuple(SOLVER_METHODS))
     formulation: str | None = key(None, kind=STRING, help="modal formulation (default "
                                   "consistent)", choices=tuple(FORMULATIONS))
     basis: str | None = key(None, kind=STRING, help="modal basis (default true)",

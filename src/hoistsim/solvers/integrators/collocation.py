@@ -80,8 +80,6 @@ class IntegrationResult:
         upper bound that is pessimistic by orders of magnitude at tight tolerances.
     error_estimate_kind : {"richardson", "local-sum"}
     method : str
-    status : {"success"}
-    message : str
     """
 
     t: np.ndarray
@@ -97,8 +95,6 @@ class IntegrationResult:
     error_estimate: float
     error_estimate_kind: str
     method: str
-    status: str = "success"
-    message: str = "The integration reached t_end."
 
 
 _TOL_GAIN = 5.0  # calibrates the transformed tolerance: SDOF global error ≈ 0.25 rtol

@@ -49,7 +49,7 @@ class GalerkinModel:
         change of max|Y| against 96 points).
     phases : Jet, optional
         The basis's phases on the grid when they are known already (a tabulated root
-        solve, :mod:`hoistsim.model.phase_table`); default: ``basis.phases(kin)``.
+        solve, :mod:`hoistsim.model.length_table`); default: ``basis.phases(kin)``.
     """
 
     def __init__(self, hoist: Hoist, kin: Kinematics, basis, quadrature: int | None = None,

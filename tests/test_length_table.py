@@ -1,4 +1,4 @@
-"""The tabulated true-mode phases (hoistsim.model.phase_table): against the root solve they
+"""The tabulated true-mode phases (hoistsim.model.length_table): against the root solve they
 replace, at lengths the table never saw, and through the modal matrices they feed."""
 
 import numpy as np
@@ -6,8 +6,8 @@ import pytest
 
 from hoistsim import Hoist
 from hoistsim.model.jet import Jet
+from hoistsim.model.length_table import TOLERANCES, LengthTable
 from hoistsim.model.modes import TrueModes
-from hoistsim.model.phase_table import TOLERANCES, LengthTable
 
 
 def _exact(modes: TrueModes, l, v, a) -> Jet:
