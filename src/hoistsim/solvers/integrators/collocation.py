@@ -80,6 +80,8 @@ class IntegrationResult:
         upper bound that is pessimistic by orders of magnitude at tight tolerances.
     error_estimate_kind : {"richardson", "local-sum"}
     method : str
+    message : str
+        What the integration did, in words (the steps forced above the tolerance).
     """
 
     t: np.ndarray
@@ -95,6 +97,7 @@ class IntegrationResult:
     error_estimate: float
     error_estimate_kind: str
     method: str
+    message: str = "The integration reached t_end."
 
 
 _TOL_GAIN = 5.0  # calibrates the transformed tolerance: SDOF global error ≈ 0.25 rtol
@@ -378,5 +381,5 @@ def integrate(
         message += f" {st.n_forced} steps of h_min = {h_min:g} s were accepted above the tolerance."
     return IntegrationResult(
         t_out, qo, vo, ao, T_arr, T_arr.size - 1, st.n_rejected, st.n_forced, n_eval, n_calls,
-        est, kind, tab.name, "success", message,
+        est, kind, tab.name, message,
     )
