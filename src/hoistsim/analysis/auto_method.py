@@ -21,7 +21,6 @@ the modal solver alone (its estimates still warn).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Callable
 
@@ -53,18 +52,25 @@ def _against(previous, axes, e: int, m: int):
     return tuple(out)
 
 
+def _own(name: str) -> tuple[str, ...]:
+    """The ``[solver]`` options of solver ``name``."""
+    from .._schema import keys_of
+    from ..solvers import options_of
+
+    return tuple(keys_of(options_of(name)))
+
+
 def modal_settings(settings):
     """The settings of the modal run that ``method = "auto"`` starts with (the direct
     solver's options wait for a hand-over)."""
-    return dataclasses.replace(settings, method="modal", elements=None, order=None, mesh=None)
+    return settings.derive(method="modal", **dict.fromkeys(_own("direct")))
 
 
 def direct_settings(settings, elements: int, asked):
     """``settings`` of a modal run turned into the direct solver's on ``elements`` (the
     order and mesh as ``asked``)."""
-    return dataclasses.replace(settings, method="direct", formulation=None, basis=None,
-                               quadrature=None, elements=elements, order=asked.order,
-                               mesh=asked.mesh)
+    own = {k: getattr(asked, k) for k in _own("direct")} | {"elements": elements}
+    return settings.derive(method="direct", **dict.fromkeys(_own("modal")), **own)
 
 
 def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, asked=None):

@@ -126,7 +126,7 @@ def choose_modes(hoist, settings, first, solve: Callable):
             f"(at the rates n^-{FAST_RATE:g} to n^-{SLOW_RATE:g} measured on hoists); "
             f"{n0} are used")
     n1 = min(cap, max(fewest, math.ceil(1.5 * n0)))
-    s1 = settings.replace(modes=n1)
+    s1 = settings.derive(modes=n1)
     second = solve(s1)
     d1 = _difference(hoist, second)
     if d1 is None or not math.isfinite(d1):
@@ -146,5 +146,5 @@ def choose_modes(hoist, settings, first, solve: Callable):
     if n2 > cap:
         return second, s1, (f'"auto", which stops at {cap}: about {n2} modes would be '
                             f"needed ({story}); {n1} are used")
-    s2 = settings.replace(modes=n2)
+    s2 = settings.derive(modes=n2)
     return _at_rate(solve(s2), p), s2, f'"auto": {n2}, {story}'

@@ -27,6 +27,8 @@ import math
 import os
 
 from ..errors import ParameterError
+from ..solvers import AUTO_METHOD, solver_module
+from ..solvers.settings import AUTO_MODES
 
 __all__ = ["memory_budget", "check_run", "check_api_run", "check_api_frequencies", "allow",
            "check_grid", "count_lengths", "check_frequencies", "check_sweep", "MAX_WORK",
@@ -51,7 +53,6 @@ MAX_WORK = 1e12
 MAX_SINES = 10_000
 #: bookkeeping bytes per sweep case (futures, summaries, parts)
 _CASE_BYTES = 4096.0
-_DEFAULTS = {"modes": 20, "elements": 16, "order": 6}
 
 
 def _fmt(n: float) -> str:
@@ -144,29 +145,13 @@ def _time_key(case, names: dict) -> tuple[str, str]:
     return names.get("dt", "solver.dt"), f"{names.get('dt_value', case.solver.dt):g} s"
 
 
-def _per_step(case, settings, n_sines: float) -> dict[str, tuple[float, object]]:
-    """Bytes one time step holds, by the key that makes them (float)."""
+def _per_step(case, settings, n_sines: float,
+              solver_terms: dict) -> dict[str, tuple[float, object]]:
+    """Bytes one time step holds, by the key that makes them (float): the solver's own
+    (:func:`estimate_bytes` of its module), then the outputs' and the excitation's."""
     out = case.output
-    terms: dict[str, tuple[float, object]] = {}
+    terms: dict[str, tuple[float, object]] = dict(solver_terms)
     n = float(settings.most_modes)
-    if settings.method == "direct":
-        e = float(settings.elements or _DEFAULTS["elements"])
-        p = float(settings.order or _DEFAULTS["order"])
-        big = "elements" if e / _DEFAULTS["elements"] >= p / _DEFAULTS["order"] else "order"
-        terms[big] = (8 * 4 * (e * p + 1), int(e if big == "elements" else p))
-        terms["modes"] = (8 * 4 * n, settings.modes)
-    elif settings.integrator != "newmark":
-        # error-controlled collocation assembles M, C, K per block of steps: what the grid
-        # keeps is the state, its rates and estimates, the orders (measured: 15 kB per
-        # step for 50 modes, against 170 kB for Newmark, which stores M, C, K on the grid)
-        terms["modes"] = (8 * 40 * n, settings.modes)
-    else:
-        q = float(settings.quadrature or (2 * n + 12))
-        terms["modes"] = (8 * (3 * n * n + 9 * n), settings.modes)
-        if settings.quadrature is not None:
-            terms["quadrature"] = (8 * 2 * q * n, settings.quadrature)
-        else:
-            terms["modes"] = (terms["modes"][0] + 8 * 2 * q * n, settings.modes)
     pts = (float(len(out.above_mass)), float(len(out.depths)))
     terms["output.above_mass"] = (8 * 2 * pts[0] * (n + 3), f"{len(out.above_mass)} points")
     terms["output.depths"] = (8 * 2 * pts[1] * (n + 3), f"{len(out.depths)} points")
@@ -186,32 +171,13 @@ def _sines(case) -> float:
     return n
 
 
-def _solver_build(settings) -> tuple[float, str | None, object]:
-    """What a run builds once, ``(bytes, key to blame, its value)``."""
-    if settings.method != "direct":
-        if settings.integrator == "newmark":
-            return 0.0, None, None
-        # collocation: the basis on the quadrature points of one block of steps (64 steps
-        # × 5 evaluation times × U, U_x, DU, DDU), and the matrices tabulated in the length
-        from ..solvers.modal.matrix_table import most_bytes
-
-        n = float(settings.most_modes)
-        q = float(settings.quadrature or (2 * n + 12))
-        key = "quadrature" if settings.quadrature is not None else "modes"
-        return 8 * 4 * 320 * q * n + most_bytes(n, q), key, getattr(settings, key)
-    e = float(settings.elements or _DEFAULTS["elements"])
-    p = float(settings.order or _DEFAULTS["order"])
-    big = "elements" if e / _DEFAULTS["elements"] >= p / _DEFAULTS["order"] else "order"
-    return 8 * 3 * (e * p + 1) * (2 * p + 1) * 2, big, getattr(settings, big)
-
-
 def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float:
     """Refuse a ``simulate``/``stability`` run over the budget; returns the estimate.
 
     ``method = "auto"`` holds its modal run while it may hand over, and then two direct
     runs at once (the one before and the next, up to the most elements it may grow to):
     the modal run plus twice the largest direct one."""
-    if settings.method == "auto":
+    if settings.method == AUTO_METHOD:
         from .auto_method import MAX_AUTO_ELEMENTS, direct_settings, modal_settings
 
         need = check_run(case, modal_settings(settings), names, limit, runs)
@@ -223,18 +189,16 @@ def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float
                         '"direct", or a shorter run', "the modal run and two direct runs")
         return need
     n_t = steps(case, settings.dt, names)
-    terms = _per_step(case, settings, _sines(case))
+    own = solver_module(settings.method).estimate_bytes(case, settings)
+    terms = _per_step(case, settings, _sines(case), own.per_step)
     per = sum(b for b, _ in terms.values())
-    build, build_key, build_value = _solver_build(settings)
-    # modes = "auto" may hold its first, second and third runs at once (20 + 30 + <= 50
-    # modes: at most twice the largest)
-    held = 2.0 if settings.auto_modes and settings.method != "direct" else 1.0
+    build, build_key, build_value, held = own.build, own.build_key, own.build_value, own.held
     need = runs * held * (n_t * per + build)
     if need <= limit:
         return need
     # the grid is to blame when even a model of the default size would not fit on it
     # (a motion of 10^6 samples), the model's size otherwise
-    if n_t * (8 * 40 * _DEFAULTS["modes"] + 8 * 40) * runs * held > limit:
+    if n_t * (8 * 40 * AUTO_MODES + 8 * 40) * runs * held > limit:
         key, value = _time_key(case, names)
         _refuse(key, value, need, limit, "use a larger time step or " + _shorter(case),
                 f"{n_t:.3g} time steps × {_fmt(per)}")

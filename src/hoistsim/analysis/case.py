@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
@@ -155,6 +156,14 @@ class Case:
     def replace(self, **changes) -> Case:
         """A copy with ``changes``, validated again."""
         return dataclasses.replace(self, **changes)
+
+    def derive(self, **changes) -> Case:
+        """A copy with ``changes`` that is *not* validated again: for what a run derives
+        from a validated case (the settings it actually uses); the caller answers for it."""
+        new = copy.copy(self)
+        for name, value in changes.items():
+            object.__setattr__(new, name, value)
+        return new
 
     def source_text(self) -> str:
         """The case file as TOML-like text (for NetCDF attributes)."""

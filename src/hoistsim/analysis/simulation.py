@@ -9,6 +9,8 @@ solver's own energy terms — that converts itself to an ``xarray.Dataset``.
 from __future__ import annotations
 
 import dataclasses
+import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -21,7 +23,7 @@ from ..model.kinematics import Kinematics, Prescribed
 from ..model.loads import axis_loads, prepare_loads
 from ..model.spectrum import modified_frequencies
 from ..solvers import AUTO_METHOD, get_solver
-from ..solvers.base import Trajectory
+from ..solvers.base import Model, Trajectory
 from .accuracy import Accuracy, axis_answer, judged, merge_accuracy
 from .auto_method import choose_method, modal_settings
 from .auto_modes import choose_modes
@@ -37,22 +39,19 @@ from .sanity import (
     check_resolution,
     idle_pulses,
 )
+from .summary import peak
 from .variables import ENERGY_VARIABLES, spec
 
-__all__ = ["SimulationResult", "simulate"]
+__all__ = ["SimulationResult", "Response", "Diagnostics", "RunInfo", "Summary", "simulate"]
 
 
-@dataclass(frozen=True)
-class SimulationResult:
-    """The lateral response of a hoist along its motion (arrays are read-only).
-
-    Shapes: time first. ``n_t`` times, ``n`` modes, ``n_a`` rope points above the
-    conveyance, ``n_d`` fixed depths.
+@dataclass(frozen=True, kw_only=True)
+class Response:
+    """The lateral response along the motion (arrays are read-only; time first: ``n_t``
+    times, ``n`` modes, ``n_a`` rope points above the conveyance, ``n_d`` fixed depths).
 
     Attributes
     ----------
-    case : Case
-        The case that was run (with the settings actually used in ``case.solver``).
     time : (n_t,) [s]
     kin : Kinematics
         Rope length [m], velocity [m/s], acceleration [m/s²], jerk, excitation e [m].
@@ -73,30 +72,12 @@ class SimulationResult:
         ``y(x_d, t)`` at fixed depths; NaN where the rope does not reach (x_d > l).
     crossings : tuple of Crossing
         Where ω_i(t) crosses an excitation frequency.
-    energy : EnergyHistory or None
-        The energy balance (None for the printed formulation, which has none).
-    mass_displacement_error : (n_t,) [m] or None
-        The integrator's estimate of the error of ``mass_displacement``.
-    accuracy : Accuracy
-        The run's self-check: its error estimates against ``solver.rtol`` and the warnings.
-    settings : dict
-        Solver settings actually used (NetCDF attributes ``solver_*``).
-    model : Model
-        The solver's model, which evaluates the field from ``trajectory``.
-    trajectory : Trajectory
-        The solver's own state and its rates.
     mass_displacement_y : (n_t,) [m] or None
         The conveyance's displacement along axis y (solved when a load acts on it).
     load_force : (n_t, 2) [N]
         The lateral force on the conveyance along axes x and y (zeros where none).
-    axis_y : (Kinematics, Model, Trajectory) or None
-        The solution of axis y (its kinematics carry its loads).
-
-    With loads on axis y, ``energy`` is the sum of the two axes' energies (each balances on
-    its own, docs/loads.md §4) and ``accuracy`` the worse of their self-checks.
     """
 
-    case: Case
     time: np.ndarray
     kin: Kinematics
     omega: np.ndarray
@@ -109,25 +90,198 @@ class SimulationResult:
     depths: np.ndarray
     displacement_at_depth: np.ndarray
     crossings: tuple[Crossing, ...]
-    energy: EnergyHistory | None
-    mass_displacement_error: np.ndarray | None
-    accuracy: Accuracy
-    settings: dict
-    model: Any = field(repr=False, compare=False)
-    trajectory: Trajectory = field(repr=False, compare=False)
     mass_displacement_y: np.ndarray | None = None
     load_force: np.ndarray | None = None
-    axis_y: Any = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.load_force is None:
             object.__setattr__(self, "load_force", np.zeros((self.time.size, 2)))
-        for name in ("time", "omega", "q", "q_dot", "mode_at_mass", "mass_displacement",
-                     "above_mass", "displacement_above_mass", "depths", "displacement_at_depth",
-                     "mass_displacement_y", "load_force"):
-            if getattr(self, name) is not None:
-                getattr(self, name).flags.writeable = False
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, np.ndarray):
+                value.flags.writeable = False
+
+
+@dataclass(frozen=True, kw_only=True)
+class Diagnostics:
+    """What the run says of its own answer.
+
+    Attributes
+    ----------
+    energy : EnergyHistory or None
+        The energy balance (None for the printed formulation, which has none).  With loads
+        on axis y, the sum of the two axes' energies (each balances on its own,
+        docs/loads.md §4).
+    mass_displacement_error : (n_t,) [m] or None
+        The integrator's estimate of the error of ``mass_displacement``.
+    accuracy : Accuracy
+        The self-check: its error estimates against ``solver.rtol`` and the warnings (with
+        loads on axis y, the worse of the two axes').
+    """
+
+    energy: EnergyHistory | None
+    mass_displacement_error: np.ndarray | None
+    accuracy: Accuracy
+
+
+@dataclass(frozen=True, kw_only=True)
+class RunInfo:
+    """What was run: the case, the settings actually used, and the solver's own objects.
+
+    Attributes
+    ----------
+    case : Case
+        The case that was run (with the settings actually used in ``case.solver``).
+    method : str
+        The solver of the answer (``"modal"``, ``"direct"``, ...).
+    method_asked : str
+        ``solver.method`` as given (``"auto"``, ...).
+    method_choice, modes_choice : str
+        What ``method = "auto"`` and ``modes = "auto"`` did (``"given"`` otherwise).
+    modes : int
+        The number of orders q_i.
+    dt : float
+        The output interval [s].
+    t_end : float
+        The run's end [s].
+    beta, gamma : float
+        The parameters of the integrator that produced the answer.
+    initial : str
+        The kind of the initial state.
+    field_points : int
+        Points ξ of the stored field (0: none).
+    solver : Mapping
+        What the solver and its integrator report of the run (formulation, basis, elements,
+        steps, ...: ``Model.description`` and ``Trajectory.integrator``).
+    model : Model
+        The solver's model, which evaluates the field from ``trajectory``.
+    trajectory : Trajectory
+        The solver's own state and its rates.
+    axis_y : (Kinematics, Model, Trajectory) or None
+        The solution of axis y (its kinematics carry its loads).
+    """
+
+    case: Case
+    method: str
+    method_asked: str
+    method_choice: str
+    modes_choice: str
+    modes: int
+    dt: float
+    t_end: float
+    beta: float
+    gamma: float
+    initial: str
+    field_points: int
+    solver: Mapping[str, Any] = field(default_factory=dict)
+    model: Model = field(repr=False, compare=False)
+    trajectory: Trajectory = field(repr=False, compare=False)
+    axis_y: tuple | None = field(default=None, repr=False, compare=False)
+
+    def attributes(self) -> dict[str, Any]:
+        """The settings used, flat (the NetCDF attributes ``solver_*``)."""
+        return {"method": self.method, "modes": self.modes, "dt": self.dt,
+                "t_end": self.t_end, "beta": self.beta, "gamma": self.gamma,
+                "modes_choice": self.modes_choice, "method_choice": self.method_choice,
+                "method_asked": self.method_asked, "initial": self.initial,
+                "field_points": self.field_points, **self.solver}
+
+
+@dataclass(frozen=True, kw_only=True)
+class Summary:
+    """The engineering summary of one run: what a sweep tabulates, a report prints and the
+    CLI echoes (the names and SI units of :data:`~hoistsim.analysis.variables.VARIABLES`).
+
+    Attributes
+    ----------
+    max_mass_displacement, time_of_max, length_at_max : float [m], [s], [m]
+        The largest ``|Y|`` on axis x (refined between samples), when, and the rope length
+        then.
+    max_mass_displacement_y, time_of_max_y, length_at_max_y : float [m], [s], [m]
+        The same on axis y (0, and the run's start, when nothing loads it).
+    max_rope_displacement : float [m]
+        The largest ``|y|`` of the rope points above the conveyance (NaN: none paid out).
+    max_energy, time_of_max_energy : float [J], [s]
+        The largest vibration energy and when (NaN: the formulation has no energy).
+    n_crossings : int
+    first_crossing_time, first_crossing_length : float [s], [m]
+        The first resonance crossing (NaN: none).
+    """
+
+    max_mass_displacement: float
+    time_of_max: float
+    length_at_max: float
+    max_mass_displacement_y: float
+    time_of_max_y: float
+    length_at_max_y: float
+    max_rope_displacement: float
+    max_energy: float
+    time_of_max_energy: float
+    n_crossings: int
+    first_crossing_time: float
+    first_crossing_length: float
+
+    def as_dict(self) -> dict[str, float]:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SimulationResult:
+    """The lateral response of a hoist along its motion, what the run says of it, and what
+    was run: ``SimulationResult(response=..., diagnostics=..., run=...)``.
+
+    The response's arrays (``time``, ``q``, ``mass_displacement``, ...), the diagnostics
+    (``energy``, ``accuracy``, ``mass_displacement_error``) and the run's record
+    (``case``, ``model``, ``trajectory``, ``axis_y``) are also read as attributes of the
+    result; ``settings`` is the run's record as a flat dict (the NetCDF attributes).
+    """
+
+    response: Response
+    diagnostics: Diagnostics
+    run: RunInfo
+
+    def __post_init__(self) -> None:
         check_finite(self)  # a non-finite response is an error naming its likely cause
+
+    def __getattr__(self, name: str):
+        for part in ("response", "diagnostics", "run"):
+            try:
+                obj = object.__getattribute__(self, part)
+            except AttributeError:
+                break
+            if name in _FIELDS[part]:
+                return getattr(obj, name)
+        raise AttributeError(f"'SimulationResult' object has no attribute {name!r}")
+
+    @property
+    def settings(self) -> dict[str, Any]:
+        """The settings actually used, flat (NetCDF attributes ``solver_*``)."""
+        return self.run.attributes()
+
+    def summary(self) -> Summary:
+        """The engineering summary (peaks refined between samples, :func:`peak`)."""
+        t, k = self.time, self.kin
+        Y, tY = peak(t, self.mass_displacement)
+        if self.mass_displacement_y is None:
+            Yy, tYy = 0.0, float(t[0])
+        else:
+            Yy, tYy = peak(t, self.mass_displacement_y)
+        above = self.displacement_above_mass
+        E = self.energy
+        first = self.crossings[0] if self.crossings else None
+        return Summary(
+            max_mass_displacement=Y, time_of_max=tY,
+            length_at_max=float(np.interp(tY, t, k.l)),
+            max_mass_displacement_y=Yy, time_of_max_y=tYy,
+            length_at_max_y=float(np.interp(tYy, t, k.l)),
+            max_rope_displacement=(float(np.nanmax(np.abs(above))) if np.isfinite(above).any()
+                                   else math.nan),
+            max_energy=math.nan if E is None else float(E.energy.max()),
+            time_of_max_energy=math.nan if E is None else float(t[np.argmax(E.energy)]),
+            n_crossings=len(self.crossings),
+            first_crossing_time=math.nan if first is None else first.time,
+            first_crossing_length=math.nan if first is None else first.length,
+        )
 
     @property
     def status(self) -> str:
@@ -232,57 +386,72 @@ class SimulationResult:
         return draw(self, path=path, ax=ax)
 
 
+_FIELDS = {part: {f.name for f in dataclasses.fields(cls)}
+           for part, cls in (("response", Response), ("diagnostics", Diagnostics),
+                             ("run", RunInfo))}
+
+
 def simulate(
     case: Case,
     *,
+    settings=None,
     method: str | None = None,
-    formulation: str | None = None,
-    basis: str | None = None,
-    modes: int | None = None,
+    modes: int | str | None = None,
     dt: float | None = None,
-    elements: int | None = None,
-    order: int | None = None,
     integrator: str | None = None,
     rtol: float | None = None,
     progress: bool | None = None,
+    budget: Callable | None = None,
+    **options,
 ) -> SimulationResult:
     """Lateral response of the hoist in ``case`` along its motion.
 
     Parameters
     ----------
     case : Case
+    settings : SolverSettings, optional
+        The settings to run, already validated (what the command line resolves from the
+        case file and its options); default ``case.solver`` with the overrides below.
     method : str, optional
         ``"auto"`` (default: modal, handed to direct where the modal truncation cannot meet
-        ``rtol``, docs/theory.md §11.3), ``"modal"`` (Galerkin on time-varying modes) or
-        ``"direct"`` (spectral elements on ξ = x/l, docs/theory.md §8).  Overrides
-        ``solver.method``.
-    formulation, basis : str, optional
-        Modal only; override ``solver.formulation`` / ``solver.basis``.
-    modes : int, optional
+        ``rtol``, docs/theory.md §11.3), ``"modal"`` (Galerkin on time-varying modes),
+        ``"direct"`` (spectral elements on ξ = x/l, docs/theory.md §8) or any solver of
+        :data:`hoistsim.solvers.SOLVERS`.  Overrides ``solver.method``.
+    modes : int or "auto", optional
         Overrides ``solver.modes``: the number of orders q_i (the modal basis size; the
         true modes a direct field is projected on).
     dt : float, optional
         Overrides ``solver.dt`` [s].
-    elements, order : int, optional
-        Direct only: spectral elements and their polynomial order.
     integrator : {"auto", "newmark"}, optional
         Overrides ``solver.integrator`` (:mod:`hoistsim.solvers.stepping`).
     rtol : float, optional
         Overrides ``solver.rtol``, the requested accuracy relative to max|Y|.
     progress : bool or None
         Show a progress bar on stderr; None: only on a terminal.
+    budget : callable, optional
+        ``budget(case, settings)`` refuses a run over the memory budget (the command line
+        passes its own, ``--max-memory``); default: the memory this process may use, so
+        that ``simulate(case, dt=1e-9)`` is a ParameterError naming ``solver.dt``, not a
+        MemoryError.
+    **options
+        A solver's own options, overriding the case file's: ``formulation``, ``basis``,
+        ``quadrature`` (modal), ``elements``, ``order``, ``mesh`` (direct).
     """
-    settings = case.solver.replace(method=method, formulation=formulation, basis=basis,
-                                   modes=modes, dt=dt, elements=elements, order=order,
-                                   integrator=integrator, rtol=rtol)
-    settings.check_newmark_keys()
-    check_api_run(case.replace(solver=settings), settings)  # no MemoryError from Python
+    overrides = dict(method=method, modes=modes, dt=dt, integrator=integrator, rtol=rtol,
+                     **options)
+    if settings is None:
+        settings = case.solver.replace(**overrides)
+        settings.check_newmark_keys()
+    elif any(v is not None for v in overrides.values()):
+        raise TypeError("simulate() takes `settings` or overrides of them, not both")
+    case = case.derive(solver=settings)
+    (budget or check_api_run)(case, settings)
     auto, asked = settings.auto_modes, settings
     method_auto = settings.method == AUTO_METHOD
     if method_auto:  # the modal run first; the direct options wait for a hand-over
         settings = modal_settings(settings)
-    settings = settings.replace(modes=settings.n_modes)  # a whole number from here on
-    case = case.replace(solver=settings)
+    settings = settings.derive(modes=settings.n_modes)  # a whole number from here on
+    case = case.derive(solver=settings)
     solver = get_solver(settings.method)
     time = case.time_grid()
     loads = prepare_loads(case.loads, case.hoist, case.motion)
@@ -291,7 +460,7 @@ def simulate(
     check_load_sizes(case.hoist, case.motion(time), loads)
 
     def run_with(name, s, estimate=True):
-        return _solve(case.replace(solver=s), s, get_solver(name), time, loads, progress,
+        return _solve(case.derive(solver=s), s, get_solver(name), time, loads, progress,
                       estimate)
 
     x, y = _solve(case, settings, solver, time, loads, progress)
@@ -299,24 +468,20 @@ def simulate(
     if auto and solver.name == "modal":  # docs/theory.md §11.2
         (x, y), settings, note = choose_modes(case.hoist, settings, (x, y),
                                               lambda s: run_with("modal", s))
-        case = case.replace(solver=settings)
+        case = case.derive(solver=settings)
     elif auto:
         note = _projected(settings.modes, solver.name)
     name, method_note, tried = solver.name, "", ()
     if method_auto:  # docs/theory.md §11.3
         (x, y), name, settings, method_note, tried = choose_method(
             case.hoist, settings, (x, y), auto, run_with, asked)
-        case = case.replace(solver=settings)
+        case = case.derive(solver=settings)
         if name == "direct" and auto:  # the modal run's story is not this answer's
             note = _projected(settings.modes, name)
 
-    res = _result(case, settings, name, *x, y, modes_note=note, method_note=method_note,
-                  asked=asked.method, tried=tried)
-    idle = idle_pulses(loads, float(time[-1]))
-    if idle:  # a load the run leaves out: the answer is not the case's
-        res = dataclasses.replace(res, accuracy=dataclasses.replace(
-            res.accuracy, warnings=res.accuracy.warnings + idle))
-    return res
+    idle = idle_pulses(loads, float(time[-1]))  # a load the run leaves out: not the case's
+    return _result(case, settings, name, *x, y, modes_note=note, method_note=method_note,
+                   asked=asked.method, tried=tried, extra_warnings=idle)
 
 
 def _projected(n: int, name: str) -> str:
@@ -354,7 +519,7 @@ def _solve_axis(case, settings, solver, time, prescribed, initial, progress, wha
 
 def _result(case: Case, settings, name: str, kin: Kinematics, model, traj,
             y=None, modes_note: str = "", method_note: str = "",
-            asked: str | None = None, tried=()) -> SimulationResult:
+            asked: str | None = None, tried=(), extra_warnings=()) -> SimulationResult:
     """The frozen result of a finished integration, with its energy and self-check."""
     time = kin.time
     q, q_dot, phi = model.orders(traj)
@@ -369,21 +534,28 @@ def _result(case: Case, settings, name: str, kin: Kinematics, model, traj,
         forces[:, 1] = y[0].F
         energy = add_energies(energy, energy_y)
         accuracy = merge_accuracy(accuracy, accuracy_y)
+    if extra_warnings:
+        accuracy = dataclasses.replace(accuracy, warnings=accuracy.warnings + extra_warnings)
     omega = modified_frequencies(case.hoist, kin.l, settings.modes, accel=kin.a)
-    description = {"method": name, "modes": settings.modes, "dt": settings.dt,
-                   "t_end": float(time[-1]), "beta": traj.beta, "gamma": traj.gamma,
-                   "modes_choice": modes_note or "given",
-                   "method_choice": method_note or "given", "method_asked": asked or name,
-                   "initial": case.initial.kind,
-                   "field_points": case.output.field_points,
-                   **model.description, **traj.integrator}
+    response = Response(
+        time=time, kin=kin, omega=omega, q=q, q_dot=q_dot, mode_at_mass=phi,
+        mass_displacement=Y, above_mass=above,
+        displacement_above_mass=_at(model, traj, 1.0 - above[None, :] / kin.l[:, None]),
+        depths=depths, displacement_at_depth=_at(model, traj, depths[None, :] / kin.l[:, None]),
+        crossings=resonance_crossings(time, kin.l, omega, case.excitation.frequencies),
+        mass_displacement_y=Y_y, load_force=forces)
+    run = RunInfo(case=case, method=name, method_asked=asked or name,
+                  method_choice=method_note or "given", modes_choice=modes_note or "given",
+                  modes=settings.modes, dt=settings.dt, t_end=float(time[-1]),
+                  beta=traj.beta, gamma=traj.gamma, initial=case.initial.kind,
+                  field_points=case.output.field_points,
+                  solver={**model.description, **traj.integrator}, model=model,
+                  trajectory=traj, axis_y=y)
     return SimulationResult(
-        case, time, kin, omega, q, q_dot, phi, Y, above,
-        _at(model, traj, 1.0 - above[None, :] / kin.l[:, None]), depths,
-        _at(model, traj, depths[None, :] / kin.l[:, None]),
-        resonance_crossings(time, kin.l, omega, case.excitation.frequencies),
-        energy, Y_error, accuracy, description, model, traj, Y_y, forces, y,
-    )
+        response=response,
+        diagnostics=Diagnostics(energy=energy, mass_displacement_error=Y_error,
+                                accuracy=accuracy),
+        run=run)
 
 
 def _at(model, traj: Trajectory, xi: np.ndarray) -> np.ndarray:

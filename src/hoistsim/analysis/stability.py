@@ -17,6 +17,7 @@ from ..errors import ParameterError
 from ..model.excitation import NoExcitation
 from ..model.initial import InitialState
 from ..model.motion import AT_REST
+from ..solvers import option_keys
 from .accuracy import ENERGY_FACTOR, judged
 from .case import Case
 from .energy import EnergyHistory
@@ -187,9 +188,9 @@ def _judge(r, E, k: np.ndarray) -> tuple[str, np.ndarray]:
     return ("stable" if neg >= 0.95 else "unstable" if neg <= 0.05 else "mixed"), sel
 
 
-#: the settings :func:`stability` passes to :func:`hoistsim.simulate`
-_SIMULATE_KEYS = frozenset({"formulation", "basis", "modes", "dt", "elements", "order",
-                            "integrator", "rtol"})
+#: the shared settings :func:`stability` passes to :func:`hoistsim.simulate` (and every
+#: solver's own options, :func:`hoistsim.solvers.option_keys`)
+_SIMULATE_KEYS = frozenset({"modes", "dt", "integrator", "rtol"})
 
 
 def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
@@ -207,11 +208,11 @@ def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
     **solver
         Passed to :func:`hoistsim.simulate` (``modes``, ``dt``, ...).
     """
-    unknown = sorted(set(solver) - _SIMULATE_KEYS)
+    takes = _SIMULATE_KEYS | set(option_keys())
+    unknown = sorted(set(solver) - takes)
     if unknown:
         raise TypeError(f"stability() got an unexpected keyword argument {unknown[0]!r}; it "
-                        "takes amplitude, method, progress and "
-                        + ", ".join(sorted(_SIMULATE_KEYS)))
+                        "takes amplitude, method, progress and " + ", ".join(sorted(takes)))
     st = _sampled(case.motion)
     ends, v_max = st.velocity[[0, -1]], float(np.max(np.abs(st.velocity)))
     if np.any(np.abs(ends) > AT_REST * v_max):

@@ -20,6 +20,7 @@ from __future__ import annotations
 import functools
 import math
 import tomllib
+from collections.abc import Mapping
 from pathlib import Path
 
 from .._schema import (
@@ -47,18 +48,36 @@ from ..solvers.settings import SolverSettings
 
 __all__ = ["SCHEMA", "load_case", "case_from_dict", "schema_markdown", "update_docs"]
 
+class _Schema(Mapping):
+    """Table -> key -> its declaration.  A table given as a function is read at each use
+    (``[solver]``: the keys of every solver registered by then)."""
+
+    def __init__(self, tables: dict) -> None:
+        self._tables = tables
+
+    def __getitem__(self, table: str) -> dict[str, KeySpec]:
+        keys = self._tables[table]
+        return keys() if callable(keys) else keys
+
+    def __iter__(self):
+        return iter(self._tables)
+
+    def __len__(self) -> int:
+        return len(self._tables)
+
+
 #: table -> key -> its declaration; the case file's whole vocabulary
-SCHEMA: dict[str, dict[str, KeySpec]] = {
+SCHEMA: Mapping[str, dict[str, KeySpec]] = _Schema({
     "system": keys_of(Hoist),
     "guides": keys_of(GuideLayout),
     "motion": MOTION_KEYS,
     "excitation": EXCITATION_KEYS,
-    "solver": keys_of(SolverSettings),
+    "solver": SolverSettings.keys,
     "output": keys_of(OutputSettings),
     "initial": keys_of(InitialState),
     "loads": LOAD_KEYS,
     "shaft": keys_of(Shaft),
-}
+})
 #: the tables a case file writes as an array of tables, ``[[name]]``
 _ARRAYS = ("loads",)
 _MAX_LOADS = 64
@@ -66,8 +85,11 @@ _REQUIRED_TABLES = ("system", "motion")
 _MAX_CASE_FILE = 1 << 20  # 1 MiB: a case file is a few hundred bytes
 
 
-def load_case(path: str | Path) -> Case:
+def load_case(path: str | Path, *, solver: dict | None = None) -> Case:
     """Read and validate a TOML case file.
+
+    ``solver``: ``[solver]`` keys that take the place of the file's (the command line's
+    options), merged before anything is validated.
 
     Raises
     ------
@@ -87,7 +109,7 @@ def load_case(path: str | Path) -> Case:
             f"case file {str(path)!r} is not valid TOML ({err}); check the quoting and the "
             "[table] headers near that line"
         ) from None
-    return case_from_dict(data, base=path.parent, path=path)
+    return case_from_dict(data, base=path.parent, path=path, solver=solver)
 
 
 def _read_text(path: Path) -> str:
@@ -114,8 +136,11 @@ def _read_text(path: Path) -> str:
         raise CaseFileError(f"case file {str(path)!r} cannot be read: {err.strerror}") from None
 
 
-def case_from_dict(data: dict, *, base: Path | None = None, path: Path | None = None) -> Case:
+def case_from_dict(data: dict, *, base: Path | None = None, path: Path | None = None,
+                   solver: dict | None = None) -> Case:
     """Validate a parsed case (``dict`` of tables) and build a :class:`Case`.
+
+    ``solver``: ``[solver]`` keys in place of the table's, merged before validation.
 
     From Python, numpy scalars and arrays and tuples are taken as the numbers and lists a
     TOML file would hold (``np.int64(530)``, ``np.float32(0.3)``, ``np.array([10.0])``)."""
@@ -128,12 +153,12 @@ def case_from_dict(data: dict, *, base: Path | None = None, path: Path | None = 
                       guides=None if guides is None else GuideLayout(**_tuples(guides)))
         motion = build_motion(data["motion"], hoist, base)
         excitation = build_excitation(data.get("excitation", {"kind": "none"}), base)
-        solver = SolverSettings(**data.get("solver", {}))
+        settings = SolverSettings(**(data.get("solver", {}) | (solver or {})))
         output = OutputSettings(**_tuples(data.get("output", {})))
         initial = InitialState(**data.get("initial", {}))
         loads = build_loads(data.get("loads", ()), base)
         shaft = build_shaft(data.get("shaft"), base)
-        return Case(hoist=hoist, motion=motion, excitation=excitation, solver=solver,
+        return Case(hoist=hoist, motion=motion, excitation=excitation, solver=settings,
                     output=output, initial=initial, loads=loads, shaft=shaft, source=data,
                     path=path)
     except CaseFileError:

@@ -7,9 +7,9 @@ import sys
 import click
 
 from ..errors import ParameterError
-from ..solvers import SOLVER_METHODS
 from .cli_response import MODES, _accuracy_options
 from .shell import _guarded, _key_help, main, output_options, warn
+from .solver_flags import method_option
 
 
 @main.command(name="clearance")
@@ -20,8 +20,7 @@ from .shell import _guarded, _key_help, main, output_options, warn
 @click.option("--plot", type=str, default=None,
               help="The drawing: sway envelopes against depth with the clearance lines "
                    "(.png, .pdf or .svg).")
-@click.option("--method", type=click.Choice(list(SOLVER_METHODS)), default=None,
-              help="Solver (default: the case's, auto).")
+@method_option("Solver (default: the case's, auto).")
 @click.option("--modes", type=MODES, default=None, help=f"{_key_help('modes')}.")
 @click.option("--dt", type=float, default=None, help=f"{_key_help('dt')}.")
 @_accuracy_options
@@ -45,7 +44,7 @@ def clearance_cmd(case, out, plot, method, modes, dt, integrator, rtol, progress
     from ..analysis.clearance import CSV_HEADER, clearance
     from .io import write_csv, write_netcdf
     from .outputs import Outputs
-    from .prepare import check_budget, load, run_settings
+    from .prepare import check_budget, load
 
     kind = {".nc": "nc", ".csv": "csv"}.get(Path(out).suffix.lower())
     if kind is None:
@@ -55,16 +54,13 @@ def clearance_cmd(case, out, plot, method, modes, dt, integrator, rtol, progress
         plan.file("--out", out, kind, header=CSV_HEADER if kind == "csv" else None)
         if plot is not None:
             plan.file("--plot", plot, "plot")
-        c = load(case, plan)
+        c, names = load(case, plan, method=method, modes=modes, dt=dt, integrator=integrator,
+                        rtol=rtol)
         if c.shaft is None:
             raise ParameterError(f"case {case!r} has no [shaft] table; add one with "
                                  "`shaft.clearance_x` and/or `shaft.clearance_y` [m]")
         plan.ready()
-        kw = {k: v for k, v in (("method", method), ("modes", modes), ("dt", dt),
-                                ("integrator", integrator), ("rtol", rtol)) if v is not None}
-        settings, names = run_settings(c, **kw)
-        check_budget(c, settings, names, runs=2 * (2 if c.shaft.both_directions else 1))
-        c = c.replace(solver=settings)
+        check_budget(c, c.solver, names, runs=2 * (2 if c.shaft.both_directions else 1))
         check = clearance(c, progress=progress)
         if plot is not None:
             from . import plots

@@ -5,10 +5,9 @@ from __future__ import annotations
 import click
 
 from ..errors import ParameterError
-from ..solvers import SOLVER_METHODS
 from ..solvers.integrators import INTEGRATORS
-from ..solvers.settings import BASES, FORMULATIONS
 from .shell import _guarded, _key_help, main, output_options, warn
+from .solver_flags import method_option, solver_flags
 
 
 class _Modes(click.ParamType):
@@ -48,19 +47,8 @@ def _accuracy_options(fn):
 @click.option("--out", required=True, type=str,
               help="Output NetCDF file (time [s], mode, above_mass [m]; every variable with "
                    "units).")
-@click.option("--method", type=click.Choice(list(SOLVER_METHODS)), default=None,
-              help="; ".join(f"{k}: {d}" for k, d in SOLVER_METHODS.items())
-                   + " (overrides solver.method).")
-@click.option("--elements", type=click.IntRange(min=1), default=None,
-              help=f"Direct solver: {_key_help('elements')}.")
-@click.option("--order", type=click.IntRange(min=1), default=None,
-              help=f"Direct solver: {_key_help('order')}.")
-@click.option("--formulation", type=click.Choice(list(FORMULATIONS)), default=None,
-              help="; ".join(f"{k}: {d}" for k, d in FORMULATIONS.items())
-                   + " (modal; overrides solver.formulation).")
-@click.option("--basis", type=click.Choice(list(BASES)), default=None,
-              help="; ".join(f"{k}: {d}" for k, d in BASES.items())
-                   + " (modal, consistent formulation; overrides solver.basis).")
+@method_option()
+@solver_flags
 @click.option("--modes", type=MODES, default=None,
               help=f"{_key_help('modes')} (overrides solver.modes).")
 @click.option("--dt", type=float, default=None,
@@ -75,9 +63,8 @@ def _accuracy_options(fn):
               help="Progress bar on stderr (default: only on a terminal).")
 @output_options
 @_guarded
-def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, dt, integrator,
-                 rtol, plot_dir,
-                 csv, progress) -> None:
+def simulate_cmd(case, out, method, modes, dt, integrator, rtol, plot_dir, csv, progress,
+                 **options) -> None:
     """Lateral response of the hoist in CASE along its motion (NetCDF, optional CSV, plots)."""
     from pathlib import Path
 
@@ -87,7 +74,7 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
     from ..analysis.summary import peak
     from .io import write_csv, write_netcdf
     from .outputs import Outputs
-    from .prepare import check_budget, load, run_settings
+    from .prepare import budget_of, load
 
     with Outputs("simulate") as plan:
         plan.file("--out", out, "nc")
@@ -95,15 +82,10 @@ def simulate_cmd(case, out, method, elements, order, formulation, basis, modes, 
             plan.file("--csv", Path(out).with_suffix(".csv"), "csv", header=_simulate_header)
         if plot_dir is not None:
             plan.folder("--plot", plot_dir, ["fig5.png", "fig6.png", "fig7.png"])
-        c = load(case, plan)
+        c, names = load(case, plan, method=method, modes=modes, dt=dt, integrator=integrator,
+                        rtol=rtol, **options)
         plan.ready()
-        settings, names = run_settings(c, method=method, formulation=formulation, basis=basis,
-                                       modes=modes, dt=dt, elements=elements, order=order,
-                                       integrator=integrator, rtol=rtol)
-        check_budget(c, settings, names)
-        res = simulate(c, method=method, formulation=formulation, basis=basis, modes=modes,
-                       dt=dt, elements=elements, order=order, integrator=integrator,
-                       rtol=rtol, progress=progress)
+        res = simulate(c, settings=c.solver, progress=progress, budget=budget_of(names))
         if plot_dir:
             _plots(res, plan["--plot"])
         if csv:
@@ -209,8 +191,7 @@ def _csv(res, path, write_csv) -> None:
                    "verdict); the energy series go to the NetCDF file of the same name.")
 @click.option("--amplitude", type=float, default=0.01, show_default=True,
               help="Initial amplitude A [m] of y(x,0) = A sin(pi x/l(0)), at rest, e = 0.")
-@click.option("--method", type=click.Choice(list(SOLVER_METHODS)), default=None,
-              help="Solver (default: the case's, auto).")
+@method_option("Solver (default: the case's, auto).")
 @click.option("--modes", type=MODES, default=None,
               help=f"{_key_help('modes')}.")
 @click.option("--dt", type=float, default=None, help=f"{_key_help('dt')}.")
@@ -230,7 +211,7 @@ def stability(case, out, amplitude, method, modes, dt, integrator, rtol, plot_di
     from ..analysis.stability import stability as run
     from .io import write_netcdf, write_table
     from .outputs import Outputs
-    from .prepare import check_budget, load, run_settings
+    from .prepare import check_budget, load
 
     with Outputs("stability") as plan:
         # a table of an earlier version (fewer columns) is ours too
@@ -238,7 +219,8 @@ def stability(case, out, amplitude, method, modes, dt, integrator, rtol, plot_di
         plan.file("--out (its NetCDF sibling)", Path(out).with_suffix(".nc"), "nc")
         if plot_dir is not None:
             plan.folder("--plot", plot_dir, ["fig8.png"])
-        c = load(case, plan)
+        c, names = load(case, plan, method=method, modes=modes, dt=dt, integrator=integrator,
+                        rtol=rtol)
         if not (math.isfinite(amplitude) and amplitude != 0):
             raise ParameterError(f"`--amplitude` = {amplitude:g} m must be a non-zero number")
         from ..analysis.sanity import MIN_AMPLITUDE
@@ -251,12 +233,8 @@ def stability(case, out, amplitude, method, modes, dt, integrator, rtol, plot_di
             raise ParameterError(f"`--amplitude` = {amplitude:g} m is larger than the shaft "
                                  f"(L = {c.hoist.L:g} m); use a small amplitude, e.g. 0.01")
         plan.ready()
-        settings, names = run_settings(c, method=method, modes=modes, dt=dt,
-                                       integrator=integrator, rtol=rtol)
-        check_budget(c, settings, names, runs=2)
-        kw = {k: v for k, v in (("modes", modes), ("dt", dt), ("integrator", integrator),
-                                ("rtol", rtol)) if v is not None}
-        res = run(c, amplitude=amplitude, method=method, progress=progress, **kw)
+        check_budget(c, c.solver, names, runs=2)
+        res = run(c, amplitude=amplitude, progress=progress)
         cols, rows = res.table()
         if plot_dir:
             from . import plots

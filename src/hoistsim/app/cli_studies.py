@@ -5,8 +5,8 @@ from __future__ import annotations
 import click
 
 from ..errors import ParameterError
-from ..solvers import SOLVER_METHODS
 from .shell import _guarded, main, output_options, warn
+from .solver_flags import method_option
 
 
 # ----------------------------------------------------------------------------
@@ -63,8 +63,7 @@ def _paper_budget() -> None:
 @click.argument("case", type=click.Path(dir_okay=False))
 @click.option("--out", required=True, type=str,
               help="Folder for the figures (PNG, SVG), data (NetCDF, CSV) and report.html.")
-@click.option("--method", type=click.Choice(list(SOLVER_METHODS)), default=None,
-              help="Solver (default: the case's, auto).")
+@method_option("Solver (default: the case's, auto).")
 @click.option("--progress/--no-progress", default=None,
               help="Progress bars on stderr (default: only on a terminal).")
 @output_options
@@ -73,23 +72,22 @@ def report(case, out, method, progress) -> None:
     """An engineering report of the hoist in CASE: frequencies, sway, energy, stability."""
     from ..analysis.budget import check_frequencies, check_grid
     from .outputs import Outputs
-    from .prepare import check_budget, limit, load, run_settings
+    from .prepare import check_budget, limit, load
     from .report import CLEARANCE_FILES, REPORT_FILES, case_report
 
     with Outputs("report") as plan:
         plan.folder("--out", out, REPORT_FILES + CLEARANCE_FILES)
-        c = load(case, plan)
+        c, names = load(case, plan, method=method)
         plan.ready()
-        settings, names = run_settings(c, method=method)
-        check_budget(c, settings, names, runs=4 if c.shaft is not None else 3)
+        check_budget(c, c.solver, names, runs=4 if c.shaft is not None else 3)
         n_t = check_grid(c, {}, limit())
-        check_frequencies(4 * n_t, settings.n_modes, "exact", "solver.dt", limit())
-        summary = case_report(c, plan["--out"], method=method, progress=progress)
+        check_frequencies(4 * n_t, c.solver.n_modes, "exact", "solver.dt", limit())
+        summary = case_report(c, plan["--out"], progress=progress)
     click.echo(f"largest sway of the conveyance: {1e3 * summary['max_mass_displacement']:.2f} "
                f"mm at t = {summary['time_of_max']:.2f} s, "
                f"l = {summary['length_at_max']:.1f} m")
-    if summary.get("max_mass_displacement_y") is not None:
-        Yy, ty = summary["max_mass_displacement_y"]
+    if summary["axis_y"]:
+        Yy, ty = summary["max_mass_displacement_y"], summary["time_of_max_y"]
         click.echo(f"largest sway of the conveyance on axis y: {1e3 * Yy:.2f} mm at "
                    f"t = {ty:.2f} s")
     for d, v, f in summary["stability"]:

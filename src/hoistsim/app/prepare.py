@@ -1,5 +1,5 @@
-"""What the commands share between parsing and computing: the case's input files, the
-budget, the settings a run will use, the check of the results."""
+"""What the commands share between parsing and computing: the case with the command
+line's options resolved into it (validated once), its input files, and the budget."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from pathlib import Path
 from ..analysis.budget import allow, check_run, memory_budget
 from .shell import max_memory
 
-__all__ = ["case_inputs", "limit", "load", "run_settings", "check_budget"]
+__all__ = ["case_inputs", "limit", "load", "check_budget", "budget_of"]
 
 
 def limit() -> float:
@@ -34,37 +34,46 @@ def case_inputs(case) -> list[Path]:
     return paths
 
 
-def load(path, plan):
-    """Read the case and tell the output plan about its input files."""
+def load(path, plan, **options):
+    """Read the case with the command line's ``[solver]`` ``options`` in place of the case
+    file's (None: not given), validated once; tell the output plan about its input files.
+
+    Returns the case, or ``(case, names)`` when ``options`` are given: ``names`` maps each
+    key the command line set to the option that set it (``{"dt": "--dt"}``), for the
+    budget's refusals.  A refusal of a value the command line gave names its option
+    (``--dt``), one of the case file's its key (``solver.dt``).
+    """
+    from ..errors import CaseFileError, ParameterError
     from .casefile import load_case
 
-    case = load_case(path)
-    plan.add_inputs(*case_inputs(case))
-    return case
-
-
-def run_settings(case, **overrides):
-    """The solver settings a run with the CLI's ``overrides`` uses, and the names to blame
-    (an option the user gave, else the case-file key)."""
-    from ..errors import ParameterError
-
-    given = {k: v for k, v in overrides.items() if v is not None}
+    given = {k: v for k, v in options.items() if v is not None}
     try:
-        settings = case.solver.replace(**given)
-        settings.check_newmark_keys()
+        case = load_case(path, solver=given)
+        case.solver.check_newmark_keys()
+        if "dt" in given and case.solver.dt > case.t_end:
+            raise ParameterError(f"`--dt` = {case.solver.dt:g} s is longer than the run "
+                                 f"({case.t_end:g} s); use a shorter dt")
     except ParameterError as err:
         msg = str(err)
         for k in given:
             msg = msg.replace(f"`solver.{k}`", f"`--{k}`")
-        raise ParameterError(msg) from None
-    if "dt" in given and settings.dt > case.t_end:
-        raise ParameterError(f"`--dt` = {settings.dt:g} s is longer than the run "
-                             f"({case.t_end:g} s); use a shorter dt")
+        raise (CaseFileError if isinstance(err, CaseFileError) else ParameterError)(msg) \
+            from None
+    plan.add_inputs(*case_inputs(case))
+    if not options:
+        return case
     names = {k: f"--{k}" for k in given}
     if "dt" in given:
         names["dt_value"] = given["dt"]
-    return settings, names
+    return case, names
 
 
 def check_budget(case, settings, names, runs: int = 1) -> None:
+    """Refuse a run of ``runs`` simulations over this command's memory budget."""
     check_run(case, settings, names, limit(), runs=runs)
+
+
+def budget_of(names: dict):
+    """The budget check :func:`hoistsim.simulate` makes of its run, against this command's
+    budget (``--max-memory``) and naming the options the command line gave."""
+    return lambda case, settings: check_budget(case, settings, names)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import base64
 import html
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -251,11 +252,12 @@ def _summary_rows(summary: dict, rtol: float) -> list[tuple[str, str]]:
     Ymax, tY = summary["max_mass_displacement"], summary["time_of_max"]
     return [("largest sway of the conveyance", f"{Ymax * 1e3:.2f} mm at t = {tY:.2f} s, "
              f"l = {summary['length_at_max']:.1f} m"),
-            *([] if summary["max_mass_displacement_y"] is None else [
+            *([] if not summary["axis_y"] else [
                 ("largest sway of the conveyance on axis y",
-                 f"{summary['max_mass_displacement_y'][0] * 1e3:.2f} mm at t = "
-                 f"{summary['max_mass_displacement_y'][1]:.2f} s")]),
+                 f"{summary['max_mass_displacement_y'] * 1e3:.2f} mm at t = "
+                 f"{summary['time_of_max_y']:.2f} s")]),
             ("largest sway of the rope points above it",
+             "none paid out" if math.isnan(summary["max_rope_displacement"]) else
              f"{summary['max_rope_displacement'] * 1e3:.2f} mm"),
             ("largest vibration energy", f"{summary['max_energy']:.4g} J at t = "
              f"{summary['time_of_max_energy']:.2f} s"),
@@ -288,16 +290,8 @@ def case_report(case: Case, out: str | Path, *, method: str | None = None,
     _figure("envelope", out, lambda p: plots.envelope(res, p))
     _figure("energy", out, lambda p: plots.fig7_energy(E, p))
     _figure("stability", out, lambda p: plots.fig8_stability(stab, p))
-    Ymax, tY = peak(res.time, res.mass_displacement)
-    y_above = res.displacement_above_mass
     summary = {  # the names (and SI units) of hoistsim.analysis.variables
-        "max_mass_displacement": Ymax, "time_of_max": tY,
-        "length_at_max": float(np.interp(tY, res.time, res.kin.l)),
-        "max_rope_displacement": float(np.nanmax(np.abs(y_above))) if y_above.size else 0.0,
-        "max_energy": float(E.energy.max()),
-        "max_mass_displacement_y": (None if res.mass_displacement_y is None else
-                                    peak(res.time, res.mass_displacement_y)),
-        "time_of_max_energy": float(res.time[np.argmax(E.energy)]),
+        **res.summary().as_dict(), "axis_y": res.mass_displacement_y is not None,
         "crossings": [(c.mode, c.time, c.length) for c in res.crossings],
         "stability": [(d.direction, d.stated_verdict, d.fraction_energy_rate_negative)
                       for d in stab.directions],

@@ -52,28 +52,14 @@ def run_case(data: dict, base: str | None = None, settings: dict | None = None) 
     """
     from ..analysis.simulation import simulate
     from ..analysis.stability import stability
-    from ..analysis.summary import peak
-
     out = {k: math.nan for k in SUMMARY_VARIABLES}
     settings = settings or {}
     try:
         case = case_from_dict(data, base=Path(base) if base else None)
         res = simulate(case, progress=False, **settings)
-        Y, tY = peak(res.time, res.mass_displacement)
-        above = res.displacement_above_mass
-        E = res.energy
-        out.update(
-            max_mass_displacement=Y, time_of_max=tY,
-            length_at_max=float(np.interp(tY, res.time, res.kin.l)),
-            max_rope_displacement=float(np.nanmax(np.abs(above))) if np.isfinite(above).any()
-            else math.nan,
-            max_energy=float(E.energy.max()), n_crossings=float(len(res.crossings)),
-            max_mass_displacement_y=(0.0 if res.mass_displacement_y is None else
-                                     float(np.max(np.abs(res.mass_displacement_y)))),
-        )
-        if res.crossings:
-            out.update(first_crossing_time=res.crossings[0].time,
-                       first_crossing_length=res.crossings[0].length)
+        summary = res.summary()
+        out.update({k: float(getattr(summary, k)) for k in SUMMARY_VARIABLES
+                    if hasattr(summary, k)})
         for d in stability(case, progress=False, **settings).directions:
             out[f"stability_fraction_{d.direction}"] = d.fraction_energy_rate_negative
         if case.shaft is not None:

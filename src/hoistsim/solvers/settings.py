@@ -1,42 +1,41 @@
-"""The ``[solver]`` table: numerical settings, validated where they are defined."""
+"""The ``[solver]`` table: the numerical settings every solver shares, and the options
+of the solvers (:data:`hoistsim.solvers.SOLVERS`), validated where they are defined."""
 
 from __future__ import annotations
 
+import copy
 import dataclasses
-import math
 from dataclasses import dataclass
+from typing import Any
 
 from .. import _validate as val
-from .._schema import INTEGER, INTEGER_OR_AUTO, NUMBER, STRING, key, keys_of
+from .._schema import INTEGER_OR_AUTO, NUMBER, STRING, key, keys_of
 from ..errors import ParameterError
-from . import AUTO_METHOD, SOLVER_METHODS, SOLVERS, get_solver
+from . import AUTO_METHOD, AUTO_SOLVERS, SOLVER_METHODS, SOLVERS, option_keys, options_of, readers
 from .integrators import INTEGRATORS
+from .options import whole as _whole_option
 
-__all__ = ["SolverSettings", "FORMULATIONS", "BASES", "MESHES", "AUTO_MODES", "MAX_AUTO_MODES"]
+__all__ = ["SolverSettings", "AUTO_MODES", "MAX_AUTO_MODES", "MIN_RTOL"]
 
-#: ``modes = "auto"``: the basis size a run starts from, and the most it grows to
-#: (docs/theory.md §11.2)
 #: the smallest ``solver.rtol``: below it the round-off of a run's thousands of steps
 #: (about 1e-11 of the sway) is larger than the tolerance
 MIN_RTOL = 1e-10
+#: ``modes = "auto"``: the basis size a run starts from, and the most it grows to
+#: (docs/theory.md §11.2)
 AUTO_MODES = 20
 MAX_AUTO_MODES = 50
 
-#: modal formulations and bases: value -> what it means
-FORMULATIONS = {"consistent": "the weak form, default", "paper": "Eq. (23) as printed"}
-BASES = {"true": "time-varying true modes, default", "amm": "assumed modes"}
-#: direct meshes: value -> what it means (hoistsim.solvers.direct.model)
-MESHES = {"graded": "finer toward the conveyance (travel time and geometric), default",
-          "uniform": "equal elements in x/l"}
 
-
-@dataclass(frozen=True, kw_only=True)
+@dataclass(frozen=True, init=False)
 class SolverSettings:
     """Numerical settings of a run (every field is a ``[solver]`` key).
 
-    Options that only one solver reads (``formulation``, ``basis``, ``quadrature`` for
-    ``modal``; ``elements``, ``order`` for ``direct``) default to None, meaning that
-    solver's own default; giving one to a solver that does not read it is an error.
+    The fields are the settings every solver shares; the options that only one solver
+    reads (``formulation``, ``basis``, ``quadrature`` of ``modal``; ``elements``,
+    ``order``, ``mesh`` of ``direct``; any registered solver's) are declared by that
+    solver's ``Options`` class, given here by keyword like the fields, held in
+    :attr:`options` and read as attributes (``settings.elements``; None: that solver's
+    own default).  Giving one to a method that does not read it is an error.
 
     Attributes
     ----------
@@ -59,10 +58,6 @@ class SolverSettings:
         "auto"`` cannot bring its truncation estimate within ``rtol``
         (:mod:`hoistsim.analysis.auto_method`); or a solver of
         :data:`hoistsim.solvers.SOLVERS` (``"modal"``, ``"direct"``).
-    formulation : {"consistent", "paper"} or None
-        Modal: the weak form (default) or the printed Eq. (23) (docs/theory.md §6–§7).
-    basis : {"true", "amm"} or None
-        Modal, consistent formulation: true modes (default) or assumed modes.
     rtol : float
         Requested accuracy of the sway relative to its largest value; every run checks
         itself against it (:mod:`hoistsim.analysis.accuracy`).
@@ -70,13 +65,8 @@ class SolverSettings:
         [m] what counts as zero for the error control of ``integrator = "auto"``.
     beta, gamma : float
         Newmark parameters (average acceleration: 1/4, 1/2).
-    quadrature : int or None
-        Modal: Gauss–Legendre points along the rope (default 2·modes + 12).
-    elements, order : int or None
-        Direct: number of spectral elements (16) and their polynomial order (6).
-    mesh : {"graded", "uniform"} or None
-        Direct: element ends graded toward the conveyance, half by the wave travel time and
-        half geometrically (default; docs/theory.md §8.1), or uniform in ξ = x/l.
+    options : tuple of (str, value)
+        The solvers' own options that were given, sorted by name.
     """
 
     modes: int | str = key("auto", kind=INTEGER_OR_AUTO,
@@ -88,10 +78,6 @@ class SolverSettings:
                               help="end time (default: the end of the motion)")
     method: str = key(AUTO_METHOD, kind=STRING, help="solver; \"auto\": modal, or direct where "
                       "the modal truncation cannot meet rtol", choices=tuple(SOLVER_METHODS))
-    formulation: str | None = key(None, kind=STRING, help="modal formulation (default "
-                                  "consistent)", choices=tuple(FORMULATIONS))
-    basis: str | None = key(None, kind=STRING, help="modal basis (default true)",
-                            choices=tuple(BASES))
     integrator: str = key("auto", kind=STRING, help="time integration",
                           choices=tuple(INTEGRATORS))
     rtol: float = key(1e-4, kind=NUMBER, help="requested accuracy of the sway, relative to "
@@ -103,19 +89,41 @@ class SolverSettings:
                                   "or load amplitude)")
     beta: float = key(0.25, kind=NUMBER, help="Newmark beta")
     gamma: float = key(0.5, kind=NUMBER, help="Newmark gamma")
-    quadrature: int | None = key(None, kind=INTEGER,
-                                 help="modal: Gauss points along the rope (default 2 modes + 12)")
-    elements: int | None = key(None, kind=INTEGER, help="direct: spectral elements (default 16)")
-    order: int | None = key(None, kind=INTEGER,
-                            help="direct: polynomial order of the elements (default 6)")
-    mesh: str | None = key(None, kind=STRING, help="direct: element sizes, \"graded\" toward "
-                           "the conveyance (default) or \"uniform\"", choices=tuple(MESHES))
+
+    options: tuple[tuple[str, Any], ...] = ()
+
+    def __init__(self, *, options: tuple = (), **values) -> None:
+        given = dict(options)
+        own = option_keys()
+        for name, value in values.items():
+            if name in _SHARED:
+                continue
+            if name not in own:
+                raise TypeError(f"SolverSettings() got an unexpected keyword argument {name!r}")
+            if value is None:
+                given.pop(name, None)
+            else:
+                given[name] = value
+        for name, default in _SHARED.items():
+            object.__setattr__(self, name, values.get(name, default))
+        object.__setattr__(self, "options", tuple(sorted(given.items())))
+        self.__post_init__()
+
+    def __getattr__(self, name: str):
+        """A solver's own option (None where it was not given)."""
+        if name.startswith("_") or name not in option_keys():
+            raise AttributeError(f"'SolverSettings' object has no attribute {name!r}")
+        return dict(object.__getattribute__(self, "options")).get(name)
 
     def __post_init__(self) -> None:
+        """Validate the settings (once, where they are made: :meth:`derive` trusts them)."""
         for f in dataclasses.fields(self):  # numpy numbers from Python are numbers
             v = getattr(self, f.name)
             if type(v).__module__ == "numpy" and getattr(v, "shape", None) == ():
                 object.__setattr__(self, f.name, v.item())
+        object.__setattr__(self, "options", tuple(
+            (k, v.item() if type(v).__module__ == "numpy" and getattr(v, "shape", None) == ()
+             else v) for k, v in self.options))
         if self.modes != "auto":
             if isinstance(self.modes, str):
                 raise ParameterError(f"`solver.modes` = {self.modes!r} must be a whole number "
@@ -130,15 +138,7 @@ class SolverSettings:
                 raise ParameterError(f"`solver.dt` = {self.dt:g} s is longer than "
                                      f"`solver.t_end` = {t_end:g} s; use dt <= t_end")
         get_solver_name(self.method)
-        _choice("formulation", self.formulation, FORMULATIONS)
-        _choice("basis", self.basis, BASES)
-        _choice("mesh", self.mesh, MESHES)
-        if self.formulation == "paper" and self.basis is not None:
-            raise ParameterError(
-                f"`solver.basis` = {self.basis!r} cannot be combined with `solver.formulation` "
-                "= \"paper\": the printed Eq. (23) uses its own modes sin(omega x/c); drop the "
-                "basis or use formulation = \"consistent\""
-            )
+        solvers = [self.solver_options(name) for name in SOLVERS]  # each checks its own
         if self.integrator not in INTEGRATORS:
             raise ParameterError(
                 f"`solver.integrator` = {self.integrator!r} is not known; use "
@@ -156,19 +156,16 @@ class SolverSettings:
         if self.atol is not None:
             object.__setattr__(self, "atol", val.positive("solver.atol", self.atol, "m"))
         self._check_newmark_values()
-        if self.quadrature is not None:
-            _whole("quadrature", self.quadrature, 1)
-            n = self.n_modes
-            if self.quadrature < n + 2:
-                starts = (f' (solver.modes = "auto" starts from {n})' if self.auto_modes
-                          else "")
-                raise ParameterError(
-                    f"`solver.quadrature` = {self.quadrature} is too few points for {n} "
-                    f"modes{starts}; use at least {n + 2} (default {2 * n + 12})")
-        for name in ("elements", "order"):
-            if getattr(self, name) is not None:
-                _whole(name, getattr(self, name), 1)
+        for options in solvers:
+            if hasattr(options, "check"):
+                options.check(self)
         self._check_solver_keys()
+
+    def solver_options(self, name: str):
+        """The options object of solver ``name`` (its defaults where none was given)."""
+        cls = options_of(name)
+        mine = {f.name for f in dataclasses.fields(cls)}
+        return cls(**{k: v for k, v in self.options if k in mine})
 
     def _check_newmark_values(self) -> None:
         """``beta`` in [0, 0.5] and ``gamma`` in [0.5, 1], as floats."""
@@ -183,24 +180,31 @@ class SolverSettings:
         object.__setattr__(self, "beta", beta)
         object.__setattr__(self, "gamma", gamma)
 
+    def reads(self) -> tuple[str, ...]:
+        """The solver options ``method`` reads.  ``"auto"`` reads the first solver's, and
+        the one it may hand over to only when it may (``modes = "auto"`` and the consistent
+        formulation)."""
+        def keys(name: str) -> tuple[str, ...]:
+            return tuple(keys_of(options_of(name)))
+
+        if self.method != AUTO_METHOD:
+            return keys(self.method)
+        first, then = AUTO_SOLVERS
+        hands_over = self.modes == "auto" and self.formulation != "paper"
+        return keys(first) + (keys(then) if hands_over else ())
+
     def _check_solver_keys(self) -> None:
-        """Refuse an option the solver(s) of ``method`` never read.  ``"auto"`` reads the
-        modal options, and the direct ones only when it may hand over (``modes = "auto"``
-        and the consistent formulation)."""
+        """Refuse an option the solver(s) of ``method`` never read."""
+        why = ""
         if self.method == AUTO_METHOD:
-            reads = SOLVERS["modal"][2]
-            if self.modes == "auto" and self.formulation != "paper":
-                reads = reads + SOLVERS["direct"][2]
             why = (" with `solver.modes` given (the modal solver alone runs)"
                    if self.modes != "auto" else " with the printed formulation")
-        else:
-            reads, why = SOLVERS[self.method][2], ""
-        for name in ("formulation", "basis", "quadrature", "elements", "order", "mesh"):
-            if getattr(self, name) is not None and name not in reads:
-                users = [m for m, (_, _, opts) in SOLVERS.items() if name in opts]
+        reads = self.reads()
+        for name, value in self.options:
+            if name not in reads:
                 raise ParameterError(
-                    f"`solver.{name}` = {getattr(self, name)!r} is not used by method = "
-                    f"\"{self.method}\"{why}; remove it or use method = \"{users[0]}\""
+                    f"`solver.{name}` = {value!r} is not used by method = "
+                    f"\"{self.method}\"{why}; remove it or use method = \"{readers(name)[0]}\""
                 )
 
     def check_newmark_keys(self) -> None:
@@ -235,34 +239,46 @@ class SolverSettings:
         changes = {k: v for k, v in changes.items() if v is not None}
         return dataclasses.replace(self, **changes) if changes else self
 
+    def derive(self, **changes) -> SolverSettings:
+        """A copy with ``changes`` that is *not* validated again: for the settings a run
+        derives from validated ones (the modal run of ``method = "auto"``, the direct run it
+        hands over to, the smaller basis of an estimate).  A value None removes a solver
+        option; the caller answers for the rest."""
+        new = copy.copy(self)
+        options = dict(self.options)
+        for name, value in changes.items():
+            if name in _SHARED:
+                object.__setattr__(new, name, value)
+            elif value is None:
+                options.pop(name, None)
+            else:
+                options[name] = value
+        object.__setattr__(new, "options", tuple(sorted(options.items())))
+        return new
+
     @classmethod
     def keys(cls):
-        """The ``[solver]`` keys with their units, meanings and defaults."""
-        return keys_of(cls)
+        """The ``[solver]`` keys with their units, meanings and defaults: the shared ones,
+        then each registered solver's own (read from :data:`~hoistsim.solvers.SOLVERS` at
+        each call, so a solver registered later is in the schema too)."""
+        shared = keys_of(cls)
+        shared["method"] = dataclasses.replace(shared["method"], choices=tuple(SOLVER_METHODS))
+        return shared | option_keys()
+
+
+#: the shared fields -> their defaults
+_SHARED = {f.name: f.default for f in dataclasses.fields(SolverSettings) if f.name != "options"}
 
 
 def get_solver_name(name) -> str:
     if name == AUTO_METHOD:
         return name
     if not isinstance(name, str) or name not in SOLVERS:
-        get_solver(str(name))  # raises, listing the solvers
+        from . import solver_module
+
+        solver_module(str(name))  # raises, listing the solvers
     return name
 
 
-def _choice(name: str, value, options: dict[str, str]) -> None:
-    if value is not None and value not in options:
-        listed = " or ".join(f'"{k}" ({v})' for k, v in options.items())
-        raise ParameterError(f"`solver.{name}` = {value!r} is not known; use {listed}")
-
-
 def _whole(name: str, value, lowest: int, why: str = "") -> None:
-    val.not_huge(f"solver.{name}", value)
-    if isinstance(value, float) and math.isfinite(value) and abs(value) > val.LARGEST_WHOLE:
-        raise ParameterError(f"`solver.{name}` = {value:g} is beyond any model (at most "
-                             f"{val.LARGEST_WHOLE:.0e}); use a whole number of a model's size")
-    if isinstance(value, bool) or not isinstance(value, int | float) or (
-            isinstance(value, float) and not (math.isfinite(value) and value.is_integer())):
-        raise ParameterError(f"`solver.{name}` = {value!r} must be a whole number >= {lowest}")
-    if value < lowest:
-        raise ParameterError(f"`solver.{name}` = {value} must be at least {lowest}"
-                             + (f": {why}" if why else ""))
+    _whole_option(name, value, lowest, why)

@@ -17,11 +17,10 @@ from ..integrators import banded
 from ..integrators.newmark import newmark_stepwise, richardson_error
 from ..stepping import bisected, collocation_trajectory
 from .model import DirectModel
+from .options import ELEMENTS, MESH, ORDER  # the defaults, declared with the options
 
 __all__ = ["DirectSolver", "DirectRun", "SOLVER", "ELEMENT_RATE", "discretisation_estimate"]
 
-#: defaults of the direct solver's own settings
-ELEMENTS, ORDER, MESH = 16, 6, "graded"
 #: the algebraic rate E^-p assumed for the discretisation error of Y in the number of
 #: elements: the slowest measured (a uniform mesh in the last 0.3 s before the guide
 #: anchors, 16/24/32 elements; m1 = 1 kg): docs/verification.md §7.2.  The graded mesh
@@ -60,7 +59,7 @@ class DirectRun:
         if not self.estimate or e < 2:
             return traj
         m = max(1, round(2 * e / 3))
-        coarse = DirectRun(self.hoist, self.kin, self.settings.replace(elements=m),
+        coarse = DirectRun(self.hoist, self.kin, self.settings.derive(elements=m),
                            self.initial, self.prescribed, estimate=False)
         # on the answer's own (bisected) steps, so that the difference is the elements'
         # alone — and without bisecting them again

@@ -128,7 +128,7 @@ class ModalModel:
         mid-shaft the frozen spectrum converges like n^-3: docs/verification.md §3.1)."""
         n = self.galerkin.n
         m = max(2, round(2 * n / 3))
-        smaller = ModalModel(self.hoist, self.kin, self.settings.replace(modes=m),
+        smaller = ModalModel(self.hoist, self.kin, self.settings.derive(modes=m),
                              self.initial, self.prescribed, estimate=False)
         Y_m = smaller.mass_displacement(smaller.integrate(steps=traj.steps))
         diff = self.mass_displacement(traj) - Y_m
