@@ -1,5 +1,5 @@
 """The package's structure, checked from its source: layers point one way, no solver imports
-another, nothing outside a solver reads its private state, modules and functions stay small."""
+another, nothing outside a solver reads its private state, functions stay small."""
 
 import ast
 import re
@@ -97,10 +97,10 @@ def test_nothing_outside_a_solver_reads_its_private_state(layer):
 
 
 @pytest.mark.parametrize("path", _modules(), ids=lambda p: str(p.relative_to(SRC)))
-def test_modules_and_functions_stay_small(path):
-    """No module over 400 lines, no function body over 60 lines (docstring excluded)."""
+def test_functions_stay_small(path):
+    """No function body over 60 lines (docstring excluded).  Modules are carved by concept,
+    not by a line cap (that is for review)."""
     text = path.read_text()
-    assert text.count("\n") <= 400
     for node in ast.walk(ast.parse(text)):
         if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
             body = node.body

@@ -10,7 +10,16 @@ from click.testing import CliRunner
 
 import hoistsim as hs
 from hoistsim.analysis.frequencies import FREQUENCY_METHODS as METHODS
-from hoistsim.app.casefile import KEYS_BEGIN, KEYS_END, SCHEMA, case_from_dict, schema_markdown
+from hoistsim.app.casefile import (
+    KEYS_BEGIN,
+    KEYS_END,
+    SCHEMA,
+    SOLVERS_BEGIN,
+    SOLVERS_END,
+    case_from_dict,
+    schema_markdown,
+    solvers_markdown,
+)
 from hoistsim.app.cli import main
 from hoistsim.app.shell import FREQUENCY_METHODS
 
@@ -114,6 +123,11 @@ def test_documentation_tables_are_generated_from_the_schema():
     for t, keys in SCHEMA.items():
         for k, spec in keys.items():
             assert f"`{k}`" in table and spec.help, (t, k)
+    text = (ROOT / "docs" / "architecture.md").read_text()
+    inner = text[text.index(SOLVERS_BEGIN) + len(SOLVERS_BEGIN): text.index(SOLVERS_END)]
+    assert inner.strip() == solvers_markdown().strip()
+    for name in hs.SOLVERS:
+        assert f"| `{name}` |" in inner
 
 
 def test_cli_help_comes_from_the_declarations():

@@ -15,7 +15,7 @@ from ..options import MemoryEstimate, choice, whole
 __all__ = ["DESCRIPTION", "FORMULATIONS", "BASES", "ModalOptions", "estimate_bytes"]
 
 #: what the solver is (``--method`` help, the docs' table of solvers)
-DESCRIPTION = "Galerkin on time-varying true modes, default"
+DESCRIPTION = "Galerkin on time-varying true modes"
 #: modal formulations and bases: value -> what it means
 FORMULATIONS = {"consistent": "the weak form, default", "paper": "Eq. (23) as printed"}
 BASES = {"true": "time-varying true modes, default", "amm": "assumed modes"}
