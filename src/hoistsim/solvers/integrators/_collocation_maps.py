@@ -19,37 +19,14 @@ tableau works on the dense matrices.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import numpy as np
 
 from ._banded_maps import BandedFilter, BandedStepMaps
 from .banded import BandedStack
+from .system import Counter, IntegrationError
 from .tableaux import Tableau
 
-System = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]
-
 FILTER_GAMMA = 0.25  # γ of the estimate's filter (I − γhJ)⁻¹
-
-
-def integration_error(message: str) -> Exception:
-    """An ``IntegrationError`` (defined with the driver, which imports this module)."""
-    from .collocation import IntegrationError
-
-    return IntegrationError(message)
-
-
-class Counter:
-    """``system`` wrapped to count its calls and the times it was evaluated at."""
-
-    def __init__(self, system: System) -> None:
-        self.system, self.times, self.calls = system, 0, 0
-
-    def __call__(self, t: np.ndarray):
-        """``system(t)`` for times ``t (k,)`` [s], counted."""
-        self.times += t.size
-        self.calls += 1
-        return self.system(t)
 
 
 # ----------------------------------------------------------------------------
@@ -226,7 +203,7 @@ def step_maps(sys_: Counter, tab: Tableau, ts: np.ndarray, te: np.ndarray,
             G = _end_maps(tab, h, X, Me, Ce, Ke, F_[i_e])
             P = _filter_maps(h, Me, Ce, Ke) if estimate else None
     if not (_finite(G) and _finite(G0) and (P is None or _finite(P))):
-        raise integration_error(
+        raise IntegrationError(
             f"the step maps are not finite on [{ts[0]:.6g}, {te[-1]:.6g}] s: a stage matrix "
             "is singular or `system` returned non-finite matrices"
         )

@@ -14,14 +14,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ._collocation_maps import (
-    FILTER_GAMMA,
-    apply_filter,
-    apply_map,
-    empty_maps,
-    integration_error,
-    step_maps,
-)
+from ._collocation_maps import FILTER_GAMMA, apply_filter, apply_map, empty_maps, step_maps
+from .system import IntegrationError
 
 
 # ----------------------------------------------------------------------------
@@ -168,7 +162,7 @@ class Stepper:
                 return
             self.n_rejected += int(fail[j:].sum())
             ts, te, G, P = self._subdivide(ts, te, G, P, fail, err, j, right)
-        raise integration_error(f"the step size control failed near t = {ts[0]:.9g} s")
+        raise IntegrationError(f"the step size control failed near t = {ts[0]:.9g} s")
 
     def _run(self, G: np.ndarray, te: np.ndarray) -> np.ndarray:
         """The recurrence ``z ← G[k] z`` from the current state: rows ``(B, 5n)``."""
@@ -181,7 +175,7 @@ class Stepper:
                 z[:2 * n] = out[k, :2 * n]
         if not np.all(np.isfinite(out)):
             bad = int(np.flatnonzero(~np.all(np.isfinite(out), axis=1))[0])
-            raise integration_error(
+            raise IntegrationError(
                 f"the state became non-finite at t = {te[bad]:.9g} s (step "
                 f"{len(self.T) + bad}); the system is unstable or its matrices are not "
                 "finite"

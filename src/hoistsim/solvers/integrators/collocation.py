@@ -39,16 +39,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..._hermite import HERMITE5 as _HERMITE
-from ...errors import ParameterError, SolverError
-from ._collocation_maps import Counter, System, initial_acceleration
+from ...errors import ParameterError
+from ._collocation_maps import initial_acceleration
 from ._collocation_steps import Stepper, plan
+from .system import Counter, IntegrationError, System
 from .tableaux import Tableau, collocation, tableau
 
 __all__ = ["IntegrationError", "IntegrationResult", "Tableau", "collocation", "integrate"]
-
-
-class IntegrationError(SolverError):
-    """The integration failed (non-finite state, singular stage matrix, step too small)."""
 
 
 @dataclass(frozen=True)
