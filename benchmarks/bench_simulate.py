@@ -41,7 +41,7 @@ def command(args: list[str], repeat: int) -> float:
 def parts(repeat: int) -> dict[str, float]:
     import hoistsim as hs
     from hoistsim.analysis.simulation import _result
-    from hoistsim.app.io import write_netcdf
+    from hoistsim.app.outputs import write_netcdf
     from hoistsim.model.kinematics import Prescribed
     from hoistsim.solvers.modal.solver import ModalModel
 

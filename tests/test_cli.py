@@ -219,7 +219,7 @@ def test_simulate_writes_the_file_xarray_would(tmp_path, extra):
     import xarray as xr
 
     from hoistsim import case_from_dict, simulate
-    from hoistsim.app.io import write_netcdf
+    from hoistsim.app.outputs import write_netcdf
 
     base = {"system": dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4),
             "motion": dict(profile="trapezoidal", l_start=5.0, l_end=80.0, v_max=6.0,

@@ -22,11 +22,13 @@ def run(argv=None) -> None:
 
     An interrupted run has reported itself and cleaned up its outputs inside the command;
     it then leaves with ``os._exit`` (after flushing stdout and stderr), so that nothing
-    during the interpreter's own shutdown can turn 130/143 into death by the signal. A
-    KeyboardInterrupt that reaches this far (e.g. during start-up) is 130 as well.
+    during the interpreter's own shutdown can turn 130/143 into death by the signal (the
+    command, told that it owns the process, leaves the signals ignored once interrupted:
+    :class:`.context.CommandContext`). A KeyboardInterrupt that reaches this far (e.g.
+    during start-up) is 130 as well.
     """
     try:
-        main(args=argv, prog_name="hoistsim")
+        main(args=argv, prog_name="hoistsim", obj={"owns_process": True})
         status = 0
     except SystemExit as done:
         status = done.code if isinstance(done.code, int) else (0 if done.code is None else 1)

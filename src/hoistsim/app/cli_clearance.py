@@ -42,8 +42,7 @@ def clearance_cmd(case, out, plot, method, modes, dt, integrator, rtol, progress
     from pathlib import Path
 
     from ..analysis.clearance import CSV_HEADER, clearance
-    from .io import write_csv, write_netcdf
-    from .outputs import Outputs
+    from .outputs import Outputs, write_csv, write_netcdf
     from .prepare import check_budget, load
 
     kind = {".nc": "nc", ".csv": "csv"}.get(Path(out).suffix.lower())

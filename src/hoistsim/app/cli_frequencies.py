@@ -175,7 +175,7 @@ def _at_lengths(c, lengths, modes, method, accel, rail, rail_stiffness, constant
                 plot, out, plan) -> None:
     from ..analysis.budget import check_frequencies
     from ..analysis.frequencies import natural_frequencies
-    from .io import write_csv
+    from .outputs import write_csv
     from .prepare import limit
 
     hoist = c.hoist
@@ -221,7 +221,7 @@ def _along_motion(c, used, modes, method, Omega, kw, frozen_acceleration, deriva
     from ..analysis.budget import check_frequencies, check_grid
     from ..analysis.frequencies import natural_frequencies
     from ..analysis.resonance import frequencies_along
-    from .io import write_csv
+    from .outputs import write_csv
     from .prepare import limit
 
     n_t = check_grid(c, {}, limit(), per_step=8 * 60.0 + 8 * 12 * modes,
@@ -270,8 +270,7 @@ def _along_motion(c, used, modes, method, Omega, kw, frozen_acceleration, deriva
 def profile(case, out, plot) -> None:
     """The winding motion of CASE on the solver's time grid (Fig. 2)."""
     from ..analysis.budget import check_grid
-    from .io import write_csv
-    from .outputs import Outputs
+    from .outputs import Outputs, write_csv
     from .prepare import limit, load
 
     with Outputs("profile") as plan:

@@ -72,8 +72,7 @@ def simulate_cmd(case, out, method, modes, dt, integrator, rtol, plot_dir, csv, 
 
     from ..analysis.simulation import simulate
     from ..analysis.summary import peak
-    from .io import write_csv, write_netcdf
-    from .outputs import Outputs
+    from .outputs import Outputs, write_csv, write_netcdf
     from .prepare import budget_of, load
 
     with Outputs("simulate") as plan:
@@ -209,8 +208,7 @@ def stability(case, out, amplitude, method, modes, dt, integrator, rtol, plot_di
     from pathlib import Path
 
     from ..analysis.stability import stability as run
-    from .io import write_netcdf, write_table
-    from .outputs import Outputs
+    from .outputs import Outputs, write_netcdf, write_table
     from .prepare import check_budget, load
 
     with Outputs("stability") as plan:

@@ -147,8 +147,7 @@ def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock):
     from pathlib import Path
 
     from ..analysis.budget import check_sweep
-    from .io import write_netcdf, write_zarr
-    from .outputs import Outputs
+    from .outputs import Outputs, write_netcdf, write_zarr
     from .prepare import limit, load
     from .sweep import check_keys, parse_vary, sweep
 

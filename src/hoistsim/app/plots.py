@@ -19,7 +19,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .io import CREATOR, atomic_path  # noqa: E402
+from .context import current_creator  # noqa: E402
+from .outputs import atomic_path  # noqa: E402
 
 _OURS = "_hoistsim_owned"
 
@@ -70,7 +71,7 @@ def _save(fig, path):
         with atomic_path(p) as tmp, _quiet_postscript():
             fmt = Path(p).suffix.lstrip(".") or "png"
             fig.savefig(tmp, dpi=150, bbox_inches="tight", format=fmt,
-                        metadata={"Creator": CREATOR["value"]})
+                        metadata={"Creator": current_creator()})
     if getattr(fig, _OURS, False):
         plt.close(fig)
     return fig

@@ -26,7 +26,7 @@ from ..analysis.stability import stability
 from ..analysis.summary import peak
 from . import plots
 from .casefile import load_case
-from .io import atomic_path, write_csv, write_netcdf, write_table
+from .outputs import atomic_path, write_csv, write_netcdf, write_table
 
 __all__ = ["Claim", "paper_report", "case_report", "PAPER_CASE"]
 
@@ -325,7 +325,7 @@ def _clearance_section(case, res, out: Path, progress, summary: dict, rows: list
     """The clearance check (docs/loads.md §14): its drawing, its CSV and its verdict."""
     from ..analysis.clearance import CSV_HEADER as CLEARANCE_HEADER
     from ..analysis.clearance import clearance
-    from .io import write_csv
+    from .outputs import write_csv
 
     # the first run's method as asked: "auto" lets the reverse direction choose its own
     # solver (a hand-over), exactly as `hoistsim clearance` does

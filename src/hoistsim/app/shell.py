@@ -1,5 +1,6 @@
-"""The ``hoistsim`` command group and what every command shares: the error guard, the
-exit statuses, option help read from the settings' declarations."""
+"""The ``hoistsim`` command group and what every command shares: the error guard (which runs
+the command in its :class:`~.context.CommandContext`), the exit statuses, option help read
+from the settings' declarations."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import click
 from .._version import __version__
 from ..errors import HoistsimError, ParameterError, SolverError
 from ..solvers.settings import SolverSettings
+from .context import CommandContext, Terminated, current, interrupt
 
 #: the frequency methods (analysis.frequencies.FREQUENCY_METHODS), listed here so that
 #: --help imports no numerics; a test checks that the two agree
@@ -34,46 +36,15 @@ def _fail(message: str, status: int) -> None:
     sys.exit(status)
 
 
-class Terminated(KeyboardInterrupt):
-    """SIGTERM or SIGHUP: raised so that every ``finally`` (temporaries) runs."""
-
-
 def _on_signal(signum, frame) -> None:
-    """Raise the interrupt, and remember it: raised inside a weak-reference callback or a
-    finaliser, Python swallows it ("Exception ignored"); the output commit and the end of
-    the command then raise it again (:data:`.outputs.STATE`)."""
-    import signal
-
-    from .outputs import STATE
-
-    err = KeyboardInterrupt() if signum == signal.SIGINT else Terminated(signum)
-    STATE["pending"] = err
-    raise err
-
-
-def _unraisable(hook):
-    """``sys.unraisablehook`` that is silent about a swallowed interrupt (it is pending)."""
-    def quiet(info) -> None:
-        if info.exc_type is not None and issubclass(info.exc_type, KeyboardInterrupt):
-            return
-        hook(info)
-
-    quiet.hoistsim = True
-    return quiet
-
-
-def _install_signal_handlers() -> None:
-    import signal
-    import threading
-
-    from .outputs import STATE
-
-    STATE["pending"] = None
-    if threading.current_thread() is threading.main_thread():
-        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-            signal.signal(sig, _on_signal)
-        if not getattr(sys.unraisablehook, "hoistsim", False):
-            sys.unraisablehook = _unraisable(sys.unraisablehook)
+    """What a signal does during a command: raise the interrupt, and remember it in the
+    command's context (:meth:`.context.CommandContext.on_signal`, the handler it installs):
+    raised inside a weak-reference callback or a finaliser, Python swallows it ("Exception
+    ignored"); the output commit and the end of the command then raise it again."""
+    state = current()
+    if state is not None:
+        state.on_signal(signum, frame)
+    raise interrupt(signum)
 
 
 def _user_path_error(err: OSError) -> str | None:
@@ -87,51 +58,43 @@ def _user_path_error(err: OSError) -> str | None:
             "another place or free some space")
 
 
-def _interrupted(err: KeyboardInterrupt) -> None:
-    import signal
-
-    from .outputs import STATE
-
-    # one interrupt is enough: a second one during the shutdown must not end the process by
-    # the signal's default action instead of the documented status
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-        signal.signal(sig, signal.SIG_IGN)
+def _interrupted(state: CommandContext, err: KeyboardInterrupt) -> None:
+    state.ignore_signals()  # one interrupt is enough (until the command's context ends)
     status = 143 if isinstance(err, Terminated) else 130
-    done = ("the outputs were complete and are kept" if STATE["committed"]
+    done = ("the outputs were complete and are kept" if state.committed
             else "no output file was written")
     _fail(f"interrupted; {done}", status)
 
 
-def _raise_pending() -> None:
-    """Raise an interrupt that arrived where Python swallowed it."""
-    from .outputs import STATE
-
-    if STATE.get("pending") is not None:
-        raise STATE["pending"]
+def _command_context() -> CommandContext:
+    """The context of the command that is starting: its ``--overwrite`` (parsed before the
+    command runs), and whether it is the ``hoistsim`` process (:func:`.cli.run`)."""
+    ctx = click.get_current_context()
+    return CommandContext(overwrite=bool(ctx.meta.get("hoistsim.overwrite")),
+                          owns_process=bool((ctx.find_root().obj or {}).get("owns_process")))
 
 
 def _guarded(fn):
-    """Turn every failure into one message and an exit status: 2 for what the user can fix,
-    1 for a solver failure or a bug of ours (its traceback only under ``--debug``)."""
+    """Run the command in its context; turn every failure into one message and an exit
+    status: 2 for what the user can fix, 1 for a solver failure or a bug of ours (its
+    traceback only under ``--debug``)."""
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         debug = bool((click.get_current_context().find_root().obj or {}).get("debug"))
-        _install_signal_handlers()
-        try:
-            out = fn(*args, **kwargs)
-            _raise_pending()
-            return out
-        except KeyboardInterrupt as err:
-            _interrupted(err)
-        except Exception as err:
-            from .outputs import STATE
-
-            if STATE.get("pending") is not None:
-                # the interrupt surfaced as another error (raised inside a class body's
-                # __set_name__ it becomes a RuntimeError): it is still the user's Ctrl-C
-                _interrupted(STATE["pending"])
-            _report(err, debug)
+        with _command_context() as state:
+            try:
+                out = fn(*args, **kwargs)
+                state.raise_pending()
+                return out
+            except KeyboardInterrupt as err:
+                _interrupted(state, err)
+            except Exception as err:
+                if state.pending is not None:
+                    # the interrupt surfaced as another error (raised inside a class body's
+                    # __set_name__ it becomes a RuntimeError): it is still the user's Ctrl-C
+                    _interrupted(state, state.pending)
+                _report(err, debug)
 
     return wrapper
 
@@ -156,11 +119,7 @@ def _report(err: Exception, debug: bool) -> None:
 
 def _store_meta(name):
     def callback(ctx, param, value):
-        ctx.meta[f"hoistsim.{name}"] = value
-        if name == "overwrite":
-            from .outputs import overwrite_allowed
-
-            overwrite_allowed(value)
+        ctx.meta[f"hoistsim.{name}"] = value  # read by the command's context, max_memory()
         return value
 
     return callback
@@ -225,4 +184,4 @@ def main(ctx, debug) -> None:
     130 interrupted (SIGINT), 143 terminated (SIGTERM/SIGHUP): the outputs are then complete
     or absent, never partial.
     """
-    ctx.obj = {"debug": debug}
+    ctx.obj = {**(ctx.obj or {}), "debug": debug}  # owns_process: given by cli.run

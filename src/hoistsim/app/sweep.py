@@ -274,7 +274,7 @@ class locked:
 
 
 def _write_part(path: Path, summary: dict) -> None:
-    from .io import atomic_path
+    from .outputs import atomic_path
 
     with atomic_path(path) as tmp:
         tmp.write_text(json.dumps(summary))

@@ -1,4 +1,4 @@
-"""Output transactions: a command's outputs appear together, complete, or not at all.
+"""The output transaction: a command's outputs appear together, complete, or not at all.
 
 A command declares every path it will write (option, path, kind) *before* it computes::
 
@@ -20,11 +20,15 @@ whole) naming an existing, non-empty folder that hoistsim did not create (even w
 ``--overwrite``), and an existing target -- a file, or a file a folder output writes --
 that is not a previous result of the same command (unless ``--overwrite``).  A folder
 output into an existing folder replaces only the files it writes.  Previous results are
-recognised by their content (:mod:`._existing`): a NetCDF attribute ``hoistsim_command``,
+recognised by their content (:mod:`.existing`): a NetCDF attribute ``hoistsim_command``,
 the exact header line of a CSV, the ``Creator`` metadata of a plot, a ``.hoistsim`` marker
 file in a folder (listing the files hoistsim wrote there).
 Staging folders are ``.hs-<pid>-<hex>.tmp`` beside the targets; a later run removes the
 stale ones of dead processes (only if they carry the staging marker).
+
+The ``--overwrite`` policy, the pending interrupt and the committed flag are those of the
+running command (:class:`~hoistsim.app.context.CommandContext`); used from Python without
+a command, a transaction makes a context of its own that installs no signal handler.
 """
 
 from __future__ import annotations
@@ -37,57 +41,17 @@ import secrets
 import shutil
 import signal
 import stat
-from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import ParameterError
-from ._existing import (
-    MARKER,
-    _check_place,
-    _creator,
-    _is_ours,
-    _lmode,
-    _nonempty,
-    _normal,
-    _read_marker,
-    _what,
-)
+from ...errors import ParameterError
+from ..context import HELD, CommandContext, current
+from .existing import check_place, file_type, is_ours, lmode, nonempty, normal, read_marker
+from .targets import MARKER, SUFFIXES, Target, creator_of
 
-__all__ = ["Outputs", "PLOT_SUFFIXES", "SUFFIXES", "MARKER", "overwrite_allowed"]
+__all__ = ["Outputs"]
 
-#: plot formats (matplotlib writes them and records ``Creator`` metadata in each); a static
-#: tuple so that the CLI checks suffixes without importing matplotlib
-PLOT_SUFFIXES = (".png", ".svg", ".pdf", ".eps", ".ps")
-#: kind -> the suffixes it may have
-SUFFIXES = {"csv": (".csv",), "nc": (".nc",), "zarr": (".zarr",), "plot": PLOT_SUFFIXES}
 _STAGING_MARK = ".hoistsim-staging"
 _STAGING_RE = re.compile(r"^\.hs-(\d+)-[0-9a-f]{4}\.tmp$")
-_HELD = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
-
-#: the state of the last transaction ("committed"), for the interrupt message, and an
-#: interrupt that Python swallowed ("pending", raised again at the commit)
-STATE = {"committed": False, "pending": None}
-#: set by the ``--overwrite`` option of a command
-_OVERWRITE = {"on": False}
-
-
-def overwrite_allowed(on: bool) -> None:
-    _OVERWRITE["on"] = bool(on)
-
-
-@dataclass
-class _Target:
-    option: str
-    path: Path
-    kind: str  # csv | nc | plot | zarr | folder
-    header: object = None  # csv: our header line, or a predicate of the line
-    names: list[str] = field(default_factory=list)  # folder: the files written into it
-    replace_ok: bool = False
-    given: str = ""  # the path as the user wrote it (for the messages)
-    home: Path | None = None  # the folder its staging folder is in (set by _stage_dir)
-
-    def shown(self, name: str | None = None) -> str:
-        return self.given if name is None else os.path.join(self.given, name)
 
 
 class Outputs:
@@ -96,24 +60,26 @@ class Outputs:
     def __init__(self, command: str, inputs=()) -> None:
         self.command = command
         self.inputs = [Path(p) for p in inputs if p]
-        self.targets: dict[str, _Target] = {}
+        self.targets: dict[str, Target] = {}
         self._staging: dict[Path, Path] = {}
         self._made_parents: list[Path] = []
+        self._state: CommandContext | None = None  # the running command's (from __enter__)
+        self._own: CommandContext | None = None  # a context of its own (no command runs)
 
     # -------------------------------------------------------------- declaring
     def file(self, option: str, path, kind: str, header=None) -> None:
         """A file output; ``header`` (csv): the first line of the file the command writes,
         or, where its columns depend on the options, a predicate of the line."""
-        p = _normal(_nonempty(option, path))
+        p = normal(nonempty(option, path))
         allowed = SUFFIXES[kind]
         if p.suffix.lower() not in allowed:
             raise ParameterError(
                 f"`{option}` = {str(path)!r} must end in {' or '.join(allowed)} "
                 f"(the format follows the extension); got {p.suffix or 'no suffix'!r}")
-        self.targets[option] = _Target(option, p, kind, header=header, given=str(path))
+        self.targets[option] = Target(option, p, kind, header=header, given=str(path))
 
     def folder(self, option: str, path, names=(), kind: str = "folder") -> None:
-        p = _normal(_nonempty(option, path))
+        p = normal(nonempty(option, path))
         if kind == "zarr" and p.suffix != ".zarr":
             raise ParameterError(f"`{option}` = {str(path)!r} must end in .zarr")
         files = {x for k, xs in SUFFIXES.items() if k != "zarr" for x in xs} | {".html", ".json"}
@@ -123,7 +89,7 @@ class Outputs:
                 f"{', '.join(names) if 0 < len(names) <= 3 else 'its files'} into it), but its "
                 f"{p.suffix!r} ending is that of a file (the format follows the name); give a "
                 "folder name without it")
-        self.targets[option] = _Target(option, p, kind, names=list(names), given=str(path))
+        self.targets[option] = Target(option, p, kind, names=list(names), given=str(path))
 
     def add_inputs(self, *paths) -> None:
         self.inputs += [Path(p) for p in paths if p]
@@ -133,7 +99,7 @@ class Outputs:
         """Every check, then the staging folders (so that an unwritable place fails now)."""
         self._check_collisions()
         for t in self.targets.values():
-            _check_place(t)
+            check_place(t)
             self._check_existing(t)
         for t in self.targets.values():
             self._stage_dir(t)
@@ -167,10 +133,10 @@ class Outputs:
                         f"`{t.option}` = {t.given!r} holds {str(inp)!r}, an input of this "
                         "run; replacing the store would destroy it: choose a new name")
 
-    def _check_existing(self, t: _Target) -> None:
+    def _check_existing(self, t: Target) -> None:
         """An existing target is checked by ``lstat`` before anything opens it."""
         p = t.path
-        mode = _lmode(t, p)
+        mode = lmode(t, p)
         if mode is None:
             return
         folderish = t.kind in ("folder", "zarr")
@@ -185,13 +151,13 @@ class Outputs:
         if not stat.S_ISREG(mode):
             raise ParameterError(
                 f"`{t.option}` = {t.given!r} exists and is not a regular file "
-                f"({_what(mode)}); hoistsim writes only regular files: choose a new name")
-        if not (_OVERWRITE["on"] or _is_ours(p, t, self.command)):
+                f"({file_type(mode)}); hoistsim writes only regular files: choose a new name")
+        if not (self._overwrite() or is_ours(p, t, self.command)):
             raise ParameterError(
                 f"`{t.option}` = {t.given!r} exists and is not a result of `hoistsim "
                 f"{self.command}`; use --overwrite to replace it, or a new name")
 
-    def _check_existing_folder(self, t: _Target) -> None:
+    def _check_existing_folder(self, t: Target) -> None:
         """An existing folder: a store (replaced whole) only if hoistsim made it (its marker)
         or it is empty; a folder of files keeps everything but the files it names, each
         replaced only if hoistsim wrote it (or with --overwrite) and a regular file."""
@@ -202,13 +168,13 @@ class Outputs:
             raise ParameterError(
                 f"`{t.option}` = {t.given!r} cannot be read: {err.strerror or err}; choose "
                 "a new name") from None
-        mode = _lmode(t, p / MARKER)
+        mode = lmode(t, p / MARKER)
         if mode is not None and not stat.S_ISREG(mode):  # hoistsim would replace it
             raise ParameterError(
                 f"`{t.option}` = {t.given!r}: {MARKER} exists and is not a regular file "
-                f"({_what(mode)}); hoistsim keeps its list of the files it wrote there: "
+                f"({file_type(mode)}); hoistsim keeps its list of the files it wrote there: "
                 "choose a new name")
-        marker = _read_marker(p)
+        marker = read_marker(p)
         ours = marker.get(self.command) if isinstance(marker, dict) else None
         ours = list(ours) if isinstance(ours, list) else None
         if t.kind == "zarr":
@@ -219,7 +185,7 @@ class Outputs:
                     f"`{t.option}` = {t.given!r} is the existing folder {str(p)!r} (holding "
                     f"{shown}), which hoistsim did not create; it is not replaced, even "
                     f"with --overwrite: give a new name, e.g. {t.option} {new}")
-            if entries and ours is None and not _OVERWRITE["on"]:
+            if entries and ours is None and not self._overwrite():
                 raise ParameterError(
                     f"`{t.option}` = {t.given!r} already holds a store not written by "
                     f"`hoistsim {self.command}`; use --overwrite to replace it, or a new name")
@@ -228,21 +194,21 @@ class Outputs:
         names = t.names or [n for n in entries if n != MARKER]
         # the files that will be replaced (a folder of unnamed files: those it wrote before)
         for n in t.names or [n for n in names if ours is not None and n in ours]:
-            mode = _lmode(t, p / n)
+            mode = lmode(t, p / n)
             if mode is not None and not stat.S_ISREG(mode):
                 raise ParameterError(
                     f"`{t.option}` = {t.given!r}: {n} exists and is not a regular file "
-                    f"({_what(mode)}); hoistsim replaces only regular files: choose a new "
+                    f"({file_type(mode)}); hoistsim replaces only regular files: choose a new "
                     "name")
         clash = [n for n in names if os.path.lexists(p / n) and (ours is None or n not in ours)]
-        if clash and not _OVERWRITE["on"]:
+        if clash and not self._overwrite():
             raise ParameterError(
                 f"`{t.option}` = {t.given!r} already holds {', '.join(clash[:4])}, not "
                 f"written by `hoistsim {self.command}`; use --overwrite to replace "
                 "them, or a new name")
         t.replace_ok = True
 
-    def _stage_dir(self, t: _Target) -> Path:
+    def _stage_dir(self, t: Target) -> Path:
         """The staging folder of ``t``: beside it, or for an existing folder of files inside
         it (its files are replaced one by one: the same device, and the parent of `.` need
         not be writable)."""
@@ -258,7 +224,7 @@ class Outputs:
             missing.append(q)
             q = q.parent
         # a signal between a mkdir and its record would leave the folder behind: held off
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, HELD)
         try:
             for m in reversed(missing):
                 m.mkdir()
@@ -287,11 +253,18 @@ class Outputs:
     def __contains__(self, option: str) -> bool:
         return option in self.targets
 
-    def __enter__(self) -> Outputs:
-        STATE["committed"] = False
-        from . import io
+    def _overwrite(self) -> bool:
+        """Whether the command runs with ``--overwrite``."""
+        state = self._state or current()
+        return state is not None and state.overwrite
 
-        io.CREATOR["value"] = _creator(self.command)
+    def __enter__(self) -> Outputs:
+        state = current()
+        if state is None:  # used from Python: a context of its own, which installs nothing
+            self._own = state = CommandContext(signals=False).__enter__()
+        self._state = state
+        state.committed = False
+        state.creator = creator_of(self.command)
         return self
 
     def __exit__(self, exc_type, exc, tb) -> None:
@@ -303,7 +276,12 @@ class Outputs:
             ok = False
             raise
         finally:
-            self._cleanup(ok=ok)
+            try:
+                self._cleanup(ok=ok)
+            finally:
+                own, self._own, self._state = self._own, None, None
+                if own is not None:
+                    own.__exit__(exc_type, exc, tb)
 
     def _commit(self) -> None:
         for t in self.targets.values():
@@ -312,17 +290,16 @@ class Outputs:
             if not os.path.lexists(staged):
                 raise FileNotFoundError(f"{t.option}: {staged} was not written")  # a bug
             _mark(staged, t, self.command)
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, HELD)
         try:
-            if STATE["pending"] is not None:  # an interrupt that Python swallowed
-                raise STATE["pending"]
+            self._state.raise_pending()  # an interrupt that Python swallowed
             for t in self.targets.values():
                 self._commit_one(t)
-            STATE["committed"] = True
+            self._state.committed = True
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
-    def _commit_one(self, t: _Target) -> None:
+    def _commit_one(self, t: Target) -> None:
         stage = self._staging[t.home]
         staged = stage / t.path.name
         if t.kind == "folder" and t.path.is_dir():
@@ -345,7 +322,7 @@ class Outputs:
                     m.rmdir()
 
 
-def _mark(staged: Path, t: _Target, command: str) -> None:
+def _mark(staged: Path, t: Target, command: str) -> None:
     if t.kind == "nc":
         import netCDF4
 
@@ -357,8 +334,8 @@ def _mark(staged: Path, t: _Target, command: str) -> None:
 
 
 def _merge_marker(folder: Path, staged: Path) -> None:
-    old = _read_marker(folder) or {}
-    new = _read_marker(staged) or {}
+    old = read_marker(folder) or {}
+    new = read_marker(staged) or {}
     for k, v in new.items():
         prev = old.get(k)
         old[k] = sorted(set(prev if isinstance(prev, list) else []) | set(v))

@@ -1,4 +1,4 @@
-"""What is already at an output path, found without harm (:mod:`.outputs`).
+"""What is already at an output path, found without harm (for :mod:`.plan`).
 
 Paths are normalised (absolute; ``.``, ``..`` and links of the folder resolved, and a last
 component ``.`` or ``..``), file types are read with ``lstat`` and nothing but a regular
@@ -14,21 +14,14 @@ import json
 import os
 import stat
 from pathlib import Path
-from typing import TYPE_CHECKING
 
-from ..errors import ParameterError
+from ...errors import ParameterError
+from .targets import MARKER, Target, creator_of
 
-if TYPE_CHECKING:
-    from .outputs import _Target
-
-MARKER = ".hoistsim"
+__all__ = ["check_place", "file_type", "is_ours", "lmode", "nonempty", "normal", "read_marker"]
 
 
-def _creator(command: str) -> str:
-    return f"hoistsim {command}"
-
-
-def _nonempty(option: str, path) -> Path:
+def nonempty(option: str, path) -> Path:
     if path is None or str(path).strip() == "":
         raise ParameterError(f"`{option}` is empty; give a file name, e.g. {option} result")
     if "\0" in str(path):
@@ -37,7 +30,7 @@ def _nonempty(option: str, path) -> Path:
     return Path(path)
 
 
-def _normal(p: Path) -> Path:
+def normal(p: Path) -> Path:
     """``p`` absolute, with the ``.``, ``..`` and symbolic links of its folder resolved.
 
     The last component is kept as named (a symbolic link there is refused, never followed)
@@ -48,7 +41,7 @@ def _normal(p: Path) -> Path:
     return Path(os.path.realpath(p.parent)) / p.name
 
 
-def _lmode(t: _Target, p: Path) -> int | None:
+def lmode(t: Target, p: Path) -> int | None:
     """The ``lstat`` mode of ``p`` (None: nothing there); nothing is opened."""
     try:
         return os.lstat(p).st_mode
@@ -60,7 +53,7 @@ def _lmode(t: _Target, p: Path) -> int | None:
             "another place") from None
 
 
-def _what(mode: int) -> str:
+def file_type(mode: int) -> str:
     for test, name in ((stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"),
                        (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"),
                        (stat.S_ISDIR, "a folder"), (stat.S_ISLNK, "a symbolic link")):
@@ -95,7 +88,7 @@ def _head(p: Path, size: int) -> bytes | None:
         os.close(fd)
 
 
-def _check_place(t: _Target) -> None:
+def check_place(t: Target) -> None:
     """The nearest existing ancestor is a writable folder and the name fits NAME_MAX (an
     existing folder of files is written inside: it must be writable itself)."""
     existing_folder = t.kind == "folder" and t.path.is_dir() and not t.path.is_symlink()
@@ -122,7 +115,7 @@ def _check_place(t: _Target) -> None:
             f"{limit} bytes; choose a shorter name")
 
 
-def _is_ours(p: Path, t: _Target, command: str) -> bool:
+def is_ours(p: Path, t: Target, command: str) -> bool:
     """Whether the regular file ``p`` is a previous result of ``command`` at ``t``."""
     try:
         if t.kind == "csv":
@@ -140,7 +133,7 @@ def _is_ours(p: Path, t: _Target, command: str) -> bool:
                 return getattr(ds, "hoistsim_command", None) == command
         if t.kind == "plot":
             data = _head(p, 1 << 20)
-            return data is not None and _creator(command).encode() in data
+            return data is not None and creator_of(command).encode() in data
     except Exception:  # noqa: BLE001 - unreadable: not a result of ours
         return False
     return False
@@ -153,7 +146,7 @@ def _header_is_ours(line: str, header) -> bool:
     return header(line) if callable(header) else line == header
 
 
-def _read_marker(folder: Path) -> dict | None:
+def read_marker(folder: Path) -> dict | None:
     """The ``.hoistsim`` marker of ``folder`` (command -> files; None: none, or not a
     regular file, or unreadable: not a folder of ours)."""
     data = _head(folder / MARKER, 1 << 20)

@@ -2,7 +2,8 @@
 
 Every writer renders to a temporary file in the target's folder and renames it
 into place (atomic on POSIX), so an interrupted or failed run leaves either the
-old file or none.
+old file or none.  A command writes into the staging folder of its transaction
+(:mod:`.plan`); the writers know nothing of it.
 """
 
 from __future__ import annotations
@@ -15,10 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["atomic_path", "write_csv", "write_netcdf", "write_table", "write_zarr", "CREATOR"]
+from .targets import MARKER
 
-#: the ``Creator`` recorded in plots (set by the output transaction: "hoistsim <command>")
-CREATOR = {"value": "hoistsim"}
+__all__ = ["atomic_path", "write_csv", "write_netcdf", "write_table", "write_zarr"]
 
 
 def _temporary_beside(path: Path) -> Path:
@@ -136,8 +136,6 @@ def write_zarr(dataset, path: str | Path) -> None:
     """Write an ``xarray.Dataset`` as a Zarr v2 store (readable by every Zarr library): into a
     temporary sibling directory, then renamed into place."""
     import shutil
-
-    from .outputs import MARKER
 
     path = Path(path)
     tmp = path.with_name(f".hs-{secrets.token_hex(4)}.tmp")
