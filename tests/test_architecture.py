@@ -120,3 +120,45 @@ def test_the_cli_starts_without_the_numerics():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout
     assert out.strip() == "[]"
+
+
+def _module_graph():
+    """module -> the modules of hoistsim it imports (at the top, in a function or for type
+    checking alike; a package's own ``__init__`` above a module does not count)."""
+    mods = {}
+    for p in _modules():
+        parts = list(p.relative_to(SRC.parent).with_suffix("").parts)
+        mods[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = p
+
+    def resolve(name):
+        parts = name.split(".")
+        while parts and ".".join(parts) not in mods:
+            parts.pop()
+        return ".".join(parts) or None
+
+    graph = {}
+    for m, p in mods.items():
+        targets = {resolve(name) for name, _, _ in _imports(p)}
+        graph[m] = {t for t in targets if t and t != m and not m.startswith(t + ".")}
+    return graph
+
+
+def test_no_import_circle():
+    """No module imports, even lazily, one that imports it back (the output transaction
+    and the collocation integrator were circles): the imports form a layered graph."""
+    graph = _module_graph()
+    done, path = set(), []
+
+    def visit(m):
+        if m in path:
+            raise AssertionError("import circle: " + " -> ".join(path[path.index(m):] + [m]))
+        if m in done:
+            return
+        path.append(m)
+        for t in sorted(graph[m]):
+            visit(t)
+        path.pop()
+        done.add(m)
+
+    for m in sorted(graph):
+        visit(m)
