@@ -373,10 +373,7 @@ def integrate(
         est, kind = float(np.max(np.abs(r2.q - qo))), "richardson"
         n_eval += r2.n_system_evaluations
         n_calls += r2.n_system_calls
-    message = "The integration reached t_end."
-    if st.n_forced:
-        message += f" {st.n_forced} steps of h_min = {h_min:g} s were accepted above the tolerance."
     return IntegrationResult(
         t_out, qo, vo, ao, T_arr, T_arr.size - 1, st.n_rejected, st.n_forced, n_eval, n_calls,
-        est, kind, tab.name, "success", message,
+        est, kind, tab.name,
     )
