@@ -304,14 +304,21 @@ def test_a_run_longer_than_its_motion_is_judged_on_the_motion():
 def test_stability_on_a_table_at_rest_to_round_off():
     """A motion table with flat rows at its ends has v(0) of round-off (~1e-11 m/s): at rest
     for stability's check and for the modal solver's initial sine alike (the solver demanded
-    v(0) == 0 exactly and blamed `initial.kind`, a key the user never wrote)."""
+    v(0) == 0 exactly and blamed `initial.kind`, a key the user never wrote).
+
+    The round-off is put in on purpose (1e-12 m on the first and last rows, the last digits
+    of a table written with 14 significant figures): whether the spline of exactly flat rows
+    ends at exactly 0 m/s depends on the numpy/scipy release (scipy 1.17 gives 0.0)."""
     from hoistsim.model.motion import TableProfile
 
     t = np.linspace(0.0, 16.0, 161)
     ramp = 0.5 - 0.5 * np.cos(np.pi * np.clip((t - 4.0) / 8.0, 0.0, 1.0))
-    motion = TableProfile(t, 100.0 + 10.0 * ramp, smoothing=0.0)
-    v0 = abs(float(motion(np.array([0.0])).velocity[0]))
-    assert 0.0 < v0 < 1e-9  # not exactly zero: the spline's round-off
+    l = 100.0 + 10.0 * ramp
+    l[0] += 1e-12
+    l[-1] -= 1e-12
+    motion = TableProfile(t, l, smoothing=0.0)
+    v_ends = np.abs(motion(np.array([0.0, 16.0])).velocity)
+    assert np.all((0.0 < v_ends) & (v_ends < 1e-9)), v_ends  # at rest to round-off, not 0
     case = _hoist_at(dict(profile="stationary", l_start=100.0, duration=16.0))
     res = stability(case.replace(motion=motion), progress=False, method="modal")
     assert [d.direction for d in res.directions] == ["lowering", "hoisting"]
