@@ -69,11 +69,27 @@ def test_a_nul_character_in_a_table_path(cli_main, tmp_path, table):
     user_error(out, f"{table}.file", before=before, after=snapshot(tmp_path))
 
 
+def _no_cross_validation() -> None:
+    """In the forked child: a smoothing spline asked to choose its own smoothing (``lam`` =
+    None, the cross-validation) raises instead of running."""
+    import scipy.interpolate as si
+
+    real = si.make_smoothing_spline
+
+    def guarded(x, y, w=None, lam=None, **kw):
+        if lam is None:
+            raise AssertionError(f"the cross-validation ran on {len(x)} rows")
+        return real(x, y, w=w, lam=lam, **kw)
+
+    si.make_smoothing_spline = guarded
+
+
 def test_a_table_too_long_to_smooth_by_cross_validation_is_refused_up_front(cli_main,
                                                                              tmp_path):
     """A 30 000-row motion table without `motion.smoothing` would spend ~14 s in the
-    spline's cross-validation (100 000 rows: 47 s) before anything is shown: refused in
-    well under a second, naming the key; with a smoothing given it runs."""
+    spline's cross-validation (100 000 rows: 47 s) before anything is shown: refused up
+    front -- the cross-validation is never started (counted by the guard, not timed) --
+    naming the key; with a smoothing given it runs."""
     import numpy as np
 
     t = np.linspace(0.0, 30.0, 30001)
@@ -82,12 +98,13 @@ def test_a_table_too_long_to_smooth_by_cross_validation_is_refused_up_front(cli_
     write_case(tmp_path / "case.toml", case_with({"motion": {"profile": "table",
                                                              "file": "m.csv"}}))
     before = snapshot(tmp_path)
-    out = invoke(cli_main, ["profile", "case.toml", "--out", "p.csv"], tmp_path)
+    out = invoke(cli_main, ["profile", "case.toml", "--out", "p.csv"], tmp_path,
+                 patch=_no_cross_validation)
     user_error(out, "motion.smoothing", before=before, after=snapshot(tmp_path))
-    assert out.elapsed < 5.0
     write_case(tmp_path / "case.toml", case_with({"motion": {
         "profile": "table", "file": "m.csv", "smoothing": 0.0}}))
-    clean(invoke(cli_main, ["profile", "case.toml", "--out", "p.csv"], tmp_path), (0,))
+    clean(invoke(cli_main, ["profile", "case.toml", "--out", "p.csv"], tmp_path,
+                 patch=_no_cross_validation), (0,))
 
 
 @pytest.mark.parametrize("kw", [dict(method="direct", elements=1e300), dict(modes=1e300),
