@@ -38,6 +38,7 @@ def runs():
             "more_modes": hs.simulate(_case(), modes=40, progress=False)}
 
 
+@pytest.mark.slow
 def test_the_time_error_estimate_bounds_the_true_error(runs):
     """The estimate (the run on bisected steps) is of the coarse run; the answer is the
     fine one, so the true error lies below the estimate (measured 2.5e-7 against 7.7e-6)."""
@@ -47,6 +48,7 @@ def test_the_time_error_estimate_bounds_the_true_error(runs):
     assert true <= a.accuracy.time_error
 
 
+@pytest.mark.slow
 def test_the_truncation_estimate_is_calibrated(runs):
     """Against 40 modes the 20-mode answer is off by what its estimate says, within a
     factor 2 (measured: estimate 6.8e-3, 20 vs 40 modes 6.3e-3)."""
@@ -57,6 +59,7 @@ def test_the_truncation_estimate_is_calibrated(runs):
     assert any("raise `solver.modes` (now 20)" in w for w in a.warnings)
 
 
+@pytest.mark.slow
 def test_heavy_conveyance_reaches_the_anchors(runs):
     """m1 = 10 t: fixed-step Newmark at dt = 0.01 s blows up as the conveyance reaches
     l = L, which the self-check reports as an error; the error-controlled modal solver
@@ -94,6 +97,7 @@ integrator = "newmark"
         assert "energy_balance_residual" in ds
 
 
+@pytest.mark.slow
 def test_the_energy_balance_closes_for_a_resolved_run(runs):
     a = runs["auto"]
     assert a.accuracy.energy_balance < 1e-3  # 10 x rtol; measured 1.75e-4
@@ -142,6 +146,7 @@ def test_errors_are_relative_to_the_larger_of_the_sway_and_what_counts_as_zero()
         1e-6 / s.rtol)
 
 
+@pytest.mark.slow
 def test_the_smaller_basis_takes_the_steps_of_the_full_one():
     """The run on 2/3 of the modes (the truncation estimate) replays the full run's steps
     instead of choosing its own: the same steps, and the same Y as when it chooses them, to
@@ -182,6 +187,7 @@ def test_a_warning_says_what_the_error_is_relative_to():
         small.warnings[0]
 
 
+@pytest.mark.slow
 def test_the_samples_no_accuracy_is_claimed_for_are_marked_in_the_netcdf():
     """The last 0.1 s before the guide anchors (l = L: the guide spring unbounded, where
     solvers and versions disagree by a factor of 4 in E at the final instant) carry

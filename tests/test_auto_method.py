@@ -21,6 +21,7 @@ def _anchor(tmp_path, solver=""):
     return hs.load_case(path)
 
 
+@pytest.mark.slow
 def test_auto_is_the_modal_solver_where_its_modes_are_enough():
     """The first 20 s of the paper's descent: the modal estimate is within rtol, so no
     direct run is spent."""
@@ -31,6 +32,7 @@ def test_auto_is_the_modal_solver_where_its_modes_are_enough():
     assert r.accuracy.reliable
 
 
+@pytest.mark.slow
 def test_auto_keeps_the_modal_solver_when_the_modes_are_given(tmp_path):
     """``modes`` given: the user chose the basis; the estimate warns, no hand-over."""
     r = hs.simulate(_anchor(tmp_path, "[solver]\nmodes = 20\n"), progress=False)
@@ -39,6 +41,7 @@ def test_auto_keeps_the_modal_solver_when_the_modes_are_given(tmp_path):
     assert not r.accuracy.reliable and "raise `solver.modes`" in r.warnings[0]
 
 
+@pytest.mark.slow
 def test_auto_hands_the_anchors_to_the_direct_solver_and_is_right(tmp_path):
     """The last 65 m of a descent to the anchors, default settings: the modal truncation
     converges like n^-2 and stays ~7e-3; "auto" hands it to the direct solver (on the graded
@@ -65,6 +68,7 @@ def test_auto_hands_the_anchors_to_the_direct_solver_and_is_right(tmp_path):
     assert r.accuracy.truncation_error >= error  # the estimate does not understate
 
 
+@pytest.mark.slow
 def test_direct_solver_states_its_discretisation_error(tmp_path):
     """Every direct run carries the estimate from 2/3 of its elements, at E^-2; where it is
     over rtol the warning names `solver.elements`."""
@@ -103,6 +107,7 @@ def test_settings_method_auto_accepts_the_options_of_both_solvers():
         hs.SolverSettings(method="modal", elements=24)
 
 
+@pytest.mark.slow
 def test_auto_keeps_the_modal_answer_when_the_direct_one_is_no_better(tmp_path):
     """Two elements given: the direct run's own estimate (36 % from one element) is worse
     than the modal truncation, so "auto" keeps the modal answer, says why, and its warning
@@ -116,6 +121,7 @@ def test_auto_keeps_the_modal_answer_when_the_direct_one_is_no_better(tmp_path):
     assert "direct on 1 elements: not estimated" in r1.settings["method_choice"]
 
 
+@pytest.mark.slow
 def test_report_of_a_handed_over_run_keeps_the_users_modal_options(tmp_path):
     """`report` runs the reverse direction of the clearance check with the method as asked:
     a hand-over of the first run must not turn the user's modal options (basis = "amm")

@@ -36,6 +36,7 @@ def test_a_bad_modes_value_names_the_key_and_the_choices(bad):
         hs.SolverSettings(modes=bad)
 
 
+@pytest.mark.slow
 def test_auto_grows_the_basis_until_the_truncation_meets_rtol():
     """The first 30 s of the paper's descent at rtol = 5e-6: 20 modes are off by 7.4e-6
     against 64 modes (estimate 1.5e-5 at the slow rate, over rtol); "auto" runs a second

@@ -126,6 +126,7 @@ def _toml(tmp_path, clearance_x):
     return path
 
 
+@pytest.mark.slow
 def test_cli_exit_status_says_kept_or_violated(tmp_path, check):
     roomy = 2.0 * float(check.sway_x.max())
     ok = CliRunner().invoke(main, ["clearance", str(_toml(tmp_path, roomy)), "--out",
@@ -153,6 +154,7 @@ def test_cli_without_a_shaft_is_bad_input(tmp_path):
     assert not (tmp_path / "c.csv").exists()
 
 
+@pytest.mark.slow
 def test_the_sweep_variable_is_the_least_margin(check):
     out = run_case(_data(dict(clearance_x=0.05, clearance_y=0.04, safety_factor=1.25)))
     assert out["error"] == ""
@@ -160,6 +162,7 @@ def test_the_sweep_variable_is_the_least_margin(check):
     assert np.isnan(run_case(_data(None))["min_clearance_margin"])
 
 
+@pytest.mark.slow
 def test_the_report_has_a_clearance_section(tmp_path, check):
     roomy = 2.0 * float(check.sway_x.max())
     out = tmp_path / "rep"
@@ -175,6 +178,7 @@ def test_the_report_has_a_clearance_section(tmp_path, check):
     assert r.exit_code == 0 and not (no_shaft / "clearance.csv").exists()
 
 
+@pytest.mark.slow
 def test_a_narrowing_between_whole_metres_is_seen(tmp_path, check):
     """A bunton at 70.4–70.6 m (0.02 m) inside the row of 71 m: that row's clearance is the
     narrowing, not the table's value at 71 m."""
@@ -187,6 +191,7 @@ def test_a_narrowing_between_whole_metres_is_seen(tmp_path, check):
     assert not r.passed and r.worst.depth in (70.0, 71.0)
 
 
+@pytest.mark.slow
 def test_a_table_that_covers_just_the_travel_is_enough(tmp_path):
     (tmp_path / "t.csv").write_text("20.3,0.5\n119.7,0.5\n")
     c = case_from_dict(_data(dict(clearance_x="t.csv", both_directions=False), l_start=20.3,
@@ -195,6 +200,7 @@ def test_a_table_that_covers_just_the_travel_is_enough(tmp_path):
     assert r.depth[0] == 20.0 and r.depth[-1] == 120.0 and np.all(r.clearance_x == 0.5)
 
 
+@pytest.mark.slow
 def test_metres_no_run_passes_are_not_reported():
     """t_end = 5 s: the descent reaches 29 m, the ascent leaves 120 m for 111 m; the metres
     between are in neither run and not in the result."""
@@ -212,6 +218,7 @@ def test_metres_no_run_passes_are_not_reported():
     assert r.to_dataset().attrs["checked_depths"] == span
 
 
+@pytest.mark.slow
 def test_an_axis_nothing_moves_is_said(tmp_path):
     r = clearance(case_from_dict(_data(dict(clearance_y=0.5), loads=[LOADS[0]])),
                   progress=False)
@@ -228,6 +235,7 @@ def test_sweep_varies_a_boolean():
         parse_vary("shaft.both_directions=yes")
 
 
+@pytest.mark.slow
 def test_a_round_trip_runs_both_ways_and_says_what_the_conveyance_was_doing(tmp_path):
     t = np.linspace(0.0, 40.0, 401)
     l = 70.0 - 50.0 * np.cos(2 * np.pi * t / 40.0)

@@ -235,6 +235,7 @@ def test_simulate_writes_the_file_xarray_would(tmp_path, extra):
         assert a.identical(b)
 
 
+@pytest.mark.slow
 def test_simulate_cli_imports_neither_xarray_nor_dask(tmp_path):
     """The end-to-end `simulate` stays light: its result goes to disk without xarray, whose
     import brings dask (and distributed) with it."""

@@ -97,6 +97,7 @@ def _short(case, t_end):
     return replace(case, solver=replace(case.solver, t_end=t_end))
 
 
+@pytest.mark.slow
 def test_direct_agrees_with_modal_on_the_paper_case():
     """First 40 s of the paper's case: two independent discretisations, same dt.
 
@@ -114,6 +115,7 @@ def test_direct_agrees_with_modal_on_the_paper_case():
     assert np.abs(m.q[:, :6] - d.q[:, :6]).max() < 1e-3 * np.abs(m.q[:, :6]).max()
 
 
+@pytest.mark.slow
 def test_direct_hoisting_from_the_anchor_is_stable_and_agrees():
     case = case_from_dict({
         "system": dict(rho1=1.8, rho2=1.0, m1=530.0, L=395.0, T0=3e4),
@@ -147,6 +149,7 @@ def test_cli_simulate_direct_keeps_the_netcdf_contract(tmp_path):
     ds.close()
 
 
+@pytest.mark.slow
 def test_deep_skip_s_curve_with_exact_guides_modal_equals_direct():
     """A heavier, deeper hoist (9 t, 1,050 m, exact heavy-rope guide stiffness, jerk-limited
     motion, two harmonics): the two solvers agree to 3e-4 of max|Y| (measured 6.3e-5)."""

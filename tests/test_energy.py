@@ -25,7 +25,8 @@ def short_cases():
 
 @pytest.mark.parametrize("direction,pointwise,closure", [
     ("lowering", 5e-4, 2e-4),  # measured 6.4e-5, 3.0e-5
-    ("hoisting", 2e-3, 1e-3),  # measured 3.5e-4, 5.6e-4 (1e-3: docs/verification.md §5)
+    pytest.param("hoisting", 2e-3, 1e-3,  # measured 3.5e-4, 5.6e-4 (docs/verification.md §5)
+                 marks=pytest.mark.slow),
 ])
 def test_direct_energy_rate_matches_the_derivative_of_the_energy(short_cases, direction,
                                                                  pointwise, closure):
@@ -51,6 +52,7 @@ def test_direct_energy_rate_matches_the_derivative_of_the_energy(short_cases, di
     assert np.abs(E.energy_rate_paper - E.energy_rate_numeric)[ok].max() > 0.2 * S
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("direction", ["lowering", "hoisting"])
 def test_modal_energy_rate_and_energy(short_cases, direction):
     """The modal field: E equals the direct solver's to 2e-3 of max E (measured 3.0e-4
@@ -118,6 +120,7 @@ def test_paper_formulation_has_no_energy():
         hs.stability(case.replace(solver=case.solver.replace(formulation="paper")))
 
 
+@pytest.mark.slow
 def test_stability_of_the_paper_case():
     """Hoisting pumps energy in (dE/dt > 0 nearly always); lowering drains it early and is
     pumped by the stiffening guides late in the descent (the paper's verdict fails there)."""
@@ -135,6 +138,7 @@ def test_stability_of_the_paper_case():
     assert np.mean(low.history.energy_rate[late] > 0) > 0.5  # the late descent gains energy
 
 
+@pytest.mark.slow
 def test_stability_cli_table(tmp_path):
     case = tmp_path / "short.toml"
     case.write_text(PAPER_TOML.read_text().replace("dt = 0.01", "dt = 0.02\nt_end = 30.0"))
@@ -228,7 +232,7 @@ def test_contracted_field_equals_the_formed_derivatives(basis):
         assert np.allclose(g, r, rtol=1e-11, atol=1e-11 * np.abs(r).max())
 
 
-@pytest.mark.parametrize("n", [6, 20])
+@pytest.mark.parametrize("n", [6, pytest.param(20, marks=pytest.mark.slow)])
 def test_energy_rule_integrates_the_field_to_round_off(n):
     """The modal energy is integrated on 2n + 12 Gauss points: the kinetic and strain
     energies and the head-sheave pull agree with a 128-point rule to round-off."""

@@ -17,6 +17,7 @@ from hoistsim.app.report import PAPER_CASE
 from .conftest import PAPER_TOML, ROOT
 
 
+@pytest.mark.slow
 def test_api_tour_example_runs(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(sys, "argv", ["api_tour.py", str(tmp_path)])
     runpy.run_path(str(ROOT / "examples" / "api_tour.py"), run_name="__main__")
@@ -27,6 +28,7 @@ def test_api_tour_example_runs(tmp_path, monkeypatch, capsys):
     assert (tmp_path / "tour.nc").exists() and (tmp_path / "energy.png").exists()
 
 
+@pytest.mark.slow
 def test_paper_command_reproduces_the_figures_and_claims(tmp_path):
     out = tmp_path / "paper"
     r = CliRunner().invoke(main, ["paper", "--out", str(out)])
@@ -61,6 +63,7 @@ def test_paper_command_reproduces_the_figures_and_claims(tmp_path):
     ds.close()
 
 
+@pytest.mark.slow
 def test_case_report(tmp_path):
     case = tmp_path / "short.toml"
     case.write_text(Path(PAPER_TOML).read_text().replace("dt = 0.01", "dt = 0.02\nt_end = 30.0")

@@ -338,6 +338,7 @@ def test_a_newmark_blow_up_below_the_stable_beta_names_beta():
         hs.simulate(case, progress=False)
 
 
+@pytest.mark.slow
 def test_the_report_states_the_sway_on_axis_y(tmp_path):
     toml = tmp_path / "c.toml"
     toml.write_text("[system]\nrho1=1.8\nrho2=1.0\nm1=530.0\nL=395.0\nT0=3e4\n[motion]\n"

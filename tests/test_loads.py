@@ -28,6 +28,7 @@ def quasi_static(h: hs.Hoist, l: float, F: float, f: float) -> float:
     return (F + f * l_eff) / (k_g + k_r)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["modal", "direct"])
 @pytest.mark.parametrize("system", ["paper", "deep"])
 @pytest.mark.parametrize("fraction", [0.13, 0.5, 0.985])
@@ -104,6 +105,7 @@ def test_pulse_energy_balance_and_timing(method):
     assert r.accuracy.energy_balance < 10 * r.case.solver.rtol, r.accuracy
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["modal", "direct"])
 def test_linearity_and_the_two_axes(method):
     """Doubling every load doubles the sway; the same loads on y give on y what they give
@@ -144,6 +146,7 @@ def _frozen_modes(h: hs.Hoist, l: float, n_el: int = 3000):
     return np.sqrt(w2[keep]), 1.0 / V[-1, keep] ** 2
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["modal", "direct"])
 def test_short_pulse_on_a_frozen_hoist_against_the_modal_sum(method):
     """A half-sine of d = T_c/50 on the conveyance of the paper's hoist frozen at 50 m,
@@ -199,6 +202,7 @@ def test_case_file_loads_and_their_messages(tmp_path):
         case_from_dict({**data, "loads": {"kind": "coriolis"}}, base=tmp_path)
 
 
+@pytest.mark.slow
 def test_no_loads_keeps_the_numbers():
     """Zero loads add nothing: the same floats as a run without them."""
     base = _moving([], excitation=dict(kind="sine", amplitude=0.02, frequency=np.pi),
@@ -227,6 +231,7 @@ def test_load_validation():
 
 
 
+@pytest.mark.slow
 def test_deep_shaft_coriolis_sway_follows_the_closed_form():
     """examples/deep_shaft.toml under its Coriolis load alone (2000 m, 30 t at 15 m/s,
     26.2° S, four 200 kN guide ropes, exact law), lowering: the force is 2 m1 Ω v cos φ to

@@ -100,6 +100,7 @@ def test_interpolated_matrices_meet_the_table_tolerance(paper_case):
         assert err > 0.0  # the table answered, not the exact assembly
 
 
+@pytest.mark.slow
 def test_the_run_on_the_table_is_the_run_without_it(paper_case):
     """On the same steps, Y with and without the table agree far below the integrator's
     tolerance (measured 2e-8 of max|Y|; the time-integration error is 8e-6); the model
@@ -172,6 +173,7 @@ def test_a_table_over_its_memory_limit_is_not_built():
                                max_bytes=1000) is None
 
 
+@pytest.mark.slow
 def test_simulate_uses_the_table_and_keeps_its_answer(paper_case):
     """End to end: the tabulated run's Y is the untabulated one's within the integration
     error it states."""

@@ -81,6 +81,7 @@ def test_each_order_resonates_where_its_frequency_crosses_pi(paper_result):
     assert len([c for c in r.crossings if c.mode == 6]) == 2
 
 
+@pytest.mark.slow
 def test_hoisting_from_the_anchor():
     """Starts pinned at l = L (ke = ∞) and hoists to 5 m without overflow or NaN."""
     r = hs.simulate(_hoisting_case(), progress=False)
@@ -100,6 +101,7 @@ def test_time_step_convergence_is_second_order():
     assert ratio == pytest.approx(4.0, rel=0.05)  # measured 3.946
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method,atol", [
     ("modal", 1e-7),  # measured 1.04e-8: the projection on 20 modes
     ("direct", 1e-11),  # measured 1.1e-12: 16 graded elements of order 6 interpolate it
@@ -129,6 +131,7 @@ def test_to_xarray_contract(paper_result):
     assert ds.attrs["solver_formulation"] == "consistent" and ds.attrs["solver_dt"] == 0.01
 
 
+@pytest.mark.slow
 def test_cli_simulate_writes_netcdf_csv_and_plots(tmp_path):
     out = tmp_path / "result.nc"
     case = tmp_path / "short.toml"

@@ -53,6 +53,7 @@ def test_parse_vary():
         parse_vary("solver.modes=2.5")
 
 
+@pytest.mark.slow
 def test_hundred_cases_on_two_workers_equal_single_runs(client, tmp_path):
     grid = {"system.T0": list(np.linspace(1e4, 1e5, 10)),
             "motion.v_max": [2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0]}
@@ -92,6 +93,7 @@ def test_failing_case_is_a_nan_row_with_its_error(client):
     assert ds.attrs["n_failed"] == 1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("suffix", [".nc", ".zarr"])
 def test_cli_sweep(tmp_path, suffix):
     case = _tiny_toml(tmp_path)
@@ -106,6 +108,7 @@ def test_cli_sweep(tmp_path, suffix):
     assert (tmp_path / "figs" / "sweep_max_mass_displacement.png").exists()
 
 
+@pytest.mark.slow
 def test_cli_sweep_on_an_existing_scheduler(client, tmp_path):
     """`--scheduler tcp://…` runs on a cluster that is already up (here the fixture's)."""
     case = _tiny_toml(tmp_path)

@@ -68,6 +68,7 @@ def client():
 # ----------------------------------------------------------------------------
 # 1. the key of a finished case covers the files the case references
 # ----------------------------------------------------------------------------
+@pytest.mark.slow
 def test_resume_recomputes_when_a_referenced_table_changes(client, tmp_path):
     data = copy.deepcopy(TINY)
     data["excitation"] = {"kind": "table", "file": "ex.csv"}
@@ -161,6 +162,7 @@ def test_vary_a_key_of_one_load(client, tmp_path):
     assert y[0] != y[1]
 
 
+@pytest.mark.slow
 def test_cli_sweep_of_an_indexed_key(tmp_path):
     data = copy.deepcopy(TINY)
     data["loads"] = [dict(PULSE)]
@@ -239,6 +241,7 @@ def _workers_of(pid: int) -> list[int]:
     return found
 
 
+@pytest.mark.signals
 @pytest.mark.skipif(sys.platform != "linux", reason="uses /proc")
 def test_ctrl_c_prints_no_worker_traceback(tmp_path):
     slow = copy.deepcopy(TINY)

@@ -11,6 +11,8 @@ import pytest
 
 from ._support import SIMULATE, TINY, case_with, clean, invoke, snapshot, user_error, write_case
 
+pytestmark = pytest.mark.hostile
+
 HUGE = 10**400
 
 

@@ -37,6 +37,8 @@ from ._support import (
     write_case,
 )
 
+pytestmark = [pytest.mark.hostile]
+
 # ----------------------------------------------------------------------------
 # 3. size budgets: refused up front (< 300 MB, no run), exit 2, naming key and estimate
 # ----------------------------------------------------------------------------
@@ -561,6 +563,7 @@ SIGNAL_CASES = [
 ]
 
 
+@pytest.mark.signals
 @pytest.mark.parametrize("cmd, sig, trigger", SIGNAL_CASES,
                          ids=[f"{c} {s.name} at {t}" for c, s, t in SIGNAL_CASES])
 def test_signal_leaves_all_or_nothing(hoistsim_cmd, tmp_path, cmd, sig, trigger):
@@ -588,4 +591,4 @@ def test_signal_leaves_all_or_nothing(hoistsim_cmd, tmp_path, cmd, sig, trigger)
 
 
 if sys.platform != "linux":  # pragma: no cover
-    pytestmark = pytest.mark.skip("the corpus uses /proc and fork")
+    pytestmark.append(pytest.mark.skip("the corpus uses /proc and fork"))

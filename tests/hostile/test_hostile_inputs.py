@@ -29,6 +29,8 @@ from ._support import (
 )
 from ._support import FREQ_L as FREQ
 
+pytestmark = pytest.mark.hostile
+
 
 def _run(cli_main, tmp_path, data, args, **kw):
     write_case(tmp_path / "case.toml", data)

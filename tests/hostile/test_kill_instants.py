@@ -17,6 +17,8 @@ import pytest
 from ._support import SLOW, TINY, group_reaped, temporaries, write_case
 from .test_faults import MEDIUM, SIGNAL_CASE_OF, SIGNAL_RUNS
 
+pytestmark = [pytest.mark.hostile, pytest.mark.signals]
+
 N = int(os.environ.get("HOISTSIM_KILL_INSTANTS", "2"))
 RUNS = dict(SIGNAL_RUNS)
 if N > 2:

@@ -28,6 +28,8 @@ from ._support import (
     write_case,
 )
 
+pytestmark = pytest.mark.hostile
+
 FREQ_L = ["frequencies", "case.toml", "--lengths", "5:20:5", "--modes", "2", "--out", "f.csv"]
 SWEEP = ["sweep", "case.toml", "--workers", "1", "--no-progress", "--vary",
          "system.T0=1e4,2e4"]
