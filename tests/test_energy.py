@@ -25,7 +25,8 @@ def short_cases():
 
 @pytest.mark.parametrize("direction,pointwise,closure", [
     ("lowering", 5e-4, 2e-4),  # measured 6.4e-5, 3.0e-5
-    ("hoisting", 2e-3, 1e-3),  # measured 3.5e-4, 5.6e-4 (1e-3: docs/verification.md §5)
+    pytest.param("hoisting", 2e-3, 1e-3,  # measured 3.5e-4, 5.6e-4 (docs/verification.md §5)
+                 marks=pytest.mark.slow),
 ])
 def test_direct_energy_rate_matches_the_derivative_of_the_energy(short_cases, direction,
                                                                  pointwise, closure):
@@ -51,6 +52,7 @@ def test_direct_energy_rate_matches_the_derivative_of_the_energy(short_cases, di
     assert np.abs(E.energy_rate_paper - E.energy_rate_numeric)[ok].max() > 0.2 * S
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("direction", ["lowering", "hoisting"])
 def test_modal_energy_rate_and_energy(short_cases, direction):
     """The modal field: E equals the direct solver's to 2e-3 of max E (measured 3.0e-4
@@ -118,6 +120,7 @@ def test_paper_formulation_has_no_energy():
         hs.stability(case.replace(solver=case.solver.replace(formulation="paper")))
 
 
+@pytest.mark.slow
 def test_stability_of_the_paper_case():
     """Hoisting pumps energy in (dE/dt > 0 nearly always); lowering drains it early and is
     pumped by the stiffening guides late in the descent (the paper's verdict fails there)."""
@@ -135,6 +138,7 @@ def test_stability_of_the_paper_case():
     assert np.mean(low.history.energy_rate[late] > 0) > 0.5  # the late descent gains energy
 
 
+@pytest.mark.slow
 def test_stability_cli_table(tmp_path):
     case = tmp_path / "short.toml"
     case.write_text(PAPER_TOML.read_text().replace("dt = 0.01", "dt = 0.02\nt_end = 30.0"))
@@ -228,7 +232,7 @@ def test_contracted_field_equals_the_formed_derivatives(basis):
         assert np.allclose(g, r, rtol=1e-11, atol=1e-11 * np.abs(r).max())
 
 
-@pytest.mark.parametrize("n", [6, 20])
+@pytest.mark.parametrize("n", [6, pytest.param(20, marks=pytest.mark.slow)])
 def test_energy_rule_integrates_the_field_to_round_off(n):
     """The modal energy is integrated on 2n + 12 Gauss points: the kinetic and strain
     energies and the head-sheave pull agree with a 128-point rule to round-off."""
@@ -304,14 +308,21 @@ def test_a_run_longer_than_its_motion_is_judged_on_the_motion():
 def test_stability_on_a_table_at_rest_to_round_off():
     """A motion table with flat rows at its ends has v(0) of round-off (~1e-11 m/s): at rest
     for stability's check and for the modal solver's initial sine alike (the solver demanded
-    v(0) == 0 exactly and blamed `initial.kind`, a key the user never wrote)."""
+    v(0) == 0 exactly and blamed `initial.kind`, a key the user never wrote).
+
+    The round-off is put in on purpose (1e-12 m on the first and last rows, the last digits
+    of a table written with 14 significant figures): whether the spline of exactly flat rows
+    ends at exactly 0 m/s depends on the numpy/scipy release (scipy 1.17 gives 0.0)."""
     from hoistsim.model.motion import TableProfile
 
     t = np.linspace(0.0, 16.0, 161)
     ramp = 0.5 - 0.5 * np.cos(np.pi * np.clip((t - 4.0) / 8.0, 0.0, 1.0))
-    motion = TableProfile(t, 100.0 + 10.0 * ramp, smoothing=0.0)
-    v0 = abs(float(motion(np.array([0.0])).velocity[0]))
-    assert 0.0 < v0 < 1e-9  # not exactly zero: the spline's round-off
+    l = 100.0 + 10.0 * ramp
+    l[0] += 1e-12
+    l[-1] -= 1e-12
+    motion = TableProfile(t, l, smoothing=0.0)
+    v_ends = np.abs(motion(np.array([0.0, 16.0])).velocity)
+    assert np.all((0.0 < v_ends) & (v_ends < 1e-9)), v_ends  # at rest to round-off, not 0
     case = _hoist_at(dict(profile="stationary", l_start=100.0, duration=16.0))
     res = stability(case.replace(motion=motion), progress=False, method="modal")
     assert [d.direction for d in res.directions] == ["lowering", "hoisting"]
