@@ -3,7 +3,9 @@
 A settings dataclass declares each field with :func:`key` (its unit, a one-line
 meaning and how a case file spells its type); :func:`keys_of` reads those
 declarations back.  The TOML schema, the defaults, the case-file documentation and
-the CLI option help all come from them, so that a key is described once.
+the CLI option help all come from them, so that a key is described once.  A table with
+kinds (``[[loads]]``, ``[excitation]``, ``[motion]``) has a registry :class:`Kinds` of
+classes, each declaring its own keys so.
 """
 
 from __future__ import annotations
@@ -11,6 +13,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import MISSING, dataclass
 from typing import Any
+
+from .errors import ParameterError
 
 
 class _Required:
@@ -23,7 +27,7 @@ class _Required:
 REQUIRED = _Required()
 
 __all__ = [
-    "kind_builder", "REQUIRED", "KeySpec", "key", "keys_of", "NUMBER", "INTEGER", "STRING",
+    "Kinds", "REQUIRED", "KeySpec", "key", "keys_of", "NUMBER", "INTEGER", "STRING",
     "NUMBERS", "TABLE", "INTEGER_OR_AUTO",
     "NUMBER_OR_LIST", "BOOLEAN",
 ]
@@ -93,9 +97,11 @@ def toml_value(value) -> str:
 
 
 def key(default: Any = MISSING, *, kind: str, unit: str = "", help: str = "",
-        choices: tuple[str, ...] = (), case: bool = True) -> Any:
-    """A dataclass field that is also a case-file key (``case=False``: Python only)."""
-    meta = {"kind": kind, "unit": unit, "help": help, "choices": choices, "case": case}
+        choices: tuple[str, ...] = (), case: bool = True, need: bool = False) -> Any:
+    """A dataclass field that is also a case-file key (``case=False``: Python only;
+    ``need=True``: a case file must give it, though Python has a default)."""
+    meta = {"kind": kind, "unit": unit, "help": help, "choices": choices, "case": case,
+            "need": need}
     if isinstance(default, list | dict | set):
         raise TypeError("use a tuple for a sequence default")
     return dataclasses.field(default=default, metadata=meta)
@@ -108,35 +114,96 @@ def keys_of(cls) -> dict[str, KeySpec]:
         meta = f.metadata
         if "kind" not in meta or not meta.get("case", True):
             continue
-        default = REQUIRED if f.default is MISSING else f.default
+        default = REQUIRED if f.default is MISSING or meta.get("need") else f.default
         out[f.name] = KeySpec(f.name, meta["kind"], meta["unit"], meta["help"], default,
                               tuple(meta["choices"]))
     return out
 
 
-def kind_builder(table: str, selector: str, body: dict, kinds: dict, default=None):
-    """The builder of the kind a table names, after checking its keys against that kind.
-
-    ``kinds`` maps each kind to ``(keys it needs, keys it may take besides, builder)``;
-    ``selector`` is the key that names the kind (``profile``, ``kind``).  Raises a
-    ParameterError naming the key when the kind is unknown, lacks a key it needs or is given
-    one it does not use.
+class Kinds(dict):
+    """The kinds of one case-file table, name -> class (like scipy's ``METHODS``), and the keys
+    they declare with :func:`key`, merged into :attr:`schema` (kept in step with the dict):
+    the selector (``kind``, ``profile``), the keys several kinds take, then the others, as
+    their first kind declares them (help prefixed with the kinds that take them if
+    ``tagged``).  A kind has a ``kind`` name and a classmethod ``from_case(keys, *context)``.
     """
-    from .errors import ParameterError
 
-    kind = body.get(selector, default)
-    if kind not in kinds:
-        raise ParameterError(f"`{table}.{selector}` = {kind!r} is not known; use one of "
-                             + ", ".join(f'"{k}"' for k in kinds))
-    needs, may, build = kinds[kind]
-    for name in needs:
-        if name not in body:
-            raise ParameterError(f"`{table}.{name}` is missing; {selector} = \"{kind}\" "
-                                 "needs it")
-    for name in body:
-        if name != selector and name not in needs + may:
-            raise ParameterError(
-                f"`{table}.{name}` is not used by {selector} = \"{kind}\"; remove it"
-                + (f" (that {selector} takes {', '.join(needs + may)})" if needs + may else "")
-            )
-    return build
+    def __init__(self, table: str, selector: str, help: str, *, tagged: bool = True,
+                 default: str | None = None) -> None:
+        super().__init__()
+        self.table, self.selector, self.help = table, selector, help
+        self.tagged, self.default = tagged, default
+        self.schema: dict[str, KeySpec] = {}
+        self._merge()
+
+    def register(self, cls):
+        """Add the kind ``cls`` (a class decorator)."""
+        self[cls.kind] = cls
+        return cls
+
+    def __setitem__(self, name, cls) -> None:
+        super().__setitem__(name, cls)
+        self._merge()
+
+    def __delitem__(self, name) -> None:
+        super().__delitem__(name)
+        self._merge()
+
+    @staticmethod
+    def keys_of(cls) -> tuple[tuple[str, ...], tuple[str, ...]]:
+        """(the keys a kind needs, the keys it may take besides), in declaration order."""
+        keys = keys_of(cls)
+        return (tuple(k for k, s in keys.items() if s.required),
+                tuple(k for k, s in keys.items() if not s.required))
+
+    def _merge(self) -> None:
+        users: dict[str, list[str]] = {}
+        first: dict[str, KeySpec] = {}
+        for name, cls in self.items():
+            keys = keys_of(cls)
+            for k in sum(self.keys_of(cls), ()):
+                spec = first.setdefault(k, keys[k])
+                if (spec.kind, spec.unit) != (keys[k].kind, keys[k].unit):
+                    raise TypeError(f"`{self.table}.{k}` of {name}: one key, one type and unit")
+                users.setdefault(k, []).append(name)
+        self.schema.clear()
+        self.schema[self.selector] = KeySpec(self.selector, STRING, help=self.help,
+                                             choices=tuple(self))
+        for k in sorted(first, key=lambda k: len(users[k]) < 2):  # shared keys first
+            s = first[k]
+            self.schema[k] = dataclasses.replace(
+                s, help=f"{', '.join(users[k])}: {s.help}" if self.tagged else s.help,
+                default=None if s.required else s.default)
+
+    def kind_of(self, table: str, body: dict):
+        """The class of the kind ``body`` names, after checking its keys against it: a
+        ParameterError names the key of an unknown kind, a missing one or an unused one."""
+        kind, selector = body.get(self.selector, self.default), self.selector
+        if kind not in self:
+            raise ParameterError(f"`{table}.{selector}` = {kind!r} is not known; use one of "
+                                 + ", ".join(f'"{k}"' for k in self))
+        needs, may = self.keys_of(self[kind])
+        for name in needs:
+            if name not in body:
+                raise ParameterError(f"`{table}.{name}` is missing; {selector} = \"{kind}\" "
+                                     "needs it")
+        for name in body:
+            if name != selector and name not in needs + may:
+                raise ParameterError(
+                    f"`{table}.{name}` is not used by {selector} = \"{kind}\"; remove it"
+                    + (f" (that {selector} takes {', '.join(needs + may)})" if needs + may
+                       else ""))
+        return self[kind]
+
+    def build(self, body: dict, *context, name: str | None = None):
+        """What the table ``body`` (keys type-checked) describes, by its kind's ``from_case``;
+        a refusal names the table as ``name`` (``loads[2]``)."""
+        name = name or self.table
+        cls = self.kind_of(name, body)
+        try:
+            return cls.from_case({k: v for k, v in body.items() if k != self.selector},
+                                 *context)
+        except ParameterError as err:
+            if name == self.table:
+                raise
+            raise ParameterError(str(err).replace(f"`{self.table}.", f"`{name}.")) from None

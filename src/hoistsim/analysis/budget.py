@@ -131,11 +131,9 @@ def _shorter(case) -> str:
     """How to shorten the run: ``solver.t_end``, or the keys that set the motion's length."""
     if case.solver.t_end is not None:
         return "a shorter run"
-    kind = getattr(case.motion, "kind", "")
-    keys = {"trapezoidal": "`motion.v_max` and `motion.a_max`",
-            "s-curve": "`motion.v_max`, `motion.a_max` and `motion.j_max`",
-            "stationary": "`motion.duration`", "table": "`motion.file`"}
-    by = keys.get(kind.removesuffix(" (reversed)"), "the [motion] table")
+    keys = [f"`motion.{k}`" for k in case.motion.duration_keys]
+    by = (", ".join(keys[:-1]) + " and " + keys[-1] if len(keys) > 1 else
+          keys[0] if keys else "the [motion] table")
     return f"a shorter motion (it lasts {case.t_end:.3g} s: {by} set its duration)"
 
 
@@ -163,12 +161,8 @@ def _per_step(case, settings, n_sines: float,
 
 
 def _sines(case) -> float:
-    n = float(len(getattr(case.excitation, "frequencies", ()) or ()))
-    if n > MAX_SINES:
-        raise ParameterError(f"`excitation.frequencies` has {int(n)} sines; hoistsim sums at "
-                             f"most {MAX_SINES}: merge close frequencies or use kind = "
-                             "\"table\"")
-    return n
+    case.excitation.check_terms(MAX_SINES)
+    return float(case.excitation.n_terms)
 
 
 def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float:

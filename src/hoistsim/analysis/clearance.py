@@ -312,7 +312,7 @@ def _unloaded(case: Case, sway: dict) -> tuple[str, ...]:
         if checked and not np.any(sway[a] > 0):
             causes = ("its [[loads]] do not move it" if axis_loads(case.loads, a)
                       else "no [[loads]] on it")
-            if a == "x" and case.excitation.kind == "none":
+            if a == "x" and case.excitation.absent:
                 causes += " and no excitation"
             out.append(f"nothing moves the conveyance on axis {a} ({causes}): its check is "
                        "kept trivially")

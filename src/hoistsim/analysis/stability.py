@@ -216,7 +216,7 @@ def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
     st = _sampled(case.motion)
     ends, v_max = st.velocity[[0, -1]], float(np.max(np.abs(st.velocity)))
     if np.any(np.abs(ends) > AT_REST * v_max):
-        key = "motion.file" if getattr(case.motion, "kind", "") == "table" else "motion"
+        key = case.motion.shape_key  # the table's file, or the profile's keys
         raise ParameterError(
             f"`{key}`: stability starts the free vibration y = A sin(πx/l) from rest in both "
             f"directions, so the motion must start and end at rest; it starts at v = "

@@ -5,8 +5,8 @@ A case file has the tables ``[system]``, ``[motion]``, ``[excitation]``,
 ropes), ``[shaft]`` (the clearances) and any number of ``[[loads]]``
 (an array of tables, one lateral load each; see ``examples/paper.toml``
 and docs/case-file.md, generated from :data:`SCHEMA`).  Every key is declared once,
-beside the class it configures (:class:`~hoistsim.model.hoist.Hoist`, the motion
-profiles, the excitations, :class:`~hoistsim.solvers.settings.SolverSettings`,
+beside the class it configures (:class:`~hoistsim.model.hoist.Hoist`, each kind of motion
+profile, excitation and load in its registry, :class:`~hoistsim.solvers.settings.SolverSettings`,
 :class:`~hoistsim.analysis.case.OutputSettings`,
 :class:`~hoistsim.model.initial.InitialState`); this module only reads TOML,
 checks types against those declarations and hands each table to its class, which
@@ -37,12 +37,12 @@ from .._schema import (
 )
 from ..analysis.case import Case, OutputSettings
 from ..errors import CaseFileError, ParameterError
-from ..model.excitation import EXCITATION_KEYS, build_excitation
+from ..model.excitation import EXCITATIONS
 from ..model.guides import GuideLayout
 from ..model.hoist import Hoist
 from ..model.initial import InitialState
-from ..model.loads import LOAD_KEYS, build_loads
-from ..model.profiles import MOTION_KEYS, build_motion
+from ..model.loads import LOADS, build_loads
+from ..model.profiles import PROFILES
 from ..model.shaft import Shaft, build_shaft
 from ..solvers.settings import SolverSettings
 
@@ -71,12 +71,12 @@ class _Schema(Mapping):
 SCHEMA: Mapping[str, dict[str, KeySpec]] = _Schema({
     "system": keys_of(Hoist),
     "guides": keys_of(GuideLayout),
-    "motion": MOTION_KEYS,
-    "excitation": EXCITATION_KEYS,
+    "motion": PROFILES.schema,
+    "excitation": EXCITATIONS.schema,
     "solver": SolverSettings.keys,
     "output": keys_of(OutputSettings),
     "initial": keys_of(InitialState),
-    "loads": LOAD_KEYS,
+    "loads": LOADS.schema,
     "shaft": keys_of(Shaft),
 })
 #: the tables a case file writes as an array of tables, ``[[name]]``
@@ -152,8 +152,8 @@ def case_from_dict(data: dict, *, base: Path | None = None, path: Path | None = 
         guides = data.get("guides")
         hoist = Hoist(**data["system"],
                       guides=None if guides is None else GuideLayout(**_tuples(guides)))
-        motion = build_motion(data["motion"], hoist, base)
-        excitation = build_excitation(data.get("excitation", {"kind": "none"}), base)
+        motion = PROFILES.build(data["motion"], hoist, base)
+        excitation = EXCITATIONS.build(data.get("excitation", {"kind": "none"}), base)
         settings = SolverSettings(**(data.get("solver", {}) | (solver or {})))
         output = OutputSettings(**_tuples(data.get("output", {})))
         initial = InitialState(**data.get("initial", {}))

@@ -85,7 +85,7 @@ class Prescribed:
     def breakpoints(self, t0: float, t1: float) -> np.ndarray:
         """The corners of the motion, the excitation and the loads strictly inside
         ``(t0, t1)`` [s]."""
-        b = list(getattr(self.motion, "breakpoints", ()))
+        b = list(getattr(self.motion, "breakpoints", tuple)())
         b += list(getattr(self.excitation, "breakpoints", tuple)())
         for load in self.loads:
             b += list(load.breakpoints())

@@ -8,6 +8,9 @@ horizontal axis normal to it.  Every load gives, on the motion evaluated at some
 (Coriolis: the masses; a pulse: the times the conveyance passes its depth) is bound to them
 once by ``prepare(hoist, motion)``, which returns a ready copy.
 
+Each kind is a class registered in :data:`LOADS`, declaring its keys and its checks
+(:mod:`hoistsim.model.load_protocol`).
+
 The model assumes what docs/loads.md §7 states: isotropic guides whose stiffness centre lies
 on the hoisting rope, so that the two axes are independent problems on the same motion.
 """
@@ -20,51 +23,26 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate as val
-from .._schema import NUMBER, REQUIRED, STRING, KeySpec, kind_builder
+from .._schema import NUMBER, STRING, key
 from .._tables import read_two_columns
 from ..errors import ParameterError
+from .load_protocol import AXES, LOAD_KEYS, LOADS, Load, axis_key, check_axis
 from .passages import PASSING_BAND, passages  # noqa: F401 - passages is this module's too
+from .sampling import FORCE_RESOLUTION, advice, interpolation_loss
 
 __all__ = [
     "Load", "Coriolis", "AirLoad", "Pulse", "TableLoad", "Ramp", "OMEGA_EARTH", "AXES", "LOADS",
-    "LOAD_KEYS", "build_loads", "prepare_loads", "axis_loads",
+    "LOAD_KEYS", "MAX_AIR_VELOCITY", "build_loads", "prepare_loads", "axis_loads",
 ]
 
 #: the Earth's rate of rotation [rad/s]
 OMEGA_EARTH = 7.2921e-5
-#: the horizontal axes: "x" the plane of the head sheave (the excitation's), "y" normal to it
-AXES = ("x", "y")
+#: [m/s] ventilation air faster than this is beyond any shaft's (a sway too large is then
+#: blamed on `air_velocity`, not on the force coefficient)
+MAX_AIR_VELOCITY = 100.0
 
 
-def _check_axis(name: str, axis) -> None:
-    if axis not in AXES:
-        raise ParameterError(f"`{name}` = {axis!r} must be \"x\" (the plane of the head sheave) "
-                             "or \"y\"")
-
-
-class Load:
-    """Base class: a lateral load along ``axis``."""
-
-    kind = "load"
-    axis: str = "x"
-
-    def prepare(self, hoist, motion) -> Load:
-        """The load bound to the hoist and the whole motion (default: itself)."""
-        return self
-
-    def force(self, st) -> np.ndarray:
-        """F [N] on the conveyance at the times of ``st``."""
-        return np.zeros_like(np.asarray(st.time, dtype=float))
-
-    def rope_load(self, st) -> np.ndarray:
-        """f [N/m], uniform along the rope, at the times of ``st``."""
-        return np.zeros_like(np.asarray(st.time, dtype=float))
-
-    def breakpoints(self) -> tuple[float, ...]:
-        """Times [s] where the load has a corner (an adaptive integrator stops there)."""
-        return ()
-
-
+@LOADS.register
 @dataclass(frozen=True, kw_only=True)
 class Coriolis(Load):
     """The Coriolis force of the vertical motion: ``a_c = 2 Ω v cos(latitude)`` acts on the
@@ -81,8 +59,8 @@ class Coriolis(Load):
         The masses, set by :meth:`prepare` from the hoist.
     """
 
-    latitude: float
-    east: str
+    latitude: float = key(kind=NUMBER, unit="deg", help="latitude of the shaft")
+    east: str = key(kind=STRING, help="the lateral axis that points east", choices=AXES)
     m1: float | None = None
     rho1: float | None = None
     kind = "coriolis"
@@ -92,7 +70,7 @@ class Coriolis(Load):
         if abs(self.latitude) > 90.0:
             raise ParameterError(f"`loads.latitude` = {self.latitude:g} deg must lie in "
                                  "[-90, 90]")
-        _check_axis("loads.east", self.east)
+        check_axis("loads.east", self.east)
 
     @property
     def axis(self) -> str:
@@ -121,6 +99,7 @@ class Coriolis(Load):
         return m
 
 
+@LOADS.register
 @dataclass(frozen=True, kw_only=True)
 class AirLoad(Load):
     """A steady aerodynamic side force ``F = ½ ρ_air C A u|u|``, ``u = v − air_velocity``.
@@ -138,11 +117,12 @@ class AirLoad(Load):
     axis : {"x", "y"}
     """
 
-    coefficient: float
-    area: float
-    air_velocity: float
-    rho_air: float = 1.2
-    axis: str = "x"
+    coefficient: float = key(kind=NUMBER, help="lateral force coefficient C (sign: side)")
+    area: float = key(kind=NUMBER, unit="m^2", help="reference area A")
+    air_velocity: float = key(kind=NUMBER, unit="m/s",
+                              help="ventilation velocity, positive downward")
+    rho_air: float = key(1.2, kind=NUMBER, unit="kg/m^3", help="air density")
+    axis: str = axis_key()
     kind = "air"
 
     def __post_init__(self) -> None:
@@ -150,13 +130,20 @@ class AirLoad(Load):
         val.positive("loads.area", self.area, "m^2")
         val.finite("loads.air_velocity", self.air_velocity, "m/s")
         val.positive("loads.rho_air", self.rho_air, "kg/m^3")
-        _check_axis("loads.axis", self.axis)
+        check_axis("loads.axis", self.axis)
 
     def force(self, st) -> np.ndarray:
         u = np.asarray(st.velocity, dtype=float) - self.air_velocity
         return 0.5 * self.rho_air * self.coefficient * self.area * u * np.abs(u)
 
+    @property
+    def size(self):
+        if abs(self.air_velocity) > MAX_AIR_VELOCITY:  # a draught beyond any shaft's
+            return "air_velocity", self.air_velocity
+        return "coefficient", self.coefficient
 
+
+@LOADS.register
 @dataclass(frozen=True, kw_only=True)
 class Pulse(Load):
     """A half-sine force pulse ``peak sin(π (t − t_p + d/2)/d)`` for ``|t − t_p| ≤ d/2``,
@@ -177,11 +164,12 @@ class Pulse(Load):
     axis : {"x", "y"}
     """
 
-    peak: float
-    duration: float
-    depth: float | None = None
+    peak: float = key(kind=NUMBER, unit="N", help="peak of the half-sine force")
+    duration: float = key(kind=NUMBER, unit="s", help="its duration")
+    depth: float | None = key(None, kind=NUMBER, unit="m", need=True,
+                              help="centred whenever l(t) = depth")
     times: tuple[float, ...] = ()
-    axis: str = "x"
+    axis: str = axis_key()
     kind = "pulse"
 
     def __post_init__(self) -> None:
@@ -192,7 +180,7 @@ class Pulse(Load):
         if self.depth is not None:
             val.non_negative("loads.depth", self.depth, "m")
         object.__setattr__(self, "times", tuple(float(t) for t in self.times))
-        _check_axis("loads.axis", self.axis)
+        check_axis("loads.axis", self.axis)
 
     def prepare(self, hoist, motion) -> Pulse:
         if self.depth is None:
@@ -227,7 +215,28 @@ class Pulse(Load):
         d = self.duration
         return tuple(sorted({t + s * d / 2 for t in self.times for s in (-1.0, 1.0)}))
 
+    size = property(lambda self: ("peak", self.peak))
 
+    def check_step(self, dt: float) -> None:
+        """A pulse needs ``dt <= duration/10`` (docs/loads.md §8)."""
+        if self.times and dt > self.duration / 10.0:
+            raise ParameterError(
+                f"`solver.dt` = {dt:g} s cannot resolve a pulse of {self.duration:g} s; use "
+                f"dt <= {self.duration / 10.0:g} s (duration/10; duration/40 for 0.05 % of "
+                "its impulse)")
+
+    def idle_message(self, t_end: float, name: str) -> str | None:
+        """Its passages all come after the run ends (``solver.t_end`` cuts the motion
+        short: the pulse never acts, and the answer leaves it out)."""
+        if not self.times or min(self.times) - 0.5 * self.duration < t_end:
+            return None
+        where = f"at depth {self.depth:g} m " if self.depth is not None else ""
+        return (f"`{name}`, the pulse {where}passed at t = {min(self.times):.4g} s, never "
+                f"acts: the run ends first (`solver.t_end` = {t_end:g} s); extend the run to "
+                "include it")
+
+
+@LOADS.register
 @dataclass(frozen=True, kw_only=True)
 class TableLoad(Load):
     """A tabulated force history on the conveyance, ``t [s], F [N]``, linearly interpolated;
@@ -236,19 +245,28 @@ class TableLoad(Load):
     Parameters
     ----------
     t, F : (n,) arrays
+    file : str or None
+        The CSV they were read from (a case file's ``loads.file``).
     axis : {"x", "y"}
     """
 
     t: np.ndarray
     F: np.ndarray
-    axis: str = "x"
+    file: str | None = key(None, kind=STRING, need=True,
+                           help="CSV of t [s], F [N] on the conveyance (0 outside)")
+    axis: str = axis_key()
     kind = "table"
 
     def __post_init__(self) -> None:
         t, F = val.time_table("loads.file", self.t, self.F, "F [N]")
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "F", F)
-        _check_axis("loads.axis", self.axis)
+        check_axis("loads.axis", self.axis)
+
+    @classmethod
+    def from_case(cls, keys: dict, base=None) -> TableLoad:
+        t, F = read_two_columns(base, "loads.file", keys["file"])
+        return cls(t=t, F=F, **keys)
 
     def prepare(self, hoist, motion) -> TableLoad:
         if self.t[-1] <= 0.0:
@@ -271,6 +289,27 @@ class TableLoad(Load):
         rows = self.t if self.t.size <= 2000 else self.t[[0, -1]]
         return tuple(float(t) for t in rows)
 
+    size = ("file", None)
+
+    def check_sampling(self, grid, name: str) -> None:
+        """Refuse a table that starts after the run, or that the grid's linear interpolant
+        loses more than :data:`~hoistsim.model.sampling.FORCE_RESOLUTION` of (L1)."""
+        dt = grid.dt
+        if self.t[0] >= grid.t_end:
+            raise ParameterError(
+                f"`{name}.file`: the force table starts at t = {self.t[0]:g} s, when the "
+                f"run has ended (t = {grid.t_end:g} s), so it would never act; shift its "
+                "times or extend the run (`solver.t_end`)")
+        t0, t1 = max(0.0, float(self.t[0])), min(grid.t_end, float(self.t[-1]))
+        loss = interpolation_loss(self.at, t0, t1, dt, self.t) if t1 > t0 else 0.0
+        if loss > FORCE_RESOLUTION:
+            raise ParameterError(
+                f"`{name}.file`: the force table changes faster than `solver.dt` = "
+                f"{dt:g} s samples it (its linear interpolant on that grid loses "
+                f"{100 * loss:.3g} % of it: the force would be missed or aliased); "
+                + advice(self.at, t0, t1, dt, self.t, "space its rows further apart",
+                         FORCE_RESOLUTION))
+
 
 @dataclass(frozen=True, kw_only=True)
 class Ramp(Load):
@@ -289,7 +328,7 @@ class Ramp(Load):
         val.finite("ramp force", self.force_value, "N")
         val.finite("ramp rope load", self.rope_value, "N/m")
         val.positive("ramp duration", self.ramp, "s")
-        _check_axis("ramp axis", self.axis)
+        check_axis("ramp axis", self.axis)
 
     def shape(self, t) -> np.ndarray:
         s = np.clip(np.asarray(t, dtype=float) / self.ramp, 0.0, 1.0)
@@ -305,64 +344,10 @@ class Ramp(Load):
         return (self.ramp,)
 
 
-# ----------------------------------------------------------------------------
-# the [[loads]] array of tables of a case file: its keys and one builder per kind
-# ----------------------------------------------------------------------------
-
-
-def _build_table(body, base, name):
-    t, F = read_two_columns(base, f"{name}.file", body["file"])
-    return TableLoad(t=t, F=F, axis=body["axis"])
-
-
-#: kind -> (the keys it needs, the keys it may take besides, its builder)
-LOADS = {
-    "coriolis": (("latitude", "east"), (),
-                 lambda b, base, name: Coriolis(latitude=b["latitude"], east=b["east"])),
-    "air": (("coefficient", "area", "air_velocity", "axis"), ("rho_air",),
-            lambda b, base, name: AirLoad(coefficient=b["coefficient"], area=b["area"],
-                                          air_velocity=b["air_velocity"],
-                                          rho_air=b.get("rho_air", 1.2), axis=b["axis"])),
-    "pulse": (("peak", "duration", "depth", "axis"), (),
-              lambda b, base, name: Pulse(peak=b["peak"], duration=b["duration"],
-                                          depth=b["depth"], axis=b["axis"])),
-    "table": (("file", "axis"), (), _build_table),
-}
-
-LOAD_KEYS: dict[str, KeySpec] = {k.name: k for k in (
-    KeySpec("kind", STRING, help="a lateral load (one [[loads]] table each)",
-            default=REQUIRED, choices=tuple(LOADS)),
-    KeySpec("axis", STRING, help="air, pulse, table: the axis it acts along", default=None,
-            choices=AXES),
-    KeySpec("latitude", NUMBER, "deg", "coriolis: latitude of the shaft", None),
-    KeySpec("east", STRING, help="coriolis: the lateral axis that points east", default=None,
-            choices=AXES),
-    KeySpec("coefficient", NUMBER, help="air: lateral force coefficient C (sign: side)",
-            default=None),
-    KeySpec("area", NUMBER, "m^2", "air: reference area A", None),
-    KeySpec("air_velocity", NUMBER, "m/s", "air: ventilation velocity, positive downward",
-            None),
-    KeySpec("rho_air", NUMBER, "kg/m^3", "air: air density", 1.2),
-    KeySpec("peak", NUMBER, "N", "pulse: peak of the half-sine force", None),
-    KeySpec("duration", NUMBER, "s", "pulse: its duration", None),
-    KeySpec("depth", NUMBER, "m", "pulse: centred whenever l(t) = depth", None),
-    KeySpec("file", STRING, help="table: CSV of t [s], F [N] on the conveyance (0 outside)",
-            default=None),
-)}
-
-
-def build_load(body: dict, base=None, name: str = "loads[0]") -> Load:
-    """The load one ``[[loads]]`` table describes (keys already type-checked)."""
-    build = kind_builder(name, "kind", body, LOADS)
-    try:
-        return build(body, base, name)
-    except ParameterError as err:
-        raise ParameterError(str(err).replace("`loads.", f"`{name}.")) from None
-
-
 def build_loads(tables, base=None) -> tuple[Load, ...]:
-    """The loads of a ``[[loads]]`` array of tables."""
-    return tuple(build_load(body, base, f"loads[{k}]") for k, body in enumerate(tables or ()))
+    """The loads of a ``[[loads]]`` array of tables (keys already type-checked)."""
+    return tuple(LOADS.build(body, base, name=f"loads[{k}]")
+                 for k, body in enumerate(tables or ()))
 
 
 def prepare_loads(loads, hoist, motion) -> tuple[Load, ...]:

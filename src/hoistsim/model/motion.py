@@ -1,4 +1,5 @@
-"""Prescribed winding motions l(t): trapezoidal, jerk-limited (s-curve) and tabulated.
+"""Prescribed winding motions l(t): the evaluators of the profiles (piecewise-constant
+jerk, :mod:`hoistsim.model.profiles`) and of a tabulated motion.
 
 Every profile is evaluated vectorised on a time array and returns a
 :class:`MotionState` with the rope length ``l`` [m], velocity ``v = dl/dt``
@@ -14,21 +15,16 @@ Dirac impulse that the state cannot carry — see docs/theory.md §6).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
 from .. import _validate as val
+from .._schema import NUMBER, STRING, key
+from .._tables import read_two_columns
 from ..errors import ParameterError
 
-__all__ = [
-    "MotionState",
-    "PiecewiseJerkProfile",
-    "trapezoidal",
-    "s_curve",
-    "stationary",
-    "TableProfile",
-    "time_grid",
-]
+__all__ = ["MotionState", "PiecewiseJerkProfile", "TableProfile", "time_grid"]
 
 #: a speed within this fraction of the motion's largest is rest (a profile's or a table
 #: spline's round-off at its ends: 4e-16 m/s at 2 m/s, 5e-13 m/s for a table's flat rows)
@@ -69,6 +65,8 @@ class PiecewiseJerkProfile:
         Jerk in each segment [m/s³].
     kind : str
         Name of the profile (for reports).
+    duration_keys : tuple of str
+        The ``[motion]`` keys that set its duration (none: hand-assembled).
     """
 
     l_start: float
@@ -77,6 +75,9 @@ class PiecewiseJerkProfile:
     a0: np.ndarray
     jerks: np.ndarray
     kind: str = "piecewise-jerk"
+    duration_keys: tuple[str, ...] = ()
+    #: the key a refusal of its whole course names (its speed at the ends)
+    shape_key: ClassVar[str] = "motion"
     _l0: np.ndarray = field(init=False, repr=False)
     _v0: np.ndarray = field(init=False, repr=False)
 
@@ -100,7 +101,6 @@ class PiecewiseJerkProfile:
         """Rope length at the end of the motion [m]."""
         return float(self(np.array([self.duration])).length[0])
 
-    @property
     def breakpoints(self) -> np.ndarray:
         """The corners: times [s] where the jerk (or, for a trapezoid, the acceleration)
         jumps, the start and end of the motion included."""
@@ -112,7 +112,7 @@ class PiecewiseJerkProfile:
         a_end = (self.a0 + self.jerks * self.durations)[::-1]  # a at each segment's end
         kind = f"{self.kind} (reversed)" if not self.kind.endswith("(reversed)") else \
             self.kind.removesuffix(" (reversed)")
-        return _assemble(self.l_end, d, a_end, -self.jerks[::-1], kind)
+        return _assemble(self.l_end, d, a_end, -self.jerks[::-1], kind, self.duration_keys)
 
     def __call__(self, t) -> MotionState:
         """Evaluate the motion at times ``t`` [s] (array, any shape flattened to 1-D)."""
@@ -133,100 +133,10 @@ class PiecewiseJerkProfile:
         return MotionState(t, length, vel, a, jerk)
 
 
-def _check_ends(l_start: float, l_end: float) -> tuple[float, float]:
-    l_start = val.positive("motion.l_start", l_start, "m", why="the rope needs a length")
-    l_end = val.positive("motion.l_end", l_end, "m", why="the rope needs a length")
-    if l_start == l_end:
-        raise ParameterError(
-            f"`motion.l_end` = {l_end:g} m equals `motion.l_start`: there is no motion; "
-            "choose l_end > l_start to lower or l_end < l_start to hoist"
-        )
-    return l_start, l_end
-
-
-def trapezoidal(l_start: float, l_end: float, v_max: float, a_max: float) -> PiecewiseJerkProfile:
-    """Trapezoidal velocity profile (triangular when ``v_max`` is not reached).
-
-    Parameters
-    ----------
-    l_start, l_end : float
-        Rope length at start and end [m]; ``l_end > l_start`` lowers, else hoists.
-    v_max : float
-        Largest winding speed [m/s].
-    a_max : float
-        Acceleration and deceleration magnitude [m/s²].
-    """
-    l_start, l_end = _check_ends(l_start, l_end)
-    v_max = val.positive("motion.v_max", v_max, "m/s")
-    a_max = val.positive("motion.a_max", a_max, "m/s^2")
-    s = np.sign(l_end - l_start)
-    D = abs(l_end - l_start)
-    if D >= v_max**2 / a_max:
-        ta, tv = v_max / a_max, (D - v_max**2 / a_max) / v_max
-    else:  # triangular
-        ta, tv = np.sqrt(D / a_max), 0.0
-    durations = np.array([ta, tv, ta])
-    a0 = s * np.array([a_max, 0.0, -a_max])
-    keep = durations > 0
-    return _assemble(l_start, durations[keep], a0[keep], np.zeros(int(keep.sum())), "trapezoidal")
-
-
-def s_curve(
-    l_start: float, l_end: float, v_max: float, a_max: float, j_max: float
-) -> PiecewiseJerkProfile:
-    """Jerk-limited (seven-segment) profile.
-
-    Parameters
-    ----------
-    l_start, l_end : float
-        Rope length at start and end [m].
-    v_max : float
-        Largest winding speed [m/s].
-    a_max : float
-        Largest acceleration magnitude [m/s²].
-    j_max : float
-        Largest jerk magnitude [m/s³].
-    """
-    l_start, l_end = _check_ends(l_start, l_end)
-    V = val.positive("motion.v_max", v_max, "m/s")
-    A = val.positive("motion.a_max", a_max, "m/s^2")
-    J = val.positive("motion.j_max", j_max, "m/s^3")
-    s = np.sign(l_end - l_start)
-    D = abs(l_end - l_start)
-
-    def phases(vp: float) -> tuple[float, float]:
-        """(jerk time, constant-acceleration time) to reach speed vp from rest."""
-        if vp * J >= A * A:
-            return A / J, vp / A - A / J
-        return np.sqrt(vp / J), 0.0
-
-    def distance(vp: float) -> float:
-        tj, tc = phases(vp)
-        return vp * (2 * tj + tc)  # accelerate and decelerate: 2 * vp * Ta / 2
-
-    from scipy.optimize import brentq
-
-    vp = V if distance(V) <= D else brentq(lambda u: distance(u) - D, 0.0, V, xtol=1e-14)
-    tj, tc = phases(vp)
-    tv = max(D - distance(vp), 0.0) / vp
-    ap = J * tj
-    durations = np.array([tj, tc, tj, tv, tj, tc, tj])
-    jerks = s * np.array([J, 0, -J, 0, -J, 0, J], dtype=float)
-    a0 = s * np.array([0.0, ap, ap, 0.0, 0.0, -ap, -ap])
-    keep = durations > 1e-14
-    return _assemble(l_start, durations[keep], a0[keep], jerks[keep], "s-curve")
-
-
-def stationary(l_start: float, duration: float) -> PiecewiseJerkProfile:
-    """A hoist at rest at rope length ``l_start`` [m] for ``duration`` [s] (no winding)."""
-    l_start = val.positive("motion.l_start", l_start, "m", why="the rope needs a length")
-    duration = val.positive("motion.duration", duration, "s")
-    return _assemble(l_start, np.array([duration]), np.zeros(1), np.zeros(1), "stationary")
-
-
-def _assemble(l_start, durations, a0, jerks, kind) -> PiecewiseJerkProfile:
+def _assemble(l_start, durations, a0, jerks, kind, duration_keys=()) -> PiecewiseJerkProfile:
     starts = np.concatenate([[0.0], np.cumsum(durations)[:-1]])
-    return PiecewiseJerkProfile(float(l_start), starts, durations, a0, jerks, kind)
+    return PiecewiseJerkProfile(float(l_start), starts, durations, a0, jerks, kind,
+                                tuple(duration_keys))
 
 
 @dataclass(frozen=True)
@@ -242,12 +152,18 @@ class TableProfile:
     smoothing : float or None
         Smoothing parameter ``lam`` of :func:`scipy.interpolate.make_smoothing_spline`;
         None chooses it by generalised cross-validation.
+    file : str or None
+        The CSV they were read from (the ``table`` profile's ``motion.file``).
     """
 
     t: np.ndarray
     l: np.ndarray
-    smoothing: float | None = None
+    smoothing: float | None = key(None, kind=NUMBER, help="table: smoothing-spline lam "
+                                  "(default: by GCV, for up to 20 000 rows)")
     kind: str = "table"
+    file: str | None = key(None, kind=STRING, help="table: CSV of t [s], l [m]", need=True)
+    duration_keys: ClassVar[tuple[str, ...]] = ("file",)
+    shape_key: ClassVar[str] = "motion.file"
 
     def __post_init__(self) -> None:
         t, l = val.time_table("motion.file", self.t, self.l, "l [m]")
@@ -263,6 +179,38 @@ class TableProfile:
             val.non_negative("motion.smoothing", self.smoothing)
         object.__setattr__(self, "_spline", smoothing_spline("motion", t, l, self.smoothing))
 
+    @classmethod
+    def from_case(cls, keys: dict, hoist, base=None) -> TableProfile:
+        """The ``table`` profile of a ``[motion]`` table: its rows and the spline through
+        them within the guide ropes, without a slack rope."""
+        t, l = read_two_columns(base, "motion.file", keys["file"])
+        hoist.check_length("motion.file", l)  # the rows themselves
+        motion = cls(t, l, keys.get("smoothing"), file=keys["file"])
+        times = np.linspace(0.0, motion.duration, 20 * t.size)
+        st = motion(times)
+        how = ("its smoothing spline (`motion.smoothing` = "
+               f"{keys['smoothing']!r})" if keys.get("smoothing") is not None else
+               "its smoothing spline (the smoothing chosen by cross-validation)")
+        off = hoist.off_guides(st.length)
+        if np.any(off):
+            k = int(np.argmax(off))  # the first time the spline leaves the guide ropes
+            raise ParameterError(
+                f"`motion.file`: every row lies within the guide ropes, but {how} reaches "
+                f"l = {st.length[k]:.6g} m at t = {times[k]:.4g} s, outside 0 < l <= L = "
+                f"{hoist.L:g} m: a cubic spline rounds a corner of the table (a stop at "
+                "once, with the speed jumping to zero) by overshooting it; let the table "
+                "decelerate to rest over a few rows, or end it short of the anchors")
+        a = st.acceleration
+        if np.any(~np.isfinite(a)) or np.any(a >= hoist.g):
+            k = int(np.argmax(np.where(np.isfinite(a), a, np.inf)))
+            raise ParameterError(
+                f"`motion.file`: {how} accelerates the conveyance at {a[k]:.4g} m/s^2 at t "
+                f"= {times[k]:.4g} s, which would make the hoisting rope slack (it needs a < "
+                f"g = {hoist.g:g} m/s^2); smooth the table (a larger `motion.smoothing`) or "
+                "space its rows further apart, so that it describes a motion a winder can "
+                "make")
+        return motion
+
     @property
     def duration(self) -> float:
         return float(self.t[-1])
@@ -271,7 +219,6 @@ class TableProfile:
         """The same motion run backwards, ``l_r(t) = l(T − t)``."""
         return TableProfile(self.t[-1] - self.t[::-1], self.l[::-1], self.smoothing)
 
-    @property
     def breakpoints(self) -> np.ndarray:
         """A cubic spline is C² inside the table: only its ends are corners [s]."""
         return np.array([0.0, self.duration])

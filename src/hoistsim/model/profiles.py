@@ -1,115 +1,195 @@
-"""The ``[motion]`` table of a case file: its keys and one builder per profile (beside the
-profiles of :mod:`hoistsim.model.motion`).  Adding a profile is its class there and one
-line of :data:`PROFILES` here."""
+"""The winding profiles of a ``[motion]`` table: each a class in :data:`PROFILES` that
+declares its keys (:func:`~hoistsim._schema.key`), checks them against the hoist and builds
+its motion, evaluated by :mod:`hoistsim.model.motion`.
+
+The trapezoidal and s-curve profiles are piecewise polynomials of constant jerk
+(:class:`~hoistsim.model.motion.PiecewiseJerkProfile`).  A trapezoid has zero jerk between
+its corners; the acceleration jumps there (its jerk is a Dirac impulse that the state
+cannot carry — see docs/theory.md §6).  Adding a profile is its class here, registered.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import ClassVar
+
 import numpy as np
 
-from .._schema import NUMBER, STRING, KeySpec, kind_builder
-from .._tables import read_two_columns
+from .. import _validate as val
+from .._schema import NUMBER, Kinds, key
 from ..errors import ParameterError
-from .motion import TableProfile, s_curve, stationary, trapezoidal
+from .motion import PiecewiseJerkProfile, TableProfile, _assemble
 
-__all__ = ["MOTION_KEYS", "PROFILES", "build_motion"]
+__all__ = ["MOTION_KEYS", "PROFILES", "Profile", "SCurve", "Stationary", "Trapezoidal",
+           "s_curve", "stationary", "trapezoidal"]
+
+#: profile -> the class of a ``[motion]`` table; a profile adds itself with ``register``
+PROFILES = Kinds("motion", "profile", "winding motion", tagged=False)
+#: the keys of the ``[motion]`` table: those of its profiles (in step with PROFILES)
+MOTION_KEYS = PROFILES.schema
 
 
-def _check_within_guides(hoist, body: dict) -> None:
-    for name in ("l_start", "l_end"):
-        if name in body and not 0.0 < body[name] <= hoist.L:
+def _within_guides(hoist, **lengths) -> None:
+    for name, value in lengths.items():
+        if not 0.0 < value <= hoist.L:
             raise ParameterError(
-                f"`motion.{name}` = {body[name]:.10g} m puts the conveyance outside the "
+                f"`motion.{name}` = {value:.10g} m puts the conveyance outside the "
                 f"guide ropes: it needs 0 < {name} <= system.L = {hoist.L:.10g} m"
             )
-        if name in body:
-            hoist.check_length(f"motion.{name}", body[name])
+        hoist.check_length(f"motion.{name}", value)
 
 
-def _check_not_slack(hoist, body: dict) -> None:
-    if body["a_max"] >= hoist.g:
+def _not_slack(hoist, a_max: float) -> None:
+    if a_max >= hoist.g:
         raise ParameterError(
-            f"`motion.a_max` = {body['a_max']:g} m/s^2 would make the rope slack (the tension "
+            f"`motion.a_max` = {a_max:g} m/s^2 would make the rope slack (the tension "
             f"is proportional to g - a): it needs a_max < g = {hoist.g:g} m/s^2"
         )
 
 
-def _build_trapezoidal(body, hoist, base):
-    _check_within_guides(hoist, body)
-    _check_not_slack(hoist, body)
-    return trapezoidal(body["l_start"], body["l_end"], body["v_max"], body["a_max"])
-
-
-def _build_s_curve(body, hoist, base):
-    _check_within_guides(hoist, body)
-    _check_not_slack(hoist, body)
-    return s_curve(body["l_start"], body["l_end"], body["v_max"], body["a_max"], body["j_max"])
-
-
-def _build_stationary(body, hoist, base):
-    _check_within_guides(hoist, body)
-    return stationary(body["l_start"], body["duration"])
-
-
-def _build_table(body, hoist, base):
-    t, l = read_two_columns(base, "motion.file", body["file"])
-    hoist.check_length("motion.file", l)  # the rows themselves
-    motion = TableProfile(t, l, body.get("smoothing"))
-    times = np.linspace(0.0, motion.duration, 20 * t.size)
-    st = motion(times)
-    how = ("its smoothing spline (`motion.smoothing` = "
-           f"{body['smoothing']!r})" if body.get("smoothing") is not None else
-           "its smoothing spline (the smoothing chosen by cross-validation)")
-    off = hoist.off_guides(st.length)
-    if np.any(off):
-        k = int(np.argmax(off))  # the first time the spline leaves the guide ropes
+def _ends(l_start: float, l_end: float) -> tuple[float, float]:
+    l_start = val.positive("motion.l_start", l_start, "m", why="the rope needs a length")
+    l_end = val.positive("motion.l_end", l_end, "m", why="the rope needs a length")
+    if l_start == l_end:
         raise ParameterError(
-            f"`motion.file`: every row lies within the guide ropes, but {how} reaches "
-            f"l = {st.length[k]:.6g} m at t = {times[k]:.4g} s, outside 0 < l <= L = "
-            f"{hoist.L:g} m: a cubic spline rounds a corner of the table (a stop at once, "
-            "with the speed jumping to zero) by overshooting it; let the table decelerate "
-            "to rest over a few rows, or end it short of the anchors")
-    a = st.acceleration
-    if np.any(~np.isfinite(a)) or np.any(a >= hoist.g):
-        k = int(np.argmax(np.where(np.isfinite(a), a, np.inf)))
-        raise ParameterError(
-            f"`motion.file`: {how} accelerates the conveyance at {a[k]:.4g} m/s^2 at t = "
-            f"{times[k]:.4g} s, which would make the hoisting rope slack (it needs a < g = "
-            f"{hoist.g:g} m/s^2); smooth the table (a larger `motion.smoothing`) or space "
-            "its rows further apart, so that it describes a motion a winder can make")
-    return motion
+            f"`motion.l_end` = {l_end:g} m equals `motion.l_start`: there is no motion; "
+            "choose l_end > l_start to lower or l_end < l_start to hoist"
+        )
+    return l_start, l_end
 
 
-#: profile -> (the keys it needs, the keys it may take besides, its builder)
-PROFILES = {
-    "trapezoidal": (("l_start", "l_end", "v_max", "a_max"), (), _build_trapezoidal),
-    "s-curve": (("l_start", "l_end", "v_max", "a_max", "j_max"), (), _build_s_curve),
-    "table": (("file",), ("smoothing",), _build_table),
-    "stationary": (("l_start", "duration"), (), _build_stationary),
-}
+class Profile:
+    """Base of a profile: its keys are its fields; ``duration_keys`` set how long it lasts."""
 
-MOTION_KEYS: dict[str, KeySpec] = {k.name: k for k in (
-    KeySpec("profile", STRING, help="winding motion",
-            choices=tuple(PROFILES)),
-    KeySpec("l_start", NUMBER, "m", "rope length at the start", None),
-    KeySpec("l_end", NUMBER, "m", "rope length at the end; l_end < l_start hoists", None),
-    KeySpec("v_max", NUMBER, "m/s", "largest winding speed", None),
-    KeySpec("a_max", NUMBER, "m/s^2", "largest acceleration", None),
-    KeySpec("j_max", NUMBER, "m/s^3", "largest jerk (s-curve)", None),
-    KeySpec("duration", NUMBER, "s", "how long the hoist stands (stationary)", None),
-    KeySpec("file", STRING, help="table: CSV of t [s], l [m]", default=None),
-    KeySpec("smoothing", NUMBER, help="table: smoothing-spline lam (default: by GCV, for up to "
-            "20 000 rows)",
-            default=None),
-)}
+    kind: ClassVar[str]
+    duration_keys: ClassVar[tuple[str, ...]] = ()
+
+    @classmethod
+    def from_case(cls, keys: dict, hoist, base=None) -> PiecewiseJerkProfile:
+        """The motion of a ``[motion]`` table's keys, checked against ``hoist``."""
+        profile = cls(**keys)
+        profile.check(hoist)
+        return profile.motion()
+
+    def check(self, hoist) -> None:
+        """Refuse keys that put the conveyance off the guides or slacken the rope."""
+
+    def motion(self) -> PiecewiseJerkProfile:
+        raise NotImplementedError
 
 
-def build_motion(body: dict, hoist, base=None):
-    """The motion a ``[motion]`` table describes (keys already type-checked).
+@PROFILES.register
+@dataclass(frozen=True)
+class Trapezoidal(Profile):
+    """Trapezoidal velocity profile (triangular when ``v_max`` is not reached): rope
+    lengths ``l_start``, ``l_end`` [m] (``l_end > l_start`` lowers, else hoists), largest
+    winding speed ``v_max`` [m/s], acceleration and deceleration ``a_max`` [m/s²]."""
 
-    Raises
-    ------
-    ParameterError
-        Naming the key when a profile lacks a key it needs, is given one it does not use,
-        or describes an impossible motion for ``hoist``.
-    """
-    return kind_builder("motion", "profile", body, PROFILES)(body, hoist, base)
+    kind: ClassVar[str] = "trapezoidal"
+    duration_keys: ClassVar[tuple[str, ...]] = ("v_max", "a_max")
+    l_start: float = key(kind=NUMBER, unit="m", help="rope length at the start")
+    l_end: float = key(kind=NUMBER, unit="m",
+                       help="rope length at the end; l_end < l_start hoists")
+    v_max: float = key(kind=NUMBER, unit="m/s", help="largest winding speed")
+    a_max: float = key(kind=NUMBER, unit="m/s^2", help="largest acceleration")
+
+    def check(self, hoist) -> None:
+        _within_guides(hoist, l_start=self.l_start, l_end=self.l_end)
+        _not_slack(hoist, self.a_max)
+
+    def motion(self) -> PiecewiseJerkProfile:
+        l_start, l_end = _ends(self.l_start, self.l_end)
+        v_max = val.positive("motion.v_max", self.v_max, "m/s")
+        a_max = val.positive("motion.a_max", self.a_max, "m/s^2")
+        s = np.sign(l_end - l_start)
+        D = abs(l_end - l_start)
+        if D >= v_max**2 / a_max:
+            ta, tv = v_max / a_max, (D - v_max**2 / a_max) / v_max
+        else:  # triangular
+            ta, tv = np.sqrt(D / a_max), 0.0
+        durations = np.array([ta, tv, ta])
+        a0 = s * np.array([a_max, 0.0, -a_max])
+        keep = durations > 0
+        return _assemble(l_start, durations[keep], a0[keep], np.zeros(int(keep.sum())),
+                         self.kind, self.duration_keys)
+
+
+@PROFILES.register
+@dataclass(frozen=True)
+class SCurve(Trapezoidal):
+    """Jerk-limited (seven-segment) profile: a trapezoid whose acceleration changes at
+    most at ``j_max`` [m/s³]."""
+
+    kind: ClassVar[str] = "s-curve"
+    duration_keys: ClassVar[tuple[str, ...]] = ("v_max", "a_max", "j_max")
+    j_max: float = key(kind=NUMBER, unit="m/s^3", help="largest jerk (s-curve)")
+
+    def motion(self) -> PiecewiseJerkProfile:
+        l_start, l_end = _ends(self.l_start, self.l_end)
+        V = val.positive("motion.v_max", self.v_max, "m/s")
+        A = val.positive("motion.a_max", self.a_max, "m/s^2")
+        J = val.positive("motion.j_max", self.j_max, "m/s^3")
+        s = np.sign(l_end - l_start)
+        D = abs(l_end - l_start)
+
+        def phases(vp: float) -> tuple[float, float]:
+            """(jerk time, constant-acceleration time) to reach speed vp from rest."""
+            if vp * J >= A * A:
+                return A / J, vp / A - A / J
+            return np.sqrt(vp / J), 0.0
+
+        def distance(vp: float) -> float:
+            tj, tc = phases(vp)
+            return vp * (2 * tj + tc)  # accelerate and decelerate: 2 * vp * Ta / 2
+
+        from scipy.optimize import brentq
+
+        vp = V if distance(V) <= D else brentq(lambda u: distance(u) - D, 0.0, V, xtol=1e-14)
+        tj, tc = phases(vp)
+        tv = max(D - distance(vp), 0.0) / vp
+        ap = J * tj
+        durations = np.array([tj, tc, tj, tv, tj, tc, tj])
+        jerks = s * np.array([J, 0, -J, 0, -J, 0, J], dtype=float)
+        a0 = s * np.array([0.0, ap, ap, 0.0, 0.0, -ap, -ap])
+        keep = durations > 1e-14
+        return _assemble(l_start, durations[keep], a0[keep], jerks[keep], self.kind,
+                         self.duration_keys)
+
+
+PROFILES.register(TableProfile)  # the ``table`` profile: its keys and checks are its own
+
+
+@PROFILES.register
+@dataclass(frozen=True)
+class Stationary(Profile):
+    """A hoist at rest at rope length ``l_start`` [m] for ``duration`` [s] (no winding)."""
+
+    kind: ClassVar[str] = "stationary"
+    duration_keys: ClassVar[tuple[str, ...]] = ("duration",)
+    l_start: float = key(kind=NUMBER, unit="m", help="rope length at the start")
+    duration: float = key(kind=NUMBER, unit="s", help="how long the hoist stands (stationary)")
+
+    def check(self, hoist) -> None:
+        _within_guides(hoist, l_start=self.l_start)
+
+    def motion(self) -> PiecewiseJerkProfile:
+        l_start = val.positive("motion.l_start", self.l_start, "m", why="the rope needs a length")
+        duration = val.positive("motion.duration", self.duration, "s")
+        return _assemble(l_start, np.array([duration]), np.zeros(1), np.zeros(1), self.kind,
+                         self.duration_keys)
+
+
+def trapezoidal(l_start: float, l_end: float, v_max: float, a_max: float) -> PiecewiseJerkProfile:
+    """The :class:`Trapezoidal` motion ([m], [m], [m/s], [m/s²])."""
+    return Trapezoidal(l_start, l_end, v_max, a_max).motion()
+
+
+def s_curve(l_start: float, l_end: float, v_max: float, a_max: float,
+            j_max: float) -> PiecewiseJerkProfile:
+    """The :class:`SCurve` motion ([m], [m], [m/s], [m/s²], [m/s³])."""
+    return SCurve(l_start, l_end, v_max, a_max, j_max).motion()
+
+
+def stationary(l_start: float, duration: float) -> PiecewiseJerkProfile:
+    """The :class:`Stationary` motion: at rest at ``l_start`` [m] for ``duration`` [s]."""
+    return Stationary(l_start, duration).motion()
