@@ -15,6 +15,7 @@ import types
 import pytest
 from click.testing import CliRunner
 
+import hoistsim as hs
 import hoistsim.app
 from hoistsim.app import context
 from hoistsim.app.cli import main
@@ -80,6 +81,29 @@ def test_the_overwrite_of_one_command_does_not_hold_for_the_next(tmp_path, prist
     refused = runner.invoke(main, args)
     assert refused.exit_code == 2 and "use --overwrite" in refused.stderr
     assert mine.read_text() == "my notes\n"
+
+
+def test_the_memory_budget_of_one_command_does_not_hold_after_it(tmp_path, pristine):
+    """``--max-memory`` holds the command's checks (a refusal names it); after the command,
+    the next one and a run from Python have their own budget again, and the refusal from
+    Python does not point at a command-line option."""
+    from hoistsim.analysis import budget
+    from hoistsim.errors import ParameterError
+
+    runner = CliRunner()
+    small = runner.invoke(main, ["simulate", str(PAPER_TOML), "--out", str(tmp_path / "a.nc"),
+                                 "--max-memory", "1M"])
+    assert small.exit_code == 2 and "raise --max-memory" in small.stderr
+    assert budget._SCOPE.get() is None
+    ok = runner.invoke(main, ["profile", str(PAPER_TOML), "--out", str(tmp_path / "p.csv")])
+    assert ok.exit_code == 0, ok.output
+    case = hs.load_case(PAPER_TOML)
+    with budget.scope(1e6, "or raise the test's budget"):
+        with pytest.raises(ParameterError, match="raise the test's budget"):
+            budget.check_run(case, case.solver, {}, 1e6)
+    with pytest.raises(ParameterError, match=r"`solver\.dt`.*more memory"):
+        budget.check_api_run(case, case.solver.derive(dt=1e-9))
+    assert budget._SCOPE.get() is None
 
 
 def test_an_interrupted_command_in_process_restores_the_handlers(tmp_path, monkeypatch,

@@ -9,14 +9,15 @@ the validated case and the CLI overrides before any array exists:
   field and rope points, the excitation's sines) plus what the solver builds once (the
   direct solver's banded matrices; the error-controlled integrator's basis on one block
   of steps), for the largest basis ``modes = "auto"`` may choose;
-* ``--lengths``: the number of lengths; ``frequencies``: lengths × modes, and the work of
-  the root search (∝ modes²) or of the Chebyshev eigen-solve (∝ degree³);
-* a sweep: the product of the value counts; ``--workers`` at most 4 × the CPU count.
+* ``frequencies``: lengths × modes, and the work of the root search (∝ modes²) or of the
+  Chebyshev eigen-solve (∝ degree³).
 
-The memory budget is a quarter of what this process may use — the smallest of the
-physical memory, the head-room under ``RLIMIT_AS`` and a cgroup ``memory.max`` — unless
-``--max-memory`` sets it.  Over it, :class:`~hoistsim.errors.ParameterError` names the
-key or option that makes the problem large, the estimate and the fix (exit 2).
+The budget is the one a caller holds the checks to with :func:`scope` (the command line
+enters one for its memory option, :mod:`hoistsim.app.prepare`), else a quarter of what this
+process may use — the smallest of the physical memory, the head-room under ``RLIMIT_AS``
+and a cgroup ``memory.max``.  Over it, :class:`~hoistsim.errors.ParameterError` names the
+key that makes the problem large (as the caller's ``names`` spell it), the estimate and
+the fix (exit 2).
 """
 
 from __future__ import annotations
@@ -25,37 +26,54 @@ import contextlib
 import contextvars
 import math
 import os
+from dataclasses import dataclass
 
 from ..errors import ParameterError
 from ..solvers import AUTO_METHOD, solver_module
 from ..solvers.settings import AUTO_MODES
 
-__all__ = ["memory_budget", "check_run", "check_api_run", "check_api_frequencies", "allow",
-           "check_grid", "count_lengths", "check_frequencies", "check_sweep", "MAX_WORK",
+__all__ = ["Budget", "scope", "default_budget", "format_bytes", "check_run", "check_api_run",
+           "check_api_frequencies", "check_grid", "check_frequencies", "steps", "MAX_WORK",
            "MAX_SINES"]
 
-#: how a refusal says to raise the budget (the CLI's option; :func:`check_api_run` says
-#: its own)
-_raise = contextvars.ContextVar("budget_raise", default="or raise --max-memory")
-#: the budget the command line has checked its run against (``--max-memory``): a run from
-#: Python inside a command is held to the larger of it and the process's memory
-_cli_limit = contextvars.ContextVar("budget_cli_limit", default=0.0)
+
+@dataclass(frozen=True)
+class Budget:
+    """The memory a caller allows [bytes], and how a refusal tells the user to raise it
+    (a command: its option; from Python: a larger machine)."""
+
+    limit: float
+    more: str = "or use a machine with more memory"
 
 
-def allow(limit: float) -> float:
-    """Record the command line's budget [bytes] (see :func:`check_api_run`); returns it."""
-    _cli_limit.set(float(limit))
-    return limit
+#: the budget in force (None: the process's own, :func:`default_budget`)
+_SCOPE: contextvars.ContextVar[Budget | None] = contextvars.ContextVar("hoistsim_budget",
+                                                                      default=None)
+
+
+@contextlib.contextmanager
+def scope(limit: float, more: str = Budget.more):
+    """Hold every check inside the ``with`` block to ``limit`` [bytes]; a refusal ends with
+    ``more`` (the command line enters one for its memory option)."""
+    token = _SCOPE.set(Budget(float(limit), more))
+    try:
+        yield _SCOPE.get()
+    finally:
+        _SCOPE.reset(token)
+
+
+def _more() -> str:
+    held = _SCOPE.get()
+    return Budget.more if held is None else held.more
 
 #: operations a single command may plan (about an hour at 3e8 useful operations per second)
 MAX_WORK = 1e12
 #: sines an excitation may sum
 MAX_SINES = 10_000
-#: bookkeeping bytes per sweep case (futures, summaries, parts)
-_CASE_BYTES = 4096.0
 
 
-def _fmt(n: float) -> str:
+def format_bytes(n: float) -> str:
+    """``n`` [bytes] for a message: "1.2 GB"."""
     if not math.isfinite(n):
         return "an unbounded amount"
     for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
@@ -90,28 +108,15 @@ def _available() -> float:
     return float(avail)
 
 
-def memory_budget(text: str | None = None) -> float:
-    """The budget [bytes]: ``--max-memory`` (e.g. ``8G``, ``500M``, ``1e9``) or 1/4 of what
-    this process may use."""
-    if text is None:
-        return _available() / 4
-    units = {"": 1, "K": 1e3, "M": 1e6, "G": 1e9, "T": 1e12}
-    s = str(text).strip().upper().removesuffix("B")
-    unit = s[-1:] if s[-1:] in "KMGT" else ""
-    try:
-        value = float(s[:-1] if unit else s) * units[unit]
-    except ValueError:
-        value = float("nan")
-    if not (math.isfinite(value) and value > 0):
-        raise ParameterError(f"`--max-memory` = {text!r} must be a size such as 8G, 500M or "
-                             "2e9 (bytes)")
-    return value
+def default_budget() -> float:
+    """The budget [bytes] of a caller that sets none: 1/4 of what this process may use."""
+    return _available() / 4
 
 
 def _refuse(key: str, value, need: float, limit: float, fix: str, what: str) -> None:
     raise ParameterError(
-        f"`{key}` = {value} makes this run need about {_fmt(need)} of memory ({what}), over "
-        f"the budget of {_fmt(limit)}; {fix}, {_raise.get()}")
+        f"`{key}` = {value} makes this run need about {format_bytes(need)} of memory "
+        f"({what}), over the budget of {format_bytes(limit)}; {fix}, {_more()}")
 
 
 def steps(case, dt: float, names: dict) -> float:
@@ -138,7 +143,7 @@ def _shorter(case) -> str:
 
 
 def _time_key(case, names: dict) -> tuple[str, str]:
-    if case.solver.t_end is not None and names.get("dt") != "--dt":
+    if case.solver.t_end is not None and "dt" not in names:  # dt not overridden
         return "solver.t_end", f"{case.t_end:g} s"
     return names.get("dt", "solver.dt"), f"{names.get('dt_value', case.solver.dt):g} s"
 
@@ -195,14 +200,14 @@ def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float
     if n_t * (8 * 40 * AUTO_MODES + 8 * 40) * runs * held > limit:
         key, value = _time_key(case, names)
         _refuse(key, value, need, limit, "use a larger time step or " + _shorter(case),
-                f"{n_t:.3g} time steps × {_fmt(per)}")
+                f"{n_t:.3g} time steps × {format_bytes(per)}")
     name, (b, value) = max(((k, v) for k, v in terms.items() if v[1] is not None),
                            key=lambda kv: kv[1][0])
     if build > n_t * b:
         name, value = build_key, build_value
     key = names.get(name, name if "." in name else f"solver.{name}")
     _refuse(key, value, need, limit, f"reduce `{key}`",
-            f"{n_t:.3g} time steps × {_fmt(per)}, {_fmt(build)} to build")
+            f"{n_t:.3g} time steps × {format_bytes(per)}, {format_bytes(build)} to build")
     return need  # pragma: no cover
 
 
@@ -210,33 +215,22 @@ def check_grid(case, names: dict, limit: float, per_step: float = 8 * 60.0,
                sized: tuple[str, object, float] | None = None) -> float:
     """Refuse a time grid (``profile``, ``frequencies`` along the motion) over the budget.
 
-    ``sized = (key, value, bytes)``: the part of ``per_step`` an option sets (``--modes``),
+    ``sized = (key, value, bytes)``: the part of ``per_step`` a key sets (a number of modes),
     blamed when the grid alone would fit."""
     n_t = steps(case, case.solver.dt, names)
     need = n_t * per_step
     if need > limit and sized is not None and n_t * (per_step - sized[2]) <= 0.5 * limit:
         _refuse(sized[0], sized[1], need, limit, f"ask for a smaller `{sized[0]}`",
-                f"{n_t:.3g} time steps × {_fmt(per_step)}")
+                f"{n_t:.3g} time steps × {format_bytes(per_step)}")
     if need > limit:
         key, value = _time_key(case, names)
         _refuse(key, value, need, limit, "use a larger time step or a shorter run",
-                f"{n_t:.3g} time steps × {_fmt(per_step)}")
+                f"{n_t:.3g} time steps × {format_bytes(per_step)}")
     return n_t
 
 
-def count_lengths(start: float, stop: float, step: float, limit: float) -> float:
-    """Number of lengths of ``--lengths START:STOP:STEP`` (refused if it would not fit)."""
-    n = math.floor((stop - start) / step + 1e-9) + 2.0
-    if n * 8 * 64 > limit or not math.isfinite(n):
-        raise ParameterError(
-            f"`--lengths` = {start:g}:{stop:g}:{step:g} gives {n:.3g} lengths (about "
-            f"{_fmt(n * 8 * 64)}), over the budget of {_fmt(limit)}; use a larger STEP, "
-            "or raise --max-memory")
-    return n
-
-
 def check_frequencies(n_points: float, modes: int, method: str, key_points: str,
-                      limit: float, key_modes: str = "--modes") -> None:
+                      limit: float, *, key_modes: str) -> None:
     """Refuse ``frequencies`` whose arrays or root search would not fit."""
     m = float(modes)
     need = n_points * m * 8 * 12
@@ -245,24 +239,10 @@ def check_frequencies(n_points: float, modes: int, method: str, key_points: str,
         return
     key = key_modes if m * m > n_points else key_points
     raise ParameterError(
-        f"`{key}`: {n_points:.3g} points × {modes} modes ({method}) need about {_fmt(need)} "
-        f"of memory and {work:.2g} operations (budget {_fmt(limit)}, {MAX_WORK:.0e} "
-        f"operations); ask for fewer modes or points, {_raise.get()}")
-
-
-def check_sweep(counts: dict[str, int], workers: int, limit: float) -> float:
-    """Refuse a sweep with too many cases or workers; returns the number of cases."""
-    cases = math.prod(float(c) for c in counts.values())
-    if cases * _CASE_BYTES > limit:
-        raise ParameterError(
-            f"`--vary` gives {cases:.3g} cases ({' × '.join(map(str, counts.values()))}), "
-            f"about {_fmt(cases * _CASE_BYTES)} of bookkeeping, over the budget of "
-            f"{_fmt(limit)}; vary fewer values, or raise --max-memory")
-    cap = 4 * (os.cpu_count() or 1)
-    if workers > cap:
-        raise ParameterError(f"`--workers` = {workers} is more than 4 × the {os.cpu_count()} "
-                             f"CPUs of this machine; use at most {cap}")
-    return cases
+        f"`{key}`: {n_points:.3g} points × {modes} modes ({method}) need about "
+        f"{format_bytes(need)} of memory and {work:.2g} operations (budget "
+        f"{format_bytes(limit)}, {MAX_WORK:.0e} operations); ask for fewer modes or points, "
+        f"{_more()}")
 
 
 def check_api_run(case, settings) -> None:
@@ -282,10 +262,8 @@ def check_api_frequencies(n_points: float, modes: int, method: str) -> None:
 
 @contextlib.contextmanager
 def _from_python():
-    """The budget of a call from Python (the process's memory, or a command's larger
-    ``--max-memory``), with refusals that do not point at a command-line option."""
-    token = _raise.set("or use a machine with more memory")
-    try:
-        yield max(_available(), _cli_limit.get())
-    finally:
-        _raise.reset(token)
+    """The budget of a call from Python (the process's memory, or the larger one a command
+    holds it to), with refusals that do not point at a command-line option."""
+    held = _SCOPE.get()
+    with scope(max(_available(), 0.0 if held is None else held.limit)) as budget:
+        yield budget.limit

@@ -430,7 +430,7 @@ def simulate(
         Show a progress bar on stderr; None: only on a terminal.
     budget : callable, optional
         ``budget(case, settings)`` refuses a run over the memory budget (the command line
-        passes its own, ``--max-memory``); default: the memory this process may use, so
+        passes its own memory option); default: the memory this process may use, so
         that ``simulate(case, dt=1e-9)`` is a ParameterError naming ``solver.dt``, not a
         MemoryError.
     **options

@@ -23,7 +23,7 @@ from .._schema import BOOLEAN, INTEGER_OR_AUTO, NUMBERS
 from ..errors import ParameterError
 from .casefile import _ARRAYS, SCHEMA, file_keys
 
-#: values one ``--vary`` may list (the product is checked by analysis.budget.check_sweep)
+#: values one ``--vary`` may list (the product is checked by app.prepare.check_sweep)
 MAX_VALUES = 1_000_000
 #: ``table.name`` or, in an array of tables, ``table[index].name``
 _KEY = re.compile(r"(?P<table>[A-Za-z_]\w*)(?:\[(?P<index>\d{1,6})\])?\.(?P<name>\w+)")

@@ -24,8 +24,7 @@ def _parse_lengths(text: str, L: float):
         raise ParameterError(
             f"`--lengths` = {text!r} needs finite START <= STOP and STEP > 0 [m], e.g. 5:390:5"
         )
-    from ..analysis.budget import count_lengths
-    from .prepare import limit
+    from .prepare import count_lengths, limit
 
     count_lengths(start, stop, step, limit())
     n = int(np.floor((stop - start) / step + 1e-9))
@@ -183,7 +182,8 @@ def _at_lengths(c, lengths, modes, method, accel, rail, rail_stiffness, constant
     Omega = list(c.excitation.frequencies)
     kw = {"constant_tension": constant_tension}
     l = _parse_lengths(lengths, hoist.L)
-    check_frequencies(float(l.size) * (4 if plot else 1), modes, method, "--lengths", limit())
+    check_frequencies(float(l.size) * (4 if plot else 1), modes, method, "--lengths", limit(),
+                      key_modes="--modes")
     _check_accel(hoist, accel)
     om = natural_frequencies(used, l, modes, method=method, accel=accel, **kw)
     header = ["length"] + [f"omega_{i}" for i in range(1, modes + 1)]
@@ -226,7 +226,8 @@ def _along_motion(c, used, modes, method, Omega, kw, frozen_acceleration, deriva
 
     n_t = check_grid(c, {}, limit(), per_step=8 * 60.0 + 8 * 12 * modes,
                      sized=("--modes", modes, 8 * 12 * modes))
-    check_frequencies(n_t * (4 if plot else 1), modes, method, "solver.dt", limit())
+    check_frequencies(n_t * (4 if plot else 1), modes, method, "solver.dt", limit(),
+                      key_modes="--modes")
     t = c.time_grid()
     hist = frequencies_along(used, c.motion, t, modes, method=method, excitation_frequencies=Omega,
                              frozen_acceleration=frozen_acceleration, **kw)

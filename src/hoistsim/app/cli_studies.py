@@ -46,7 +46,7 @@ def _paper_budget() -> None:
     case's run, twice (the runs follow one another; the results kept for the figures are
     small beside a run: measured peak 440 MB resident, the estimate 270 MB above the
     interpreter's)."""
-    from ..analysis.budget import _fmt, check_run
+    from ..analysis.budget import check_run, format_bytes
     from .casefile import load_case
     from .prepare import limit
     from .report import PAPER_CASE
@@ -55,8 +55,8 @@ def _paper_budget() -> None:
     need, budget = check_run(case, case.solver, {}, float("inf"), runs=2), limit()
     if need > budget:
         raise ParameterError(
-            f"`--max-memory` = {_fmt(budget)}: `hoistsim paper` needs about {_fmt(need)} "
-            "(its case is fixed: the paper's); raise --max-memory")
+            f"`--max-memory` = {format_bytes(budget)}: `hoistsim paper` needs about "
+            f"{format_bytes(need)} (its case is fixed: the paper's); raise --max-memory")
 
 
 @main.command()
@@ -81,7 +81,8 @@ def report(case, out, method, progress) -> None:
         plan.ready()
         check_budget(c, c.solver, names, runs=4 if c.shaft is not None else 3)
         n_t = check_grid(c, {}, limit())
-        check_frequencies(4 * n_t, c.solver.n_modes, "exact", "solver.dt", limit())
+        check_frequencies(4 * n_t, c.solver.n_modes, "exact", "solver.dt", limit(),
+                          key_modes="solver.modes")
         summary = case_report(c, plan["--out"], progress=progress)
     click.echo(f"largest sway of the conveyance: {1e3 * summary['max_mass_displacement']:.2f} "
                f"mm at t = {summary['time_of_max']:.2f} s, "
@@ -146,9 +147,8 @@ def sweep_cmd(case, varies, out, workers, scheduler, plot_dir, progress) -> None
 def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock):
     from pathlib import Path
 
-    from ..analysis.budget import check_sweep
     from .outputs import Outputs, write_netcdf, write_zarr
-    from .prepare import limit, load
+    from .prepare import check_sweep, limit, load
     from .sweep import check_keys, parse_vary, sweep
 
     with Outputs("sweep") as plan:

@@ -3,7 +3,8 @@
 The CLI's guard (:func:`.shell._guarded`) runs every command inside a
 :class:`CommandContext`, which holds
 
-* the overwrite policy (``--overwrite``),
+* the overwrite policy (``--overwrite``) and the memory budget (``--max-memory``, held
+  over the checks of :mod:`hoistsim.analysis.budget` with its ``scope``),
 * the ``Creator`` recorded in plots (``hoistsim <command>``, set by the command's output
   transaction, :class:`.outputs.Outputs`),
 * an interrupt that Python swallowed (raised inside a finaliser or a weak-reference
@@ -25,6 +26,7 @@ None outside a command); nothing here is a module-level mutable global.
 
 from __future__ import annotations
 
+import contextlib
 import contextvars
 import signal
 import sys
@@ -91,6 +93,9 @@ class CommandContext:
         self._handlers: dict[int, object] = {}  # the signal handlers found on entry
         self._hook = None  # the unraisable hook found on entry (None: not replaced)
         self._token: contextvars.Token | None = None
+        #: the memory budget [bytes] the command's checks are held to (set by its first use)
+        self.memory_limit: float | None = None
+        self._held = contextlib.ExitStack()  # scopes the command entered, left on exit
 
     # -------------------------------------------------------------- entering, leaving
     def __enter__(self) -> CommandContext:
@@ -113,6 +118,7 @@ class CommandContext:
         old = signal.pthread_sigmask(signal.SIG_BLOCK, HELD) if main and self._handlers \
             else None
         try:
+            self._held.close()
             if self._hook is not None:
                 sys.unraisablehook = self._hook
             if not (self._ignoring and self.owns_process):
@@ -130,7 +136,11 @@ class CommandContext:
             _CURRENT.reset(token)
         self._handlers, self._hook, self._ignoring = {}, None, False
         self.creator, self.pending, self.committed = DEFAULT_CREATOR, None, False
-        self.overwrite = False
+        self.overwrite, self.memory_limit = False, None
+
+    def hold(self, scope):
+        """Enter the context manager ``scope`` until the command ends (the budget)."""
+        return self._held.enter_context(scope)
 
     # -------------------------------------------------------------- interrupts
     def on_signal(self, signum, frame) -> None:
