@@ -64,11 +64,16 @@ def sine_coefficients(hoist: Hoist, theta, l, a, c):
     return alpha, beta
 
 
-def _sine_phase_function(theta, i, l, a, c, hoist: Hoist):
-    """G(θ) of Eq. (3.3) and its derivative dG/dθ."""
+def _sine_phase_terms(hoist: Hoist, l, a, c):
+    """``r``, ``p`` of Eq. (3.3) at lengths ``l``: ``α = 1 − r θ²``, ``β = p θ`` (they do
+    not depend on θ: computed once per length, not in every Newton step)."""
     w = hoist.guide_compliance(l)
-    r = hoist.end_mass * w * (c / l) ** 2  # α = 1 − r θ²
-    p = w * hoist.tension(l, l, a) / l  # β = p θ
+    return hoist.end_mass * w * (c / l) ** 2, w * hoist.tension(l, l, a) / l
+
+
+def _sine_phase_function(theta, i, r, p):
+    """G(θ) of Eq. (3.3) and its derivative dG/dθ, with ``r``, ``p`` of
+    :func:`_sine_phase_terms`."""
     alpha, beta = 1.0 - r * theta**2, p * theta
     d_atan = (beta * (-2.0 * r * theta) - alpha * p) / (alpha**2 + beta**2)
     return theta - (i - 1) * np.pi - 0.5 * np.pi - np.arctan2(alpha, beta), 1.0 - d_atan
@@ -152,10 +157,8 @@ def sine_frequencies(hoist: Hoist, l: np.ndarray, a: np.ndarray, n_modes: int, c
     # inside, not on the edge where round-off could flip the sign
     lo = np.maximum(i - 1.25, 0.0) * np.pi + np.zeros_like(l)
     hi = (i + 0.25) * np.pi + np.zeros_like(l)
-    theta = _newton_bracketed(
-        lambda th, i, l, a, c: _sine_phase_function(th, i, l, a, c, hoist),
-        lo, hi, (i, l, a, c), what,
-    )
+    r, p = _sine_phase_terms(hoist, l, a, c)
+    theta = _newton_bracketed(_sine_phase_function, lo, hi, (i, r, p), what)
     return theta * c / l
 
 
