@@ -146,7 +146,8 @@ def _filter_maps(h, Me, Ce, Ke) -> np.ndarray:
 
 def step_maps(sys_: Counter, tab: Tableau, ts: np.ndarray, te: np.ndarray,
               left: tuple[float, float], right: tuple[float, float] | None,
-              estimate: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+              estimate: bool = True, z0: np.ndarray | None = None,
+              ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
     """Affine maps of the steps ``ts[k] → te[k]`` [s] applied to ``[q0; v0; 1]``.
 
     The steps need not be contiguous; the matrices at shared ends are evaluated once.
@@ -165,14 +166,18 @@ def step_maps(sys_: Counter, tab: Tableau, ts: np.ndarray, te: np.ndarray,
     estimate : bool
         Build the estimate's filter ``P`` (False: a replayed step sequence, whose steps
         are not judged; ``P`` is None).
+    z0 : (2n + 1,) ndarray, optional
+        The state ``[q0; v0; 1]`` at ``left[0]``, whose acceleration is returned (None:
+        not wanted, a block that continues from a known one).
 
     Returns
     -------
     G : (B, 5n, 2n + 1) ndarray
         Row blocks ``q1, v1, a1`` (the state and acceleration at the step's end) and
         ``e_q, e_v`` (the embedded error estimate without its start-derivative term).
-    G0 : (n, 2n + 1) ndarray
-        The acceleration at ``left[0]`` (the block's start).
+    a0 : (n,) ndarray or None
+        The acceleration at ``left[0]`` (the block's start) of the state ``z0``: one
+        solve with ``M``, not the map of ``2n + 1`` columns (None without ``z0``).
     P : (B, n, 2n) ndarray or None
         The estimate's filter: ``x_v = P [e_v; e_q]``, ``x_q = e_q + γh x_v``.
 
@@ -187,27 +192,34 @@ def step_maps(sys_: Counter, tab: Tableau, ts: np.ndarray, te: np.ndarray,
     if banded and not _banded_ok(tab):  # an explicit stage, or not stiffly accurate
         M_, C_, K_, banded = M_.todense(), C_.todense(), K_.todense(), False
     with np.errstate(all="ignore"):
+        a0 = None if z0 is None else _start_acceleration(M_, C_, K_, F_, i_left, z0)
         if banded:
-            start = slice(i_left, i_left + 1)  # the block's start, as a stack of one
-            rhs = np.concatenate([-K_[start].todense(), -C_[start].todense(),
-                                  F_[start][:, :, None]], axis=2)
-            G0 = M_[start].solve(rhs)[0]
             G = BandedStepMaps.build(tab, h, M_[idx], C_[idx], K_[idx], F_[idx])
             P = (BandedFilter.build(FILTER_GAMMA * h, M_[i_e], C_[i_e], K_[i_e]) if estimate
                  else None)
         else:
-            G0 = np.linalg.solve(M_[i_left], np.concatenate([-K_[i_left], -C_[i_left],
-                                                              F_[i_left][:, None]], axis=1))
             X = _stage_accelerations(tab, h, M_[idx], C_[idx], K_[idx], F_[idx])
             Me, Ce, Ke = M_[i_e], C_[i_e], K_[i_e]
             G = _end_maps(tab, h, X, Me, Ce, Ke, F_[i_e])
             P = _filter_maps(h, Me, Ce, Ke) if estimate else None
-    if not (_finite(G) and _finite(G0) and (P is None or _finite(P))):
+    if not (_finite(G) and (a0 is None or _finite(a0)) and (P is None or _finite(P))):
         raise IntegrationError(
             f"the step maps are not finite on [{ts[0]:.6g}, {te[-1]:.6g}] s: a stage matrix "
             "is singular or `system` returned non-finite matrices"
         )
-    return G, G0, P
+    return G, a0, P
+
+
+def _start_acceleration(M_, C_, K_, F_, i: int, z0: np.ndarray) -> np.ndarray:
+    """``M⁻¹ (F − K q0 − C v0)`` at row ``i`` of the block's matrices (dense or banded)."""
+    n = F_.shape[-1]
+    q0, v0 = z0[:n], z0[n:2 * n]
+    if isinstance(M_, BandedStack):
+        one = slice(i, i + 1)
+        M, C, K = M_[one].todense()[0], C_[one].todense()[0], K_[one].todense()[0]
+    else:
+        M, C, K = M_[i], C_[i], K_[i]
+    return np.linalg.solve(M, F_[i] - K @ q0 - C @ v0)
 
 
 def _finite(x) -> bool:

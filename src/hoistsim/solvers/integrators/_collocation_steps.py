@@ -145,9 +145,8 @@ class Stepper:
         left = (float(tk[0]), self.shift(tk[0]))
         right = (float(tk[-1]), self.shift(tk[-1])) if at_bp else None
         ts, te = tk[:-1].copy(), tk[1:].copy()
-        G, G0, P = step_maps(self.sys_, self.tab, ts, te, left, right,
-                             estimate=not self.replay)
-        self.a0 = G0 @ self.z
+        G, self.a0, P = step_maps(self.sys_, self.tab, ts, te, left, right,
+                                  estimate=not self.replay, z0=self.z)
         for _ in range(40):
             B = ts.size
             out = self._run(G, te)
