@@ -248,3 +248,39 @@ def test_a_round_trip_runs_both_ways_and_says_what_the_conveyance_was_doing(tmp_
     run = r.results[0]
     k = np.searchsorted(run.time, r.worst.time)
     assert r.worst.direction == ("lowering" if run.kin.v[k] > 0 else "hoisting")
+
+
+def test_a_sweep_of_the_margin_alone_runs_no_stability_study(check, monkeypatch):
+    """``summaries = ("min_clearance_margin",)``: the clearance check and nothing else
+    (the stability study is not run; the margin is the full sweep's)."""
+    import hoistsim.analysis.stability as stab
+
+    def refused(*a, **k):
+        raise AssertionError("the stability study ran for a margin-only sweep")
+
+    monkeypatch.setattr(stab, "stability", refused)
+    data = _data(dict(clearance_x=0.05, clearance_y=0.04, safety_factor=1.25))
+    out = run_case(data, summaries=["min_clearance_margin"])
+    assert out == {"min_clearance_margin": pytest.approx(check.worst.margin, rel=1e-12),
+                   "error": ""}
+    peak = run_case(data, summaries=["max_mass_displacement", "time_of_max"])
+    assert set(peak) == {"max_mass_displacement", "time_of_max", "error"}
+    assert peak["error"] == "" and peak["max_mass_displacement"] > 0
+
+
+def test_sweep_summaries_are_checked_up_front(tmp_path):
+    case = tmp_path / "c.toml"
+    case.write_text("[system]\nrho1 = 1.8\nrho2 = 1.0\nm1 = 530.0\nL = 395.0\nT0 = 3.0e4\n"
+                    "[motion]\nprofile = \"trapezoidal\"\nl_start = 20.0\nl_end = 120.0\n"
+                    "v_max = 6.0\na_max = 0.75\n")
+    out = tmp_path / "w.nc"
+    r = CliRunner().invoke(main, ["sweep", str(case), "--vary", "system.T0=2e4,3e4", "--out",
+                                  str(out), "--summaries", "max_mass_displacement,max_sway"])
+    assert r.exit_code == 2
+    assert "`--summaries`" in r.stderr and "'max_sway' is not a summary variable" in r.stderr
+    r = CliRunner().invoke(main, ["sweep", str(case), "--vary", "system.T0=2e4,3e4", "--out",
+                                  str(out), "--summaries", "n_crossings", "--plot",
+                                  str(tmp_path / "p")])
+    assert r.exit_code == 2 and "`--plot`" in r.stderr and "--summaries" in r.stderr
+    assert not out.exists() and not (tmp_path / "p").exists()
+    assert not (tmp_path / "w.nc.parts").exists()

@@ -122,3 +122,20 @@ def test_cli_sweep_on_an_existing_scheduler(client, tmp_path):
     r = CliRunner().invoke(main, ["sweep", str(case), "--vary", "motion.v_max=2,7", "--out",
                                   str(tmp_path / "t.nc"), "--scheduler", "tcp://127.0.0.1:1"])
     assert r.exit_code == 2 and "`--scheduler` = 'tcp://127.0.0.1:1' cannot be reached" in r.stderr
+
+
+@pytest.mark.slow
+def test_a_sweep_of_some_summaries_holds_those_and_resumes_apart(client, tmp_path):
+    """``summaries``: the dataset holds those variables and ``error`` only, each equal to
+    the full sweep's; their parts are kept apart from a full sweep's (one of fewer
+    summaries is not reused for more)."""
+    grid = {"system.T0": [2e4, 3e4]}
+    some = ("max_mass_displacement", "n_crossings")
+    part = sweep(TINY, grid, client=client, store=tmp_path / "parts", progress=False,
+                 summaries=some)
+    assert set(part.data_vars) == {*some, "error"}
+    full = sweep(TINY, grid, client=client, store=tmp_path / "parts", progress=False)
+    assert set(full.data_vars) == {*SUMMARY_VARIABLES, "error"}
+    for k in some:
+        np.testing.assert_array_equal(part[k].values, full[k].values)
+    assert len(list((tmp_path / "parts").glob("*.json"))) == 4

@@ -117,11 +117,15 @@ def report(case, out, method, progress) -> None:
 @click.option("--plot", "plot_dir", type=str, default=None,
               help="Folder for max|Y| [m] against the varied keys (and, for a case with "
                    "[shaft], min_clearance_margin [m] with its zero line).")
+@click.option("--summaries", default=None, metavar="NAME[,NAME...]",
+              help="The summary variables to compute, comma-separated (default: all). A "
+                   "case makes only the runs they need: e.g. min_clearance_margin runs the "
+                   "clearance check alone, without the stability study.")
 @click.option("--progress/--no-progress", default=None,
               help="Progress bar on stderr (default: only on a terminal).")
 @output_options
 @_guarded
-def sweep_cmd(case, varies, out, workers, scheduler, plot_dir, progress) -> None:
+def sweep_cmd(case, varies, out, workers, scheduler, plot_dir, summaries, progress) -> None:
     """Every combination of the varied keys of CASE, run on dask.distributed.
 
     Exit status: 0 when every case ran; 3 when some cases failed (the summary is written,
@@ -134,7 +138,8 @@ def sweep_cmd(case, varies, out, workers, scheduler, plot_dir, progress) -> None
 
     lock = locked(Path(str(out) + ".parts"))
     try:
-        n, failed = _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock)
+        n, failed = _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock,
+                           summaries)
     finally:
         lock.release()
     click.echo(f"{n} case{'s' * (n != 1)}, {failed} failed; wrote {out}", err=True)
@@ -144,12 +149,12 @@ def sweep_cmd(case, varies, out, workers, scheduler, plot_dir, progress) -> None
         raise SystemExit(3)
 
 
-def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock):
+def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock, summaries=None):
     from pathlib import Path
 
     from .outputs import Outputs, write_netcdf, write_zarr
     from .prepare import check_sweep, limit, load
-    from .sweep import check_keys, parse_vary, sweep
+    from .sweep import check_keys, parse_vary, sweep, wanted_summaries
 
     with Outputs("sweep") as plan:
         suffix = Path(out).suffix
@@ -159,9 +164,16 @@ def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock):
             plan.file("--out", out, "nc")
         else:
             raise ParameterError(f"`--out` = {out!r} must end in .nc (NetCDF) or .zarr (Zarr)")
+        wanted = wanted_summaries(None if summaries is None else summaries.split(","),
+                                  "--summaries")
+        maps = [k for k in ("max_mass_displacement", "min_clearance_margin") if k in wanted]
         if plot_dir is not None:
-            plan.folder("--plot", plot_dir, ["sweep_max_mass_displacement.png",
-                                             "sweep_min_clearance_margin.png"])
+            if not maps:
+                raise ParameterError(
+                    f"`--plot` = {plot_dir!r} draws max_mass_displacement and "
+                    "min_clearance_margin, and `--summaries` asks for neither; add one of "
+                    "them or leave --plot out")
+            plan.folder("--plot", plot_dir, [f"sweep_{k}.png" for k in maps])
         c = load(case, plan)
         grid = dict(parse_vary(v) for v in varies)
         last = [k.split(".")[-1] for k in grid]
@@ -177,7 +189,8 @@ def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock):
             store = lock.acquire()
             with _client(scheduler) as client:
                 ds = sweep(c.source, grid, client=client, workers=workers, store=store,
-                           base=c.path.parent if c.path else None, progress=progress)
+                           base=c.path.parent if c.path else None, progress=progress,
+                           summaries=wanted)
             n, failed = ds.attrs["n_cases"], ds.attrs["n_failed"]
             if failed == n:
                 lock.discard()
@@ -189,8 +202,9 @@ def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock):
             if plot_dir:
                 from . import plots
 
-                plots.sweep_map(ds, plan["--plot"] / "sweep_max_mass_displacement.png")
-                if c.shaft is not None:  # the feasible region: margin >= 0
+                if "max_mass_displacement" in maps:
+                    plots.sweep_map(ds, plan["--plot"] / "sweep_max_mass_displacement.png")
+                if c.shaft is not None and "min_clearance_margin" in maps:  # margin >= 0
                     plots.sweep_map(ds, plan["--plot"] / "sweep_min_clearance_margin.png",
                                     "min_clearance_margin", contour=0.0)
         except BaseException:

@@ -36,7 +36,8 @@ from ._sweep_keys import (  # noqa: F401 - parse_vary, check_keys, _apply: the s
 )
 from .casefile import case_from_dict
 
-__all__ = ["parse_vary", "check_keys", "sweep", "run_case", "locked", "SUMMARY_VARIABLES"]
+__all__ = ["parse_vary", "check_keys", "sweep", "run_case", "wanted_summaries", "locked",
+           "SUMMARY_VARIABLES"]
 
 #: errors that say nothing about the case: never cached, retried by the next run
 TRANSIENT = ("KilledWorker", "CancelledError", "MemoryError", "OSError", "TimeoutError",
@@ -44,32 +45,60 @@ TRANSIENT = ("KilledWorker", "CancelledError", "MemoryError", "OSError", "Timeou
 
 
 # ----------------------------------------------------------------------------
-def run_case(data: dict, base: str | None = None, settings: dict | None = None) -> dict:
+def wanted_summaries(names: Sequence[str] | None, key: str = "summaries") -> tuple[str, ...]:
+    """The summary variables a sweep computes, in :data:`SUMMARY_VARIABLES` order (None:
+    all); an unknown name is refused, naming ``key``."""
+    if names is None:
+        return SUMMARY_VARIABLES
+    names = [str(n).strip() for n in names]
+    unknown = [n for n in names if n not in SUMMARY_VARIABLES]
+    if unknown or not names:
+        raise ParameterError(f"`{key}` = {','.join(names)!r}: "
+                             + (f"{unknown[0]!r} is not a summary variable; " if unknown
+                                else "no summary variable named; ")
+                             + f"use some of {', '.join(SUMMARY_VARIABLES)}")
+    return tuple(n for n in SUMMARY_VARIABLES if n in names)
+
+
+def run_case(data: dict, base: str | None = None, settings: dict | None = None,
+             summaries: Sequence[str] | None = None) -> dict:
     """Run one case (a case-file dictionary) and return its summary; never raises.
 
-    Returns a dict with the keys of :data:`SUMMARY_VARIABLES` (NaN where a case failed)
-    and ``error`` (empty when the case ran).
+    Only the runs that ``summaries`` (default: all of :data:`SUMMARY_VARIABLES`) need are
+    made: the stability study (lowering and hoisting) for ``stability_fraction_*``, the
+    clearance check (on the run of ``simulate``, and the reverse motion) for
+    ``min_clearance_margin``, ``simulate`` for the others.
+
+    Returns a dict with the keys of ``summaries`` (NaN where a case failed, or
+    ``min_clearance_margin`` of a case without ``[shaft]``) and ``error`` (empty when the
+    case ran).
     """
     from ..analysis.simulation import simulate
     from ..analysis.stability import stability
-    out = {k: math.nan for k in SUMMARY_VARIABLES}
+    names = wanted_summaries(summaries)
+    out = dict.fromkeys(names, math.nan)
+    stable = [k for k in names if k.startswith("stability_fraction_")]
     settings = settings or {}
     try:
         case = case_from_dict(data, base=Path(base) if base else None)
-        res = simulate(case, progress=False, **settings)
-        summary = res.summary()
-        out.update({k: float(getattr(summary, k)) for k in SUMMARY_VARIABLES
-                    if hasattr(summary, k)})
-        for d in stability(case, progress=False, **settings).directions:
-            out[f"stability_fraction_{d.direction}"] = d.fraction_energy_rate_negative
-        if case.shaft is not None:
+        clear = "min_clearance_margin" in names and case.shaft is not None
+        res = None
+        if clear or set(names) - set(stable) - {"min_clearance_margin"}:
+            res = simulate(case, progress=False, **settings)
+            summary = res.summary()
+            out.update({k: float(getattr(summary, k)) for k in names if hasattr(summary, k)})
+        if stable:
+            for d in stability(case, progress=False, **settings).directions:
+                out[f"stability_fraction_{d.direction}"] = d.fraction_energy_rate_negative
+        if clear:
             from ..analysis.clearance import clearance
 
             used = case.replace(solver=case.solver.replace(**settings))
             out["min_clearance_margin"] = clearance(used, progress=False, first=res).worst.margin
+        out = {k: out[k] for k in names}
         out["error"] = ""
     except Exception as err:  # the boundary of a sweep: every failure becomes a row
-        out = {k: math.nan for k in SUMMARY_VARIABLES}
+        out = dict.fromkeys(names, math.nan)
         out["error"] = f"{type(err).__name__}: {err}"
     return out
 
@@ -85,6 +114,7 @@ def sweep(
     base: str | Path | None = None,
     settings: dict | None = None,
     progress: bool | None = None,
+    summaries: Sequence[str] | None = None,
 ):
     """Run every combination of ``grid`` on dask.distributed and summarise it.
 
@@ -105,12 +135,15 @@ def sweep(
         Keyword arguments for :func:`hoistsim.simulate` (``modes``, ``dt``, ``method``…).
     progress : bool or None
         Progress bar on stderr (None: on a terminal).
+    summaries : sequence of str, optional
+        The summary variables to compute (default: all of :data:`SUMMARY_VARIABLES`); a
+        case makes only the runs they need (:func:`run_case`).
 
     Returns
     -------
     xarray.Dataset
-        Dimensions: the varied keys' last names; variables of :data:`SUMMARY_VARIABLES`
-        and ``error``.
+        Dimensions: the varied keys' last names; the variables of ``summaries`` and
+        ``error``.
     """
     import sys
 
@@ -119,8 +152,11 @@ def sweep(
         raise ParameterError(f"the varied keys {list(grid)} share a last name; vary each once")
     check_keys(case_data, grid)
     settings = dict(settings or {})
+    wanted = wanted_summaries(summaries)
     store = Path(store) if store else None  # created by the first part written
-    jobs, done = _plan(case_data, grid, settings, base, store)
+    # a part names what it holds: one of fewer summaries is not the answer of more
+    keyed = settings if wanted == SUMMARY_VARIABLES else settings | {"summaries": wanted}
+    jobs, done = _plan(case_data, grid, keyed, base, store)
     if jobs:
         from dask.distributed import as_completed
 
@@ -129,7 +165,7 @@ def sweep(
             client, cluster = _start_cluster(workers)
         try:
             base_s = str(base) if base else None
-            futures = {client.submit(run_case, data, base_s, settings, pure=False): idx
+            futures = {client.submit(run_case, data, base_s, settings, wanted, pure=False): idx
                        for idx, (data, _, _) in jobs.items()}
             bar = None
             if progress or (progress is None and sys.stderr.isatty()):
@@ -142,7 +178,7 @@ def sweep(
                 try:
                     summary = fut.result()
                 except Exception as err:  # a killed worker, a lost future: keep going
-                    summary = {k: math.nan for k in SUMMARY_VARIABLES}
+                    summary = dict.fromkeys(wanted, math.nan)
                     summary["error"] = f"{type(err).__name__}: {err}"
                 done[idx] = summary
                 part = jobs[idx][2]
@@ -165,7 +201,7 @@ def sweep(
                 import gc
 
                 gc.collect()
-    return _dataset(grid, names, done)
+    return _dataset(grid, names, done, wanted)
 
 
 def _plan(case_data, grid, settings, base, store):
@@ -280,14 +316,14 @@ def _write_part(path: Path, summary: dict) -> None:
         tmp.write_text(json.dumps(summary))
 
 
-def _dataset(grid, names, done):
+def _dataset(grid, names, done, wanted=SUMMARY_VARIABLES):
     import xarray as xr
 
     shape = tuple(len(v) for v in grid.values())
-    data = {k: np.full(shape, np.nan) for k in SUMMARY_VARIABLES}
+    data = {k: np.full(shape, np.nan) for k in wanted}
     errors = np.full(shape, "", dtype=object)
     for idx, summary in done.items():
-        for k in SUMMARY_VARIABLES:
+        for k in wanted:
             data[k][idx] = summary.get(k, math.nan)
         errors[idx] = summary.get("error", "")
     dims = tuple(names)
@@ -301,6 +337,19 @@ def _dataset(grid, names, done):
     ds.attrs["n_cases"] = int(np.prod(shape))
     ds.attrs["n_failed"] = int(sum(1 for e in errors.ravel() if e))
     return ds
+
+
+def _worker_environ() -> dict:
+    """The environment a local worker starts with: dask's, without its
+    ``MALLOC_TRIM_THRESHOLD_``.  Setting that variable at all turns off glibc's dynamic
+    mmap threshold, so that every large array of a run is mapped and unmapped afresh: a
+    sweep case then cost 2.4 times its CPU time in one process (system time 1.8 → 17 s,
+    docs/performance.md).  One BLAS thread per worker stays."""
+    import dask
+
+    env = dict(dask.config.get("distributed.nanny.pre-spawn-environ", {}) or {})
+    env.pop("MALLOC_TRIM_THRESHOLD_", None)
+    return env
 
 
 def _start_cluster(workers: int):
@@ -322,6 +371,7 @@ def _start_cluster(workers: int):
     # the workers inherit it: an interrupted sweep must not print their tracebacks of a
     # scheduler that went away (the sweep says what happened, once)
     os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "critical")
+    import dask
     from dask.distributed import Client, LocalCluster
 
     main = threading.current_thread() is threading.main_thread()
@@ -331,8 +381,10 @@ def _start_cluster(workers: int):
         resource_tracker.ensure_running()
         old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if main else None
         try:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=":0", preload=[__name__])
+            with dask.config.set({"distributed.nanny.pre-spawn-environ": _worker_environ()}):
+                cluster = LocalCluster(n_workers=workers, threads_per_worker=1,
+                                       processes=True, dashboard_address=":0",
+                                       preload=[__name__])
             client = Client(cluster)
         finally:
             if old is not None:  # a Ctrl-C held meanwhile is raised here
