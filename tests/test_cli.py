@@ -293,3 +293,21 @@ def test_paper_refuses_a_budget_below_its_needs(tmp_path):
     r = CliRunner().invoke(main, ["paper", "--out", str(tmp_path / "p"), "--max-memory", "1M"])
     assert r.exit_code == 2 and "`--max-memory` = 1 MB: `hoistsim paper` needs" in r.output
     assert not (tmp_path / "p").exists()
+
+
+@pytest.mark.parametrize("given, expected", [(None, "1"), ("3", "3")])
+def test_the_hoistsim_process_runs_one_blas_thread_unless_told(given, expected):
+    """hoistsim's matrices are too small for BLAS threads to pay (docs/performance.md): a
+    ``hoistsim`` process sets one thread before numpy loads, and keeps the user's own
+    setting."""
+    import os
+
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "OMP_NUM_THREADS")}
+    if given is not None:
+        env["OPENBLAS_NUM_THREADS"] = given
+    code = ("from hoistsim.app.cli import one_blas_thread; one_blas_thread(); "
+            "import numpy, os; print(os.environ['OPENBLAS_NUM_THREADS'])")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                         text=True, check=True)
+    assert out.stdout.strip() == expected

@@ -15,6 +15,19 @@ from .shell import main
 
 #: the statuses of an interrupted run (SIGINT, SIGTERM/SIGHUP)
 _INTERRUPTED = (130, 143)
+#: the BLAS/LAPACK thread pools a ``hoistsim`` process runs with unless the environment
+#: sets them: hoistsim's matrices are of order 10 to 300, too small for threads to pay,
+#: and on shared cores a second BLAS thread made the paper's case 2.5 to 3.4 times slower
+#: (docs/performance.md)
+BLAS_THREADS = {"OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+
+
+def one_blas_thread() -> None:
+    """Set :data:`BLAS_THREADS` where the environment does not, before numpy is loaded
+    (too late once it is: then nothing changes)."""
+    if "numpy" not in sys.modules:
+        for name, value in BLAS_THREADS.items():
+            os.environ.setdefault(name, value)
 
 
 def run(argv=None) -> None:
@@ -27,6 +40,7 @@ def run(argv=None) -> None:
     :class:`.context.CommandContext`). A KeyboardInterrupt that reaches this far (e.g.
     during start-up) is 130 as well.
     """
+    one_blas_thread()
     try:
         main(args=argv, prog_name="hoistsim", obj={"owns_process": True})
         status = 0
@@ -48,4 +62,4 @@ if __name__ == "__main__":  # pragma: no cover
     run()
 
 
-__all__ = ["main", "run"]
+__all__ = ["main", "run", "one_blas_thread", "BLAS_THREADS"]
