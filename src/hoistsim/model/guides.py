@@ -120,11 +120,20 @@ def exact_compliance(l, L: float, T0: np.ndarray, rho2: np.ndarray, g: float):
     s = L - l
     upper = 0.0
     lower = 0.0
-    for t0, q in zip(T0 * 1.0, rho2 * g, strict=True):
+    for (t0, q), k in _alike(T0 * 1.0, rho2 * g):  # equal ropes once, times their count
         top = q * l / (t0 + q * s)
-        upper = upper + q / (top.log1p() if isinstance(top, Jet) else np.log1p(top))
-        lower = lower + t0 * _phi(q * s / t0)
+        upper = upper + (k * q) / (top.log1p() if isinstance(top, Jet) else np.log1p(top))
+        lower = lower + (k * t0) * _phi(q * s / t0)
     return s / (s * upper + lower)
+
+
+def _alike(T0: np.ndarray, q: np.ndarray) -> list[tuple[tuple[float, float], int]]:
+    """The distinct ropes ``(T0_r, q_r)`` and how many of each, in their order (a layout of
+    equal ropes is one term: its compliance costs one rope's)."""
+    seen: dict[tuple[float, float], int] = {}
+    for pair in zip(T0.tolist(), q.tolist(), strict=True):
+        seen[pair] = seen.get(pair, 0) + 1
+    return list(seen.items())
 
 
 def _phi(u):
