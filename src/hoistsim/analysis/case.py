@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -21,7 +22,7 @@ from ..model.motion import time_grid
 from ..model.shaft import Shaft
 from ..solvers.settings import SolverSettings
 
-__all__ = ["Case", "OutputSettings"]
+__all__ = ["Case", "CaseKey", "OutputSettings"]
 
 
 #: significant digits of a rope point's distance in its CSV column's name
@@ -97,6 +98,32 @@ class OutputSettings:
 
 
 @dataclass(frozen=True, kw_only=True)
+class CaseKey:
+    """One numeric case-file key of a case, and the case at other values of it.
+
+    Attributes
+    ----------
+    key : str
+        ``table.name`` or ``table[index].name``, e.g. ``guides.T0``, ``loads[0].peak``.
+    unit : str
+        Its SI unit ("1" when dimensionless).
+    integer : bool
+        Whether it takes whole numbers only (``guides.count``).
+    value : float
+        The case's own value [unit].
+    make : callable ``value -> Case``
+        The case with the key at ``value``, validated as the case file would be (a refused
+        value raises the case file's :class:`~hoistsim.errors.ParameterError`).
+    """
+
+    key: str
+    unit: str
+    integer: bool
+    value: float
+    make: Callable[[float], Case]
+
+
+@dataclass(frozen=True, kw_only=True)
 class Case:
     """Everything one hoist case file describes.
 
@@ -115,6 +142,10 @@ class Case:
     source : dict
         The parsed case file, as read (for provenance in output files).
     path : Path or None
+    keys : callable ``(key, who) -> CaseKey`` or None
+        How the case's reader rebuilds it with one of its keys changed (given by
+        :func:`hoistsim.case_from_dict`; None for a case built in Python): see
+        :meth:`case_key`.
     """
 
     hoist: Hoist
@@ -127,6 +158,8 @@ class Case:
     shaft: Shaft | None = None
     source: dict = dataclasses.field(default_factory=dict, compare=False)
     path: Path | None = None
+    keys: Callable[..., CaseKey] | None = dataclasses.field(default=None, compare=False,
+                                                            repr=False)
 
     def __post_init__(self) -> None:
         from .sanity import check_case
@@ -164,6 +197,22 @@ class Case:
         for name, value in changes.items():
             object.__setattr__(new, name, value)
         return new
+
+    def case_key(self, key: str, who: str = "`key`") -> CaseKey:
+        """The numeric case-file ``key`` of this case (``guides.T0``, ``loads[0].peak``), to
+        build the case at other values of it; ``who`` names the key in a refusal.
+
+        Raises
+        ------
+        ParameterError
+            For a key that is not a case-file key, that the case does not set, that is not
+            one number, or a case not read from a case file.
+        """
+        if self.keys is None:
+            raise ParameterError(f"{who} {key!r}: the case was built in Python, not read from "
+                                 "a case file; read it with hoistsim.load_case or "
+                                 "hoistsim.case_from_dict to vary its keys")
+        return self.keys(key, who)
 
     def source_text(self) -> str:
         """The case file as TOML-like text (for NetCDF attributes)."""

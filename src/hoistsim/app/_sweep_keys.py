@@ -8,12 +8,10 @@ the case references, so that a changed table is a new case.
 
 from __future__ import annotations
 
-import copy
 import hashlib
 import itertools
 import json
 import math
-import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -21,12 +19,18 @@ import numpy as np
 
 from .._schema import BOOLEAN, INTEGER_OR_AUTO, NUMBERS
 from ..errors import ParameterError
-from .casefile import _ARRAYS, SCHEMA, file_keys
+from .casefile import (  # noqa: F401 - _address, check_keys, _apply: the sweep's API
+    _ARRAYS,
+    _KEY,
+    SCHEMA,
+    _address,
+    _apply,
+    check_keys,
+    file_keys,
+)
 
 #: values one ``--vary`` may list (the product is checked by app.prepare.check_sweep)
 MAX_VALUES = 1_000_000
-#: ``table.name`` or, in an array of tables, ``table[index].name``
-_KEY = re.compile(r"(?P<table>[A-Za-z_]\w*)(?:\[(?P<index>\d{1,6})\])?\.(?P<name>\w+)")
 
 
 
@@ -109,35 +113,6 @@ def _typed(key: str, kind: str, values: list) -> list:
     return values
 
 
-def _address(key: str) -> tuple[str, int | None, str]:
-    """``(table, index, name)`` of a ``--vary`` key (index None: not in an array)."""
-    m = _KEY.fullmatch(key)
-    if m is None or m["table"] not in SCHEMA or m["name"] not in SCHEMA[m["table"]]:
-        known = ", ".join(f"{t}[0].{k}" if t in _ARRAYS else f"{t}.{k}"
-                          for t, keys in SCHEMA.items() for k in keys)
-        raise ParameterError(f"`--vary` key {key!r} is not a case-file key; known keys: {known}")
-    return m["table"], None if m["index"] is None else int(m["index"]), m["name"]
-
-
-def check_keys(case_data: Mapping, keys) -> None:
-    """Raise a ParameterError for a varied key that does not address one value of the case
-    (an index past its array of tables)."""
-    for key in keys:
-        table, index, _ = _address(key)
-        if index is None:
-            continue
-        items = case_data.get(table)
-        n = len(items) if isinstance(items, list) else 0
-        if n == 0:
-            raise ParameterError(f"`--vary` key {key!r}: the case has no [[{table}]]; add one "
-                                 "to the case file, or vary another key")
-        if index >= n:
-            have = f"{table}[0]" if n == 1 else f"{table}[0] to {table}[{n - 1}]"
-            raise ParameterError(
-                f"`--vary` key {key!r}: the case has {n} [[{table}]] table{'s' * (n > 1)} "
-                f"({have}); use an index from 0 to {n - 1}")
-
-
 def _unit(key: str) -> str:
     """The SI unit of a case-file key ``table.name`` ("1" when dimensionless or text)."""
     m = _KEY.fullmatch(key)
@@ -156,18 +131,6 @@ def _combinations(grid: Mapping[str, Sequence]):
     keys = list(grid)
     for idx in itertools.product(*(range(len(grid[k])) for k in keys)):
         yield idx, {k: grid[k][i] for k, i in zip(keys, idx, strict=True)}
-
-
-def _apply(source: dict, overrides: Mapping[str, object]) -> dict:
-    data = copy.deepcopy(source)
-    check_keys(data, overrides)
-    for key, value in overrides.items():
-        table, index, name = _address(key)
-        body = data.setdefault(table, {}) if index is None else data[table][index]
-        if not isinstance(body, dict):
-            raise ParameterError(f"`--vary` key {key!r}: `{table}` of the case is not a table")
-        body[name] = value
-    return data
 
 
 def _key(data: dict, settings: dict, base: str | Path | None = None,

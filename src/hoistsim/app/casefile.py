@@ -17,8 +17,10 @@ given from Python.
 
 from __future__ import annotations
 
+import copy
 import functools
 import math
+import re
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
@@ -35,7 +37,7 @@ from .._schema import (
     KeySpec,
     keys_of,
 )
-from ..analysis.case import Case, OutputSettings
+from ..analysis.case import Case, CaseKey, OutputSettings
 from ..errors import CaseFileError, ParameterError
 from ..model.excitation import EXCITATIONS
 from ..model.guides import GuideLayout
@@ -161,11 +163,93 @@ def case_from_dict(data: dict, *, base: Path | None = None, path: Path | None = 
         shaft = build_shaft(data.get("shaft"), base)
         return Case(hoist=hoist, motion=motion, excitation=excitation, solver=settings,
                     output=output, initial=initial, loads=loads, shaft=shaft, source=data,
-                    path=path)
+                    path=path, keys=functools.partial(_case_key, data, base, path, solver))
     except CaseFileError:
         raise
     except ParameterError as err:
         raise CaseFileError(str(err)) from None
+
+
+# ----------------------------------------------------------------------------
+# addressing one value of a case file: ``table.name`` or ``table[index].name``
+#: ``table.name`` or, in an array of tables, ``table[index].name``
+_KEY = re.compile(r"(?P<table>[A-Za-z_]\w*)(?:\[(?P<index>\d{1,6})\])?\.(?P<name>\w+)")
+_VARY = "`--vary` key"
+
+
+def _address(key: str, who: str = _VARY) -> tuple[str, int | None, str]:
+    """``(table, index, name)`` of a key (index None: not in an array); ``who`` names where
+    the key was given in a refusal (the sweep's ``--vary``, design's ``key``)."""
+    m = _KEY.fullmatch(key)
+    if m is None or m["table"] not in SCHEMA or m["name"] not in SCHEMA[m["table"]]:
+        known = ", ".join(f"{t}[0].{k}" if t in _ARRAYS else f"{t}.{k}"
+                          for t, keys in SCHEMA.items() for k in keys)
+        raise ParameterError(f"{who} {key!r} is not a case-file key; known keys: {known}")
+    return m["table"], None if m["index"] is None else int(m["index"]), m["name"]
+
+
+def check_keys(case_data: Mapping, keys, who: str = _VARY) -> None:
+    """Raise a ParameterError for a key that does not address one value of the case (an
+    index past its array of tables)."""
+    for key in keys:
+        table, index, _ = _address(key, who)
+        if index is None:
+            continue
+        items = case_data.get(table)
+        n = len(items) if isinstance(items, list) else 0
+        if n == 0:
+            raise ParameterError(f"{who} {key!r}: the case has no [[{table}]]; add one "
+                                 "to the case file, or vary another key")
+        if index >= n:
+            have = f"{table}[0]" if n == 1 else f"{table}[0] to {table}[{n - 1}]"
+            raise ParameterError(
+                f"{who} {key!r}: the case has {n} [[{table}]] table{'s' * (n > 1)} "
+                f"({have}); use an index from 0 to {n - 1}")
+
+
+def _apply(source: dict, overrides: Mapping[str, object], who: str = _VARY) -> dict:
+    """A deep copy of the case-file dictionary ``source`` with ``overrides`` (key -> value)
+    in place."""
+    data = copy.deepcopy(source)
+    check_keys(data, overrides, who)
+    for key, value in overrides.items():
+        table, index, name = _address(key, who)
+        body = data.setdefault(table, {}) if index is None else data[table][index]
+        if not isinstance(body, dict):
+            raise ParameterError(f"{who} {key!r}: `{table}` of the case is not a table")
+        body[name] = value
+    return data
+
+
+#: the kinds of key whose value may be one number (a list or a file name is not varied)
+_NUMERIC = (NUMBER, INTEGER, INTEGER_OR_AUTO, NUMBER_OR_LIST, TABLE)
+
+
+def _case_key(data: dict, base: Path | None, path: Path | None, solver: dict | None,
+              key: str, who: str = "`key`") -> CaseKey:
+    """The numeric case-file ``key`` of the case read from ``data`` (:meth:`Case.case_key`):
+    its unit, whether whole, its value, and the case at another value (built as this one
+    was, with the same ``[solver]`` overrides)."""
+    table, index, name = _address(key, who)
+    check_keys(data, [key], who)
+    body = data.get(table) if index is None else data[table][index]
+    value = body.get(name) if isinstance(body, dict) else None
+    spec = SCHEMA[table][name]
+    where = f"`{table}[{index}]`" if index is not None else f"[{table}]"
+    if value is None:
+        raise ParameterError(f"{who} {key!r}: the case's {where} does not set `{name}`; set it "
+                             "in the case file to vary it, or choose a key the case sets")
+    if spec.kind not in _NUMERIC or isinstance(value, bool) or not isinstance(value, int | float):
+        raise ParameterError(f"{who} {key!r} = {_toml(value)} is not one number; choose a "
+                             "numeric key (e.g. guides.T0, motion.v_max, loads[0].peak)")
+    whole = spec.kind in (INTEGER, INTEGER_OR_AUTO)
+
+    def make(v: float) -> Case:
+        over = {key: int(v) if whole else float(v)}
+        return case_from_dict(_apply(data, over, who), base=base, path=path, solver=solver)
+
+    return CaseKey(key=key, unit=spec.unit or "1", integer=whole, value=float(value),
+                   make=make)
 
 
 def _check_sines(body) -> None:
