@@ -46,6 +46,7 @@ _PUBLIC = {
     "Load": "model.loads", "Coriolis": "model.loads", "AirLoad": "model.loads",
     "Pulse": "model.loads", "TableLoad": "model.loads", "Ramp": "model.loads",
     "StabilityResult": "analysis.stability", "VARIABLES": "analysis.variables",
+    "design": "analysis.design", "DesignResult": "analysis.design", "CaseKey": "analysis.case",
 }
 
 __all__ = ["__version__", "CaseFileError", "HoistsimError", "ParameterError", "SolverError",

@@ -10,7 +10,13 @@ from __future__ import annotations
 import os
 import sys
 
-from . import cli_clearance, cli_frequencies, cli_response, cli_studies  # noqa: F401  (register)
+from . import (  # noqa: F401  (register)
+    cli_clearance,
+    cli_design,
+    cli_frequencies,
+    cli_response,
+    cli_studies,
+)
 from .shell import main
 
 #: the statuses of an interrupted run (SIGINT, SIGTERM/SIGHUP)

@@ -27,7 +27,7 @@ _OURS = "_hoistsim_owned"
 __all__ = [
     "fig2_profile", "fig3_frequencies", "fig4_rail", "fig5_response", "fig6_coordinates",
     "fig7_energy", "fig8_stability", "compare_response", "envelope", "frequency_diagram",
-    "sweep_map", "clearance_drawing",
+    "sweep_map", "clearance_drawing", "design_drawing",
 ]
 
 _METHOD_STYLE = {
@@ -347,4 +347,40 @@ def clearance_drawing(check, path=None, *, ax=None):
     first.set_ylabel("depth of the conveyance l [m]")
     first.set_ylim(d.max(), d.min())
     fig.suptitle(check.verdict, fontsize=8)
+    return _save(fig, path)
+
+
+def design_drawing(result, path=None, *, ax=None):
+    """A design query (:class:`~hoistsim.analysis.design.DesignResult`): the condition's
+    quantity [m] (``min_clearance_margin`` or ``max_sway``) against the key for every trial
+    (holding ones filled, failed runs as crosses on the threshold), the threshold line, the
+    final bracket shaded and the answer marked."""
+    fig, ax = _axes(ax, figsize=(7, 4.5))
+    cond = result.condition
+    trials = sorted(result.trials, key=lambda t: t.value)
+    x = np.array([t.value for t in trials])
+    y = np.array([cond.value(t) for t in trials])
+    ok = np.array([t.holds for t in trials], dtype=bool)
+    failed = np.array([bool(t.error) for t in trials], dtype=bool)
+    ax.plot(x[~failed], y[~failed], color="0.6", lw=0.8, zorder=1)
+    ax.plot(x[ok], y[ok], "o", color="C2", label="holds")
+    ax.plot(x[~ok & ~failed], y[~ok & ~failed], "o", mfc="none", color="C3", label="fails")
+    if failed.any():
+        ax.plot(x[failed], np.full(failed.sum(), cond.threshold), "x", color="k",
+                label="run failed")
+    ax.axhline(cond.threshold, color="k", lw=1.0, ls="--", label=str(cond))
+    lo, hi = result.bracket
+    if hi > lo:
+        ax.axvspan(lo, hi, color="C0", alpha=0.2, lw=0, label="final bracket")
+    if result.value is not None:
+        from ..analysis.design import shown
+
+        ax.axvline(result.value, color="C0", lw=1.2,
+                   label=f"answer {result.key} = {shown(result, result.value)}")
+    unit = "" if result.unit == "1" else f" [{result.unit}]"
+    ax.set_xlabel(f"{result.key}{unit}")
+    ax.set_ylabel(f"{cond.quantity} [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title(result.message, fontsize=8)
     return _save(fig, path)
