@@ -153,6 +153,11 @@ class DesignResult:
         """Whether the condition changes at most once over the trials."""
         return len(self.sign_changes) <= 1
 
+    def shown(self, v: float) -> str:
+        """A value of the key as the messages write it (to the digits the tolerance
+        resolves)."""
+        return shown(self, v)
+
     def closest(self) -> Trial | None:
         """The trial that comes closest to holding (largest ``margin``), None if all
         failed with an error."""
