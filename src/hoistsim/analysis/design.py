@@ -153,10 +153,10 @@ class DesignResult:
         """Whether the condition changes at most once over the trials."""
         return len(self.sign_changes) <= 1
 
-    def shown(self, v: float) -> str:
-        """A value of the key as the messages write it (to the digits the tolerance
-        resolves)."""
-        return shown(self, v)
+    def shown(self, v: float, toward: int = 0) -> str:
+        """A value of the key as the messages write it (to a tenth of the tolerance;
+        ``toward`` +1/-1: rounded up/down)."""
+        return shown(self, v, toward)
 
     def closest(self) -> Trial | None:
         """The trial that comes closest to holding (largest ``margin``), None if all
@@ -467,13 +467,18 @@ def _replace(result: DesignResult, **changes) -> DesignResult:
     return dataclasses.replace(result, **changes)
 
 
-def shown(result: DesignResult, v: float) -> str:
-    """A value of the key, to as many digits as the tolerance resolves."""
+def shown(result: DesignResult, v: float, toward: int = 0) -> str:
+    """A value of the key, to the digits that resolve a tenth of the tolerance; ``toward``
+    +1 (-1) rounds up (down) to them, into the holding side of an answer."""
     if result.integer:
         return str(int(v))
     scale = max(abs(v), abs(result.bounds[0]), abs(result.bounds[1]), result.tol)
-    digits = int(math.floor(math.log10(scale)) - math.floor(math.log10(result.tol))) + 2
-    return f"{v:.{min(max(digits, 3), 15)}g}"
+    place = math.floor(math.log10(result.tol)) - 1
+    digits = min(max(int(math.floor(math.log10(scale))) - place + 1, 3), 15)
+    if toward:
+        q = round(v * 10.0 ** -place, 6)
+        v = (math.ceil(q) if toward > 0 else math.floor(q)) * 10.0 ** place
+    return f"{v:.{digits}g}"
 
 
 def _message(r: DesignResult) -> str:
@@ -490,14 +495,14 @@ def _message(r: DesignResult) -> str:
                  "the upper end" if c.value == r.bounds[1] else "an interior trial")
         return (f"no {k} in {span} keeps {r.condition}: closest at {where}, {k} = "
                 f"{shown(r, c.value)}{unit}, short by {-1e3 * c.margin:.4g} mm ({runs})")
-    head = f"{'greatest' if r.largest else 'least'} {k} = {shown(r, r.value)}{unit} keeping " \
-           f"{r.condition}"
+    answer = shown(r, r.value, -1 if r.largest else 1)  # printed on the holding side
+    head = f"{'greatest' if r.largest else 'least'} {k} = {answer}{unit} keeping {r.condition}"
     if r.holds_everywhere:
         return f"{head} (the whole range {span} holds, {runs})"
     if r.bracket[0] == r.bracket[1]:
         return f"{head} (the end of the range {span} holds, {runs})"
-    return (f"{head} (bracket {shown(r, r.bracket[0])}\u2026{shown(r, r.bracket[1])}, "
-            f"{runs})")
+    outward = f"{shown(r, r.bracket[0], -1)}\u2026{shown(r, r.bracket[1], 1)}"
+    return f"{head} (bracket {outward}, {runs})"
 
 
 def _monotone_note(r: DesignResult) -> tuple[str, ...]:

@@ -374,7 +374,8 @@ def design_drawing(result, path=None, *, ax=None):
         ax.axvspan(lo, hi, color="C0", alpha=0.2, lw=0, label="final bracket")
     if result.value is not None:
         ax.axvline(result.value, color="C0", lw=1.2,
-                   label=f"answer {result.key} = {result.shown(result.value)}")
+                   label=f"answer {result.key} = "
+                   f"{result.shown(result.value, -1 if result.largest else 1)}")
     unit = "" if result.unit == "1" else f" [{result.unit}]"
     ax.set_xlabel(f"{result.key}{unit}")
     ax.set_ylabel(f"{cond.quantity} [m]")
