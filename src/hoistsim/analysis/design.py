@@ -478,7 +478,10 @@ def shown(result: DesignResult, v: float, toward: int = 0) -> str:
     if toward:
         q = round(v * 10.0 ** -place, 6)
         v = (math.ceil(q) if toward > 0 else math.floor(q)) * 10.0 ** place
-    return f"{v:.{digits}g}"
+    if not 1e-4 <= scale < 1e15:
+        return f"{v:.{digits}g}"
+    text = f"{v:.{max(-place, 0)}f}"  # fixed point: 50000, not 5e+04
+    return text.rstrip("0").rstrip(".") if "." in text else text
 
 
 def _message(r: DesignResult) -> str:
