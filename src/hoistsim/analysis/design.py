@@ -501,7 +501,9 @@ def _message(r: DesignResult) -> str:
     answer = shown(r, r.value, -1 if r.largest else 1)  # printed on the holding side
     head = f"{'greatest' if r.largest else 'least'} {k} = {answer}{unit} keeping {r.condition}"
     if r.holds_everywhere:
-        return f"{head} (the whole range {span} holds, {runs})"
+        side, which = ("above", "greatest") if r.largest else ("below", "least")
+        return (f"{head} (the whole range {span} holds, {runs}): the {which} value may lie "
+                f"{side} it; search `bounds` that reach further {side}")
     if r.bracket[0] == r.bracket[1]:
         return f"{head} (the end of the range {span} holds, {runs})"
     outward = f"{shown(r, r.bracket[0], -1)}\u2026{shown(r, r.bracket[1], 1)}"

@@ -94,7 +94,7 @@ def design_cmd(case, key, condition, span, tol, largest, out, plot, method, mode
     warn(result.warnings)
     if out is not None:
         click.echo(f"wrote {out}: {len(result.trials)} trials", err=True)
-    click.echo(result.message)
+    click.echo(_as_options(result.message))
     if result.value is None:
         sys.exit(1)
 
@@ -120,10 +120,14 @@ def _search(case, key, condition, bounds, tol, largest, progress):
         return design(case, key, condition, bounds, tol=tol, largest=largest,
                       progress=progress)
     except ParameterError as err:
-        msg = str(err)
-        for arg, option in _OPTIONS.items():
-            msg = msg.replace(arg, option)
-        raise ParameterError(msg) from None
+        raise ParameterError(_as_options(str(err))) from None
+
+
+def _as_options(text: str) -> str:
+    """A message of :func:`hoistsim.design` with its arguments named as the options."""
+    for arg, option in _OPTIONS.items():
+        text = text.replace(arg, option)
+    return text
 
 
 def _write(result, plan, kind, plot) -> None:
