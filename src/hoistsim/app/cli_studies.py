@@ -149,31 +149,42 @@ def sweep_cmd(case, varies, out, workers, scheduler, plot_dir, summaries, progre
         raise SystemExit(3)
 
 
+def _plan_sweep(plan, out, plot_dir, summaries):
+    """Declare the sweep's outputs: ``--out`` by its suffix, and the maps of ``--plot`` that
+    ``--summaries`` computes.  Returns the summaries and the maps."""
+    from pathlib import Path
+
+    from .sweep import wanted_summaries
+
+    suffix = Path(out).suffix
+    if suffix == ".zarr":
+        plan.folder("--out", out, kind="zarr")
+    elif suffix == ".nc" or not out:
+        plan.file("--out", out, "nc")
+    else:
+        raise ParameterError(f"`--out` = {out!r} must end in .nc (NetCDF) or .zarr (Zarr)")
+    wanted = wanted_summaries(None if summaries is None else summaries.split(","),
+                              "--summaries")
+    maps = [k for k in ("max_mass_displacement", "min_clearance_margin") if k in wanted]
+    if plot_dir is not None:
+        if not maps:
+            raise ParameterError(
+                f"`--plot` = {plot_dir!r} draws max_mass_displacement and "
+                "min_clearance_margin, and `--summaries` asks for neither; add one of "
+                "them or leave --plot out")
+        plan.folder("--plot", plot_dir, [f"sweep_{k}.png" for k in maps])
+    return wanted, maps
+
+
 def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock, summaries=None):
     from pathlib import Path
 
     from .outputs import Outputs, write_netcdf, write_zarr
     from .prepare import check_sweep, limit, load
-    from .sweep import check_keys, parse_vary, sweep, wanted_summaries
+    from .sweep import check_keys, parse_vary, sweep
 
     with Outputs("sweep") as plan:
-        suffix = Path(out).suffix
-        if suffix == ".zarr":
-            plan.folder("--out", out, kind="zarr")
-        elif suffix == ".nc" or not out:
-            plan.file("--out", out, "nc")
-        else:
-            raise ParameterError(f"`--out` = {out!r} must end in .nc (NetCDF) or .zarr (Zarr)")
-        wanted = wanted_summaries(None if summaries is None else summaries.split(","),
-                                  "--summaries")
-        maps = [k for k in ("max_mass_displacement", "min_clearance_margin") if k in wanted]
-        if plot_dir is not None:
-            if not maps:
-                raise ParameterError(
-                    f"`--plot` = {plot_dir!r} draws max_mass_displacement and "
-                    "min_clearance_margin, and `--summaries` asks for neither; add one of "
-                    "them or leave --plot out")
-            plan.folder("--plot", plot_dir, [f"sweep_{k}.png" for k in maps])
+        wanted, maps = _plan_sweep(plan, out, plot_dir, summaries)
         c = load(case, plan)
         grid = dict(parse_vary(v) for v in varies)
         last = [k.split(".")[-1] for k in grid]
