@@ -13,7 +13,7 @@ from .._schema import INTEGER_OR_AUTO, NUMBER, STRING, key, keys_of
 from ..errors import ParameterError
 from . import AUTO_METHOD, AUTO_SOLVERS, SOLVER_METHODS, SOLVERS, option_keys, options_of, readers
 from .integrators import INTEGRATORS
-from .options import whole as _whole_option
+from .options import whole
 
 __all__ = ["SolverSettings", "AUTO_MODES", "MAX_AUTO_MODES", "MIN_RTOL"]
 
@@ -118,17 +118,13 @@ class SolverSettings:
     def __post_init__(self) -> None:
         """Validate the settings (once, where they are made: :meth:`derive` trusts them)."""
         for f in dataclasses.fields(self):  # numpy numbers from Python are numbers
-            v = getattr(self, f.name)
-            if type(v).__module__ == "numpy" and getattr(v, "shape", None) == ():
-                object.__setattr__(self, f.name, v.item())
-        object.__setattr__(self, "options", tuple(
-            (k, v.item() if type(v).__module__ == "numpy" and getattr(v, "shape", None) == ()
-             else v) for k, v in self.options))
+            object.__setattr__(self, f.name, _number(getattr(self, f.name)))
+        object.__setattr__(self, "options", tuple((k, _number(v)) for k, v in self.options))
         if self.modes != "auto":
             if isinstance(self.modes, str):
                 raise ParameterError(f"`solver.modes` = {self.modes!r} must be a whole number "
                                      ">= 1 or \"auto\"")
-            _whole("modes", self.modes, 1)
+            whole("modes", self.modes, 1)
             object.__setattr__(self, "modes", int(self.modes))
         object.__setattr__(self, "dt", val.positive("solver.dt", self.dt, "s"))
         if self.t_end is not None:
@@ -280,5 +276,7 @@ def get_solver_name(name) -> str:
     return name
 
 
-def _whole(name: str, value, lowest: int, why: str = "") -> None:
-    _whole_option(name, value, lowest, why)
+def _number(v):
+    """A numpy scalar as the Python number it holds; anything else as it is."""
+    is_scalar = type(v).__module__ == "numpy" and getattr(v, "shape", None) == ()
+    return v.item() if is_scalar else v
