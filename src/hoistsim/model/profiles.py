@@ -47,9 +47,12 @@ def _not_slack(hoist, a_max: float) -> None:
         )
 
 
+def _length(name: str, value: float) -> float:
+    return val.positive(f"motion.{name}", value, "m", why="the rope needs a length")
+
+
 def _ends(l_start: float, l_end: float) -> tuple[float, float]:
-    l_start = val.positive("motion.l_start", l_start, "m", why="the rope needs a length")
-    l_end = val.positive("motion.l_end", l_end, "m", why="the rope needs a length")
+    l_start, l_end = _length("l_start", l_start), _length("l_end", l_end)
     if l_start == l_end:
         raise ParameterError(
             f"`motion.l_end` = {l_end:g} m equals `motion.l_start`: there is no motion; "
@@ -97,12 +100,15 @@ class Trapezoidal(Profile):
         _within_guides(hoist, l_start=self.l_start, l_end=self.l_end)
         _not_slack(hoist, self.a_max)
 
-    def motion(self) -> PiecewiseJerkProfile:
+    def _stroke(self) -> tuple[float, float, float, float, float]:
+        """``(l_start, direction, distance, v_max, a_max)``, checked."""
         l_start, l_end = _ends(self.l_start, self.l_end)
         v_max = val.positive("motion.v_max", self.v_max, "m/s")
         a_max = val.positive("motion.a_max", self.a_max, "m/s^2")
-        s = np.sign(l_end - l_start)
-        D = abs(l_end - l_start)
+        return l_start, np.sign(l_end - l_start), abs(l_end - l_start), v_max, a_max
+
+    def motion(self) -> PiecewiseJerkProfile:
+        l_start, s, D, v_max, a_max = self._stroke()
         if D >= v_max**2 / a_max:
             ta, tv = v_max / a_max, (D - v_max**2 / a_max) / v_max
         else:  # triangular
@@ -125,12 +131,8 @@ class SCurve(Trapezoidal):
     j_max: float = key(kind=NUMBER, unit="m/s^3", help="largest jerk (s-curve)")
 
     def motion(self) -> PiecewiseJerkProfile:
-        l_start, l_end = _ends(self.l_start, self.l_end)
-        V = val.positive("motion.v_max", self.v_max, "m/s")
-        A = val.positive("motion.a_max", self.a_max, "m/s^2")
+        l_start, s, D, V, A = self._stroke()
         J = val.positive("motion.j_max", self.j_max, "m/s^3")
-        s = np.sign(l_end - l_start)
-        D = abs(l_end - l_start)
 
         def phases(vp: float) -> tuple[float, float]:
             """(jerk time, constant-acceleration time) to reach speed vp from rest."""
@@ -173,7 +175,7 @@ class Stationary(Profile):
         _within_guides(hoist, l_start=self.l_start)
 
     def motion(self) -> PiecewiseJerkProfile:
-        l_start = val.positive("motion.l_start", self.l_start, "m", why="the rope needs a length")
+        l_start = _length("l_start", self.l_start)
         duration = val.positive("motion.duration", self.duration, "s")
         return _assemble(l_start, np.array([duration]), np.zeros(1), np.zeros(1), self.kind,
                          self.duration_keys)
