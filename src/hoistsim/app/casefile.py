@@ -37,7 +37,7 @@ from .._schema import (
 )
 from ..analysis.case import Case, OutputSettings
 from ..errors import CaseFileError, ParameterError
-from ..model.excitation import EXCITATIONS
+from ..model.excitation import EXCITATIONS, check_sines
 from ..model.guides import GuideLayout
 from ..model.hoist import Hoist
 from ..model.initial import InitialState
@@ -172,10 +172,8 @@ def _check_sines(body) -> None:
     from ..analysis.budget import MAX_SINES
 
     for k in ("amplitudes", "frequencies", "phases"):
-        if isinstance(body, dict) and len(body.get(k) or ()) > MAX_SINES:
-            raise CaseFileError(f"`excitation.{k}` has {len(body[k])} sines; hoistsim sums at "
-                                f"most {MAX_SINES}: merge close frequencies or use kind = "
-                                "\"table\"")
+        if isinstance(body, dict):
+            check_sines(k, len(body.get(k) or ()), MAX_SINES, CaseFileError)
 
 
 def _plain(value):

@@ -110,6 +110,13 @@ class Sine:
         return sine(**keys)
 
 
+def check_sines(key: str, n: int, most: int, error=ParameterError) -> None:
+    """Refuse ``n`` sines in ``excitation.<key>`` beyond the ``most`` a run sums."""
+    if n > most:
+        raise error(f"`excitation.{key}` has {n} sines; hoistsim sums at most {most}: merge "
+                    "close frequencies or use kind = \"table\"")
+
+
 @EXCITATIONS.register
 @dataclass(frozen=True)
 class Sines(Excitation):
@@ -165,10 +172,7 @@ class Sines(Excitation):
         return len(self.frequencies)
 
     def check_terms(self, most: int) -> None:
-        if self.n_terms > most:
-            raise ParameterError(f"`excitation.frequencies` has {self.n_terms} sines; hoistsim "
-                                 f"sums at most {most}: merge close frequencies or use kind = "
-                                 "\"table\"")
+        check_sines("frequencies", self.n_terms, most)
 
     def sizes(self) -> list[tuple[str, float]]:
         key = "excitation.amplitude" if len(self.amplitudes) == 1 else "excitation.amplitudes"
