@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _validate as val
 from .errors import ParameterError
 
 __all__ = ["read_two_columns"]
@@ -76,6 +77,8 @@ def smoothing_spline(table: str, t, y, lam):
     """``scipy.interpolate.make_smoothing_spline``; its failures name ``table.smoothing``."""
     from scipy.interpolate import make_smoothing_spline
 
+    if lam is not None:
+        val.non_negative(f"{table}.smoothing", lam)
     if lam is None and np.size(t) > MAX_GCV_ROWS:
         raise ParameterError(
             f"`{table}.file` has {np.size(t)} rows: choosing its smoothing by cross-validation "

@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import _validate as val
 from .._schema import NUMBER, NUMBERS, STRING, Kinds, key
-from .._tables import read_two_columns
+from .._tables import read_two_columns, smoothing_spline
 from ..errors import ParameterError
 from .sampling import RESOLUTION, advice, interpolation_loss
 
@@ -225,10 +225,6 @@ class TableExcitation(Excitation):
         t, e = val.time_table("excitation.file", self.t, self.e, "e [m]")
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "e", e)
-        from .._tables import smoothing_spline
-
-        if self.smoothing is not None:
-            val.non_negative("excitation.smoothing", self.smoothing)
         object.__setattr__(self, "_spline", smoothing_spline("excitation", t, e, self.smoothing))
 
     @classmethod

@@ -21,7 +21,7 @@ import numpy as np
 
 from .. import _validate as val
 from .._schema import NUMBER, STRING, key
-from .._tables import read_two_columns
+from .._tables import read_two_columns, smoothing_spline
 from ..errors import ParameterError
 
 __all__ = ["MotionState", "PiecewiseJerkProfile", "TableProfile", "time_grid"]
@@ -173,10 +173,6 @@ class TableProfile:
             raise ParameterError("`motion.file`: every rope length l must be positive [m]")
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "l", l)
-        from .._tables import smoothing_spline
-
-        if self.smoothing is not None:
-            val.non_negative("motion.smoothing", self.smoothing)
         object.__setattr__(self, "_spline", smoothing_spline("motion", t, l, self.smoothing))
 
     @classmethod
