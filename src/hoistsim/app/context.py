@@ -1,27 +1,13 @@
 """The state of one command run: made when the command starts, undone when it ends.
 
 The CLI's guard (:func:`.shell._guarded`) runs every command inside a
-:class:`CommandContext`, which holds
-
-* the overwrite policy (``--overwrite``) and the memory budget (``--max-memory``, held
-  over the checks of :mod:`hoistsim.analysis.budget` with its ``scope``),
-* the ``Creator`` recorded in plots (``hoistsim <command>``, set by the command's output
-  transaction, :class:`.outputs.Outputs`),
-* an interrupt that Python swallowed (raised inside a finaliser or a weak-reference
-  callback it is "ignored"): *pending*, raised again at the commit and at the end of the
-  command,
-* whether the outputs were committed (the interrupt's message says whether they are kept).
-
-Entering installs the handlers of SIGINT, SIGTERM and SIGHUP (each raises the interrupt and
-remembers it) and a ``sys.unraisablehook`` that is silent about a swallowed interrupt;
-leaving restores the handlers and the hook found on entry, and forgets the state.  One
-exception: a command interrupted in the ``hoistsim`` process itself (``owns_process``, set
-by :func:`.cli.run`) leaves the three signals ignored, since the process ends at once: a
-second Ctrl-C during the shutdown must not change the documented status (130, 143) into
-death by the signal.
-
-The context of the running command is :func:`current` (a :class:`contextvars.ContextVar`,
-None outside a command); nothing here is a module-level mutable global.
+:class:`CommandContext`: the ``--overwrite`` policy, the memory budget (``--max-memory``,
+held with :mod:`hoistsim.analysis.budget`'s ``scope``), the plots' ``Creator``, an
+interrupt Python swallowed (*pending*, raised again at the commit and at the end) and
+whether the outputs were committed.  Entering installs the handlers of SIGINT, SIGTERM and
+SIGHUP and a quiet ``sys.unraisablehook``; leaving restores them, except that a command
+that ``owns_process`` leaves the signals ignored after an interrupt (docs/reliability.md
+§5).  The running command's context is :func:`current` (a ContextVar; None outside one).
 """
 
 from __future__ import annotations

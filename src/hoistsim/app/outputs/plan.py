@@ -10,22 +10,15 @@ A command declares every path it will write (option, path, kind) *before* it com
         write_netcdf(ds, plan["--out"])   # into the staging folder
     # leaving the block commits by renames (signals held off); an exception removes it all
 
-Every path is normalised first (absolute, its folder's ``.``, ``..`` and symbolic links
-resolved; a last component ``.`` or ``..`` resolved too), so that a staging folder is
-never the target nor inside it.  ``ready`` refuses (exit 2, naming the option and the fix)
-a suffix that is not the option's format, an unwritable or too long path, two outputs on
-one path, an output on an input, anything at an output path that is not a regular file
-(a FIFO, a device, a socket, a symbolic link: never opened), a store (``.zarr``, replaced
-whole) naming an existing, non-empty folder that hoistsim did not create (even with
-``--overwrite``), and an existing target -- a file, or a file a folder output writes --
-that is not a previous result of the same command (unless ``--overwrite``).  A folder
-output into an existing folder replaces only the files it writes.  Previous results are
-recognised by their content (:mod:`.existing`): a NetCDF attribute ``hoistsim_command``,
-the exact header line of a CSV, the ``Creator`` metadata of a plot, a ``.hoistsim`` marker
-file in a folder (listing the files hoistsim wrote there).
+Every path is normalised first (absolute; ``.``, ``..`` and symbolic links resolved), so
+that a staging folder is never the target nor inside it.  ``ready`` refuses (exit 2,
+naming the option and the fix) what docs/reliability.md §1 lists: a wrong suffix, an
+unwritable or too long path, two outputs on one path, an output on an input, a non-regular
+file, a store over a folder hoistsim did not create (even with ``--overwrite``), and an
+existing target that is not a previous result of the same command (unless ``--overwrite``;
+:mod:`.existing` recognises them).  A folder output replaces only the files it writes.
 Staging folders are ``.hs-<pid>-<hex>.tmp`` beside the targets; a later run removes the
 stale ones of dead processes (only if they carry the staging marker).
-
 The ``--overwrite`` policy, the pending interrupt and the committed flag are those of the
 running command (:class:`~hoistsim.app.context.CommandContext`); used from Python without
 a command, a transaction makes a context of its own that installs no signal handler.
