@@ -11,6 +11,7 @@ classes, each declaring its own keys so.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import MISSING, dataclass
 from typing import Any
 
@@ -27,9 +28,8 @@ class _Required:
 REQUIRED = _Required()
 
 __all__ = [
-    "Kinds", "REQUIRED", "KeySpec", "key", "keys_of", "NUMBER", "INTEGER", "STRING",
-    "NUMBERS", "TABLE", "INTEGER_OR_AUTO",
-    "NUMBER_OR_LIST", "BOOLEAN",
+    "Kinds", "Live", "REQUIRED", "KeySpec", "key", "keys_of", "NUMBER", "INTEGER", "STRING",
+    "NUMBERS", "TABLE", "INTEGER_OR_AUTO", "NUMBER_OR_LIST", "BOOLEAN",
 ]
 
 NUMBER = "number"
@@ -118,6 +118,28 @@ def keys_of(cls) -> dict[str, KeySpec]:
         out[f.name] = KeySpec(f.name, meta["kind"], meta["unit"], meta["help"], default,
                               tuple(meta["choices"]))
     return out
+
+
+class Live(Mapping):
+    """A read-only mapping read at each use (what a registry holds by then): ``names()``
+    gives its keys, ``value(name)`` the value of one."""
+
+    def __init__(self, names, value) -> None:
+        self._names, self._value = names, value
+
+    def __getitem__(self, name):
+        if name not in self._names():
+            raise KeyError(name)
+        return self._value(name)
+
+    def __iter__(self):
+        return iter(self._names())
+
+    def __len__(self) -> int:
+        return len(self._names())
+
+    def __repr__(self) -> str:
+        return repr(dict(self))
 
 
 class Kinds(dict):

@@ -33,6 +33,7 @@ from .._schema import (
     STRING,
     TABLE,
     KeySpec,
+    Live,
     keys_of,
 )
 from ..analysis.case import Case, OutputSettings
@@ -49,26 +50,7 @@ from ..solvers.settings import SolverSettings
 __all__ = ["SCHEMA", "load_case", "case_from_dict", "schema_markdown", "solvers_markdown",
            "update_docs"]
 
-class _Schema(Mapping):
-    """Table -> key -> its declaration.  A table given as a function is read at each use
-    (``[solver]``: the keys of every solver registered by then)."""
-
-    def __init__(self, tables: dict) -> None:
-        self._tables = tables
-
-    def __getitem__(self, table: str) -> dict[str, KeySpec]:
-        keys = self._tables[table]
-        return keys() if callable(keys) else keys
-
-    def __iter__(self):
-        return iter(self._tables)
-
-    def __len__(self) -> int:
-        return len(self._tables)
-
-
-#: table -> key -> its declaration; the case file's whole vocabulary
-SCHEMA: Mapping[str, dict[str, KeySpec]] = _Schema({
+_TABLES = {
     "system": keys_of(Hoist),
     "guides": keys_of(GuideLayout),
     "motion": PROFILES.schema,
@@ -78,7 +60,11 @@ SCHEMA: Mapping[str, dict[str, KeySpec]] = _Schema({
     "initial": keys_of(InitialState),
     "loads": LOADS.schema,
     "shaft": keys_of(Shaft),
-})
+}
+#: table -> key -> its declaration; the case file's whole vocabulary (a table given as
+#: a function is read at each use: ``[solver]``, the keys of every solver registered by then)
+SCHEMA: Mapping[str, dict[str, KeySpec]] = Live(
+    lambda: _TABLES, lambda t: _TABLES[t]() if callable(_TABLES[t]) else _TABLES[t])
 #: the tables a case file writes as an array of tables, ``[[name]]``
 _ARRAYS = ("loads",)
 _MAX_LOADS = 64

@@ -24,8 +24,9 @@ plus one line here (or, from a plug-in or a test, one item set in :data:`SOLVERS
 from __future__ import annotations
 
 import importlib
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 
+from .._schema import Live
 from ..errors import ParameterError
 
 __all__ = ["SOLVERS", "SOLVER_METHODS", "AUTO_METHOD", "get_solver", "solver_module",
@@ -61,30 +62,15 @@ def get_solver(name: str):
     return solver_module(name).SOLVER
 
 
-class _Methods(Mapping):
-    """Every value of ``solver.method`` -> what it is, read from :data:`SOLVERS` at each
-    use (a solver registered later is listed too)."""
-
-    def _items(self) -> dict[str, str]:
-        auto = {AUTO_METHOD: "modal, or direct where the modal truncation cannot meet "
-                             "rtol; default"}
-        return auto | {name: solver_module(name).DESCRIPTION for name in SOLVERS}
-
-    def __getitem__(self, name: str) -> str:
-        return self._items()[name]
-
-    def __iter__(self) -> Iterator[str]:
-        return iter([AUTO_METHOD, *SOLVERS])
-
-    def __len__(self) -> int:
-        return 1 + len(SOLVERS)
-
-    def __repr__(self) -> str:
-        return repr(self._items())
+def _description(name: str) -> str:
+    if name == AUTO_METHOD:
+        return "modal, or direct where the modal truncation cannot meet rtol; default"
+    return solver_module(name).DESCRIPTION
 
 
-#: every value of ``solver.method`` -> what it is (``"auto"`` and the registered solvers)
-SOLVER_METHODS: Mapping[str, str] = _Methods()
+#: every value of ``solver.method`` -> what it is (``"auto"`` and the registered solvers),
+#: read from :data:`SOLVERS` at each use (a solver registered later is listed too)
+SOLVER_METHODS: Mapping[str, str] = Live(lambda: [AUTO_METHOD, *SOLVERS], _description)
 
 
 def options_of(name: str):
