@@ -292,8 +292,6 @@ def file_keys() -> frozenset[tuple[str, str]]:
     """``(table, key)`` of every key whose text value is the path of a file the case reads:
     a number-or-table key, or a text key without fixed choices named ``file`` (or
     ``*_file``) or described as a CSV."""
-    from .._schema import STRING, TABLE
-
     return frozenset(
         (table, name) for table, keys in SCHEMA.items() for name, spec in keys.items()
         if spec.kind == TABLE or (spec.kind == STRING and not spec.choices and (

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from ..errors import ParameterError
+from ..errors import ParameterError, SolverError
 from .shell import _guarded, main, output_options, warn
 from .solver_flags import method_option
 
@@ -208,8 +208,6 @@ def _all_failed(ds) -> None:
     msg = f"{which} failed, e.g. {errors[0][:300]}; nothing was written"
     if invalid:
         raise ParameterError(f"`--vary`: {msg}")
-    from ..errors import SolverError
-
     raise SolverError(msg)
 
 

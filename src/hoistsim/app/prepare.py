@@ -8,7 +8,7 @@ import os
 from pathlib import Path
 
 from ..analysis import budget
-from ..errors import ParameterError
+from ..errors import CaseFileError, ParameterError
 from .context import current
 from .shell import max_memory
 
@@ -105,7 +105,6 @@ def load(path, plan, **options):
     budget's refusals.  A refusal of a value the command line gave names its option
     (``--dt``), one of the case file's its key (``solver.dt``).
     """
-    from ..errors import CaseFileError
     from .casefile import load_case
 
     given = {k: v for k, v in options.items() if v is not None}

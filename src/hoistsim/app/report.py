@@ -325,7 +325,6 @@ def _clearance_section(case, res, out: Path, progress, summary: dict, rows: list
     """The clearance check (docs/loads.md §14): its drawing, its CSV and its verdict."""
     from ..analysis.clearance import CSV_HEADER as CLEARANCE_HEADER
     from ..analysis.clearance import clearance
-    from .outputs import write_csv
 
     # the first run's method as asked: "auto" lets the reverse direction choose its own
     # solver (a hand-over), exactly as `hoistsim clearance` does

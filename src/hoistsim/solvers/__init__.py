@@ -26,7 +26,7 @@ from __future__ import annotations
 import importlib
 from collections.abc import Mapping
 
-from .._schema import Live
+from .._schema import Live, keys_of
 from ..errors import ParameterError
 
 __all__ = ["SOLVERS", "SOLVER_METHODS", "AUTO_METHOD", "get_solver", "solver_module",
@@ -80,8 +80,6 @@ def options_of(name: str):
 
 def option_keys() -> dict:
     """Every solver's own ``[solver]`` keys, ``name -> KeySpec``, in registry order."""
-    from .._schema import keys_of
-
     out: dict = {}
     for name in SOLVERS:
         for k, spec in keys_of(options_of(name)).items():
@@ -91,6 +89,4 @@ def option_keys() -> dict:
 
 def readers(key: str) -> list[str]:
     """The solvers whose options include ``key``."""
-    from .._schema import keys_of
-
     return [name for name in SOLVERS if key in keys_of(options_of(name))]

@@ -270,9 +270,7 @@ def get_solver_name(name) -> str:
     if name == AUTO_METHOD:
         return name
     if not isinstance(name, str) or name not in SOLVERS:
-        from . import solver_module
-
-        solver_module(str(name))  # raises, listing the solvers
+        options_of(str(name))  # raises (solver_module), listing the solvers
     return name
 
 
