@@ -165,11 +165,6 @@ def _per_step(case, settings, n_sines: float,
     return terms
 
 
-def _sines(case) -> float:
-    case.excitation.check_terms(MAX_SINES)
-    return float(case.excitation.n_terms)
-
-
 def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float:
     """Refuse a ``simulate``/``stability`` run over the budget; returns the estimate.
 
@@ -189,25 +184,25 @@ def check_run(case, settings, names: dict, limit: float, runs: int = 1) -> float
         return need
     n_t = steps(case, settings.dt, names)
     own = solver_module(settings.method).estimate_bytes(case, settings)
-    terms = _per_step(case, settings, _sines(case), own.per_step)
+    case.excitation.check_terms(MAX_SINES)
+    terms = _per_step(case, settings, float(case.excitation.n_terms), own.per_step)
     per = sum(b for b, _ in terms.values())
-    build, build_key, build_value, held = own.build, own.build_key, own.build_value, own.held
-    need = runs * held * (n_t * per + build)
+    need = runs * own.held * (n_t * per + own.build)
     if need <= limit:
         return need
     # the grid is to blame when even a model of the default size would not fit on it
     # (a motion of 10^6 samples), the model's size otherwise
-    if n_t * (8 * 40 * AUTO_MODES + 8 * 40) * runs * held > limit:
+    if n_t * (8 * 40 * AUTO_MODES + 8 * 40) * runs * own.held > limit:
         key, value = _time_key(case, names)
         _refuse(key, value, need, limit, "use a larger time step or " + _shorter(case),
                 f"{n_t:.3g} time steps × {format_bytes(per)}")
     name, (b, value) = max(((k, v) for k, v in terms.items() if v[1] is not None),
                            key=lambda kv: kv[1][0])
-    if build > n_t * b:
-        name, value = build_key, build_value
+    if own.build > n_t * b:
+        name, value = own.build_key, own.build_value
     key = names.get(name, name if "." in name else f"solver.{name}")
     _refuse(key, value, need, limit, f"reduce `{key}`",
-            f"{n_t:.3g} time steps × {format_bytes(per)}, {format_bytes(build)} to build")
+            f"{n_t:.3g} time steps × {format_bytes(per)}, {format_bytes(own.build)} to build")
     return need  # pragma: no cover
 
 
