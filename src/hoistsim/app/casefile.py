@@ -35,11 +35,12 @@ from .._schema import (
     STRING,
     TABLE,
     KeySpec,
+    Live,
     keys_of,
 )
 from ..analysis.case import Case, CaseKey, OutputSettings
 from ..errors import CaseFileError, ParameterError
-from ..model.excitation import EXCITATIONS
+from ..model.excitation import EXCITATIONS, check_sines
 from ..model.guides import GuideLayout
 from ..model.hoist import Hoist
 from ..model.initial import InitialState
@@ -51,26 +52,7 @@ from ..solvers.settings import SolverSettings
 __all__ = ["SCHEMA", "load_case", "case_from_dict", "schema_markdown", "solvers_markdown",
            "update_docs"]
 
-class _Schema(Mapping):
-    """Table -> key -> its declaration.  A table given as a function is read at each use
-    (``[solver]``: the keys of every solver registered by then)."""
-
-    def __init__(self, tables: dict) -> None:
-        self._tables = tables
-
-    def __getitem__(self, table: str) -> dict[str, KeySpec]:
-        keys = self._tables[table]
-        return keys() if callable(keys) else keys
-
-    def __iter__(self):
-        return iter(self._tables)
-
-    def __len__(self) -> int:
-        return len(self._tables)
-
-
-#: table -> key -> its declaration; the case file's whole vocabulary
-SCHEMA: Mapping[str, dict[str, KeySpec]] = _Schema({
+_TABLES = {
     "system": keys_of(Hoist),
     "guides": keys_of(GuideLayout),
     "motion": PROFILES.schema,
@@ -80,7 +62,11 @@ SCHEMA: Mapping[str, dict[str, KeySpec]] = _Schema({
     "initial": keys_of(InitialState),
     "loads": LOADS.schema,
     "shaft": keys_of(Shaft),
-})
+}
+#: table -> key -> its declaration; the case file's whole vocabulary (a table given as
+#: a function is read at each use: ``[solver]``, the keys of every solver registered by then)
+SCHEMA: Mapping[str, dict[str, KeySpec]] = Live(
+    lambda: _TABLES, lambda t: _TABLES[t]() if callable(_TABLES[t]) else _TABLES[t])
 #: the tables a case file writes as an array of tables, ``[[name]]``
 _ARRAYS = ("loads",)
 _MAX_LOADS = 64
@@ -256,10 +242,8 @@ def _check_sines(body) -> None:
     from ..analysis.budget import MAX_SINES
 
     for k in ("amplitudes", "frequencies", "phases"):
-        if isinstance(body, dict) and len(body.get(k) or ()) > MAX_SINES:
-            raise CaseFileError(f"`excitation.{k}` has {len(body[k])} sines; hoistsim sums at "
-                                f"most {MAX_SINES}: merge close frequencies or use kind = "
-                                "\"table\"")
+        if isinstance(body, dict):
+            check_sines(k, len(body.get(k) or ()), MAX_SINES, CaseFileError)
 
 
 def _plain(value):
@@ -392,8 +376,6 @@ def file_keys() -> frozenset[tuple[str, str]]:
     """``(table, key)`` of every key whose text value is the path of a file the case reads:
     a number-or-table key, or a text key without fixed choices named ``file`` (or
     ``*_file``) or described as a CSV."""
-    from .._schema import STRING, TABLE
-
     return frozenset(
         (table, name) for table, keys in SCHEMA.items() for name, spec in keys.items()
         if spec.kind == TABLE or (spec.kind == STRING and not spec.choices and (

@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import _validate as val
 from .._schema import NUMBER, NUMBERS, STRING, Kinds, key
-from .._tables import read_two_columns
+from .._tables import read_two_columns, smoothing_spline
 from ..errors import ParameterError
 from .sampling import RESOLUTION, advice, interpolation_loss
 
@@ -110,6 +110,13 @@ class Sine:
         return sine(**keys)
 
 
+def check_sines(key: str, n: int, most: int, error=ParameterError) -> None:
+    """Refuse ``n`` sines in ``excitation.<key>`` beyond the ``most`` a run sums."""
+    if n > most:
+        raise error(f"`excitation.{key}` has {n} sines; hoistsim sums at most {most}: merge "
+                    "close frequencies or use kind = \"table\"")
+
+
 @EXCITATIONS.register
 @dataclass(frozen=True)
 class Sines(Excitation):
@@ -165,10 +172,7 @@ class Sines(Excitation):
         return len(self.frequencies)
 
     def check_terms(self, most: int) -> None:
-        if self.n_terms > most:
-            raise ParameterError(f"`excitation.frequencies` has {self.n_terms} sines; hoistsim "
-                                 f"sums at most {most}: merge close frequencies or use kind = "
-                                 "\"table\"")
+        check_sines("frequencies", self.n_terms, most)
 
     def sizes(self) -> list[tuple[str, float]]:
         key = "excitation.amplitude" if len(self.amplitudes) == 1 else "excitation.amplitudes"
@@ -221,10 +225,6 @@ class TableExcitation(Excitation):
         t, e = val.time_table("excitation.file", self.t, self.e, "e [m]")
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "e", e)
-        from .._tables import smoothing_spline
-
-        if self.smoothing is not None:
-            val.non_negative("excitation.smoothing", self.smoothing)
         object.__setattr__(self, "_spline", smoothing_spline("excitation", t, e, self.smoothing))
 
     @classmethod
