@@ -15,8 +15,18 @@ same run on fewer elements (:func:`hoistsim.solvers.direct.discretisation_estima
    :data:`MAX_AUTO_ELEMENTS`.
 
 The run with the smaller estimate is the answer; the attribute ``solver_method_choice``
-says what was done.  With ``solver.modes`` given, or the printed formulation, ``"auto"`` is
-the modal solver alone (its estimates still warn).
+says what was done.
+
+Step 1 is left out where its outcome is known (:func:`handover_predicted`): a motion that
+takes the conveyance to a guide anchor, where the guide ropes pin it (``w = 0``), with
+``rtol <= PINNED_RTOL``.  There the modal truncation converges like n^-1.5 (the paper's
+case: 8.4e-3 on 20 modes, 1.25e-3 on 60 against a converged direct solution,
+docs/verification.md §7), so no basis of at most ``MAX_AUTO_MODES`` meets such an
+``rtol``.  Should the direct solver then not meet ``rtol`` either, the modal run is made
+after all and the two compared as above.
+
+With ``solver.modes`` given, or the printed formulation, ``"auto"`` is the modal solver
+alone (its estimates still warn).
 """
 
 from __future__ import annotations
@@ -24,12 +34,31 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+import numpy as np
+
 from .accuracy import largest_truncation as _estimate
 
-__all__ = ["choose_method", "direct_settings", "modal_settings", "MAX_AUTO_ELEMENTS"]
+__all__ = ["choose_method", "direct_settings", "modal_settings", "handover_predicted",
+           "MAX_AUTO_ELEMENTS", "PINNED_RTOL"]
 
 #: the most elements ``method = "auto"`` grows the direct solver to (16 → 24 → 36)
 MAX_AUTO_ELEMENTS = 36
+#: the loosest ``rtol`` at which a motion to a guide anchor goes to the direct solver
+#: without a modal run first (50 modes at n^-1.5 from 1.25e-3 on 60: about 1.6e-3)
+PINNED_RTOL = 1e-3
+#: what ``solver_method_choice`` says of a modal run left out
+PREDICTED = "modal not run: the conveyance reaches a guide anchor, where no modal basis meets rtol"
+
+
+def handover_predicted(hoist, lengths, rtol: float) -> bool:
+    """Whether ``method = "auto"`` hands a run over to the direct solver whatever its modal
+    run says: the rope ``lengths`` [m] reach an anchor where the guide ropes pin the
+    conveyance (their compliance ``w`` is zero: ``l = L``, no series compliance, not rail
+    guided) and ``rtol <= PINNED_RTOL``."""
+    if rtol > PINNED_RTOL or hoist.rail:
+        return False
+    with np.errstate(all="ignore"):
+        return bool(np.any(hoist.guide_compliance(np.asarray(lengths, dtype=float)) <= 0.0))
 
 
 def _said(est: float | None) -> str:
@@ -81,8 +110,9 @@ def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, ask
     hoist : Hoist
     settings : SolverSettings
         The settings of the modal run ``first``.
-    first : tuple (x, y)
-        The modal run's axes, each ``(kin, model, trajectory)`` (y None when unloaded).
+    first : tuple (x, y) or None
+        The modal run's axes, each ``(kin, model, trajectory)`` (y None when unloaded);
+        None when the hand-over is predicted (:func:`handover_predicted`).
     modes_auto : bool
         Whether ``modes = "auto"`` chose the modal basis (only then is it handed over).
     solve : callable
@@ -102,12 +132,15 @@ def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, ask
         What ``"auto"`` did (the NetCDF attribute ``solver_method_choice``).
     tried : tuple of int
         The element counts of the direct runs tried (empty: no hand-over was tried).
+
+    Returns None instead when ``first`` is None and the direct solver does not meet
+    ``rtol``: the modal run decides (the caller runs it and calls again).
     """
     rtol, asked = settings.rtol, asked or settings
     if not modes_auto or settings.formulation == "paper":
         why = "solver.modes given" if not modes_auto else "the printed formulation"
         return first, "modal", settings, f'"auto": modal ({why})', ()
-    modal = _estimate(hoist, first)
+    modal = math.inf if first is None else _estimate(hoist, first)
     if modal is None or modal <= rtol:
         unused = " and ".join(f"solver.{k} not used" for k in ("elements", "order", "mesh")
                               if getattr(asked, k) is not None)
@@ -119,7 +152,8 @@ def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, ask
     s = direct_settings(settings, e, asked)
     axes = solve("direct", s, True)
     est = _estimate(hoist, axes)
-    story = [f"modal truncation {modal:.2g} over rtol", f"direct on {e} elements: {_said(est)}"]
+    story = [PREDICTED if first is None else f"modal truncation {modal:.2g} over rtol",
+             f"direct on {e} elements: {_said(est)}"]
     best, tried = (axes, s, est), [e]
     while (not fixed and est is not None and est > rtol
            and math.ceil(1.5 * e) <= MAX_AUTO_ELEMENTS):
@@ -132,6 +166,8 @@ def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, ask
         if best[2] is None or (est is not None and est < best[2]):
             best = (axes, s, est)
     axes, s, est = best  # the direct run with the smallest estimate
+    if first is None and (est is None or est > rtol):
+        return None  # the prediction did not hold: the modal run decides
     if est is None or est > modal:  # the direct solver did no better: keep the modal
         return first, "modal", settings, '"auto": modal (' + "; ".join(story) + ")", \
             tuple(tried)

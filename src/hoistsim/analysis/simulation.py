@@ -25,7 +25,7 @@ from ..model.spectrum import modified_frequencies
 from ..solvers import AUTO_METHOD, get_solver
 from ..solvers.base import Model, Trajectory
 from .accuracy import Accuracy, axis_answer, judged, merge_accuracy
-from .auto_method import choose_method, modal_settings
+from .auto_method import choose_method, handover_predicted, modal_settings
 from .auto_modes import choose_modes
 from .budget import check_api_run
 from .case import Case
@@ -463,18 +463,18 @@ def simulate(
         return _solve(case.derive(solver=s), s, get_solver(name), time, loads, progress,
                       estimate)
 
-    x, y = _solve(case, settings, solver, time, loads, progress)
-    note = ""
-    if auto and solver.name == "modal":  # docs/theory.md §11.2
-        (x, y), settings, note = choose_modes(case.hoist, settings, (x, y),
-                                              lambda s: run_with("modal", s))
+    chosen = None
+    if method_auto and auto and settings.formulation != "paper" and handover_predicted(
+            case.hoist, case.motion(time).length, settings.rtol):  # docs/theory.md §11.3
+        chosen = choose_method(case.hoist, settings, None, auto, run_with, asked)
+    if chosen is None:
+        (x, y), settings, note = _first_run(case, settings, solver, auto, run_with)
         case = case.derive(solver=settings)
-    elif auto:
-        note = _projected(settings.modes, solver.name)
-    name, method_note, tried = solver.name, "", ()
-    if method_auto:  # docs/theory.md §11.3
-        (x, y), name, settings, method_note, tried = choose_method(
-            case.hoist, settings, (x, y), auto, run_with, asked)
+        name, method_note, tried = solver.name, "", ()
+        if method_auto:  # docs/theory.md §11.3
+            chosen = choose_method(case.hoist, settings, (x, y), auto, run_with, asked)
+    if chosen is not None:
+        (x, y), name, settings, method_note, tried = chosen
         case = case.derive(solver=settings)
         if name == "direct" and auto:  # the modal run's story is not this answer's
             note = _projected(settings.modes, name)
@@ -482,6 +482,15 @@ def simulate(
     idle = idle_pulses(loads, float(time[-1]))  # a load the run leaves out: not the case's
     return _result(case, settings, name, *x, y, modes_note=note, method_note=method_note,
                    asked=asked.method, tried=tried, extra_warnings=idle)
+
+
+def _first_run(case, settings, solver, auto: bool, run_with):
+    """The run of ``settings`` (for ``modes = "auto"`` the basis it chooses, docs/theory.md
+    §11.2): ``((x, y), settings, modes note)``."""
+    axes = run_with(solver.name, settings)
+    if auto and solver.name == "modal":
+        return choose_modes(case.hoist, settings, axes, lambda s: run_with("modal", s))
+    return axes, settings, _projected(settings.modes, solver.name) if auto else ""
 
 
 def _projected(n: int, name: str) -> str:
