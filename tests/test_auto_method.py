@@ -52,7 +52,10 @@ def test_auto_hands_the_anchors_to_the_direct_solver_and_is_right(tmp_path):
     r = hs.simulate(case, progress=False)
     assert r.settings["method"] == "direct"
     story = r.settings["method_choice"]
-    assert story.startswith('"auto": direct (modal truncation ') and "16 elements" in story
+    # the motion ends at the anchor (w = 0): the modal attempt is left out, and rightly
+    # (the modal run below is 30 times over rtol)
+    assert story.startswith('"auto": direct (modal not run: the conveyance reaches a guide '
+                            'anchor') and "16 elements" in story
     assert r.settings["elements"] <= MAX_AUTO_ELEMENTS and r.settings["mesh"] == "graded"
     # the modes note speaks of this answer (the projection), not of the modal run replaced
     projected = '"auto": 20 (the true modes a direct field is projected on)'
@@ -153,3 +156,22 @@ def test_budget_of_auto_counts_the_modal_run_and_two_direct_runs(tmp_path):
     given = case.replace(solver=s.replace(modes=20))  # no hand-over possible: modal alone
     assert check_run(given, given.solver, {}, 1e15) == pytest.approx(
         check_run(given, dataclasses.replace(given.solver, method="modal"), {}, 1e15))
+
+
+def test_the_hand_over_is_predicted_only_where_the_guides_pin_the_conveyance(tmp_path):
+    """A motion to the anchor (l = L, w = 0) at rtol <= 1e-3 goes to the direct solver
+    without a modal run; short of the anchor, with a looser rtol, on rails or with a series
+    compliance (w > 0 everywhere) the modal run decides."""
+    from hoistsim.analysis.auto_method import PINNED_RTOL, handover_predicted
+
+    h = _anchor(tmp_path).hoist
+    to_anchor = np.linspace(330.0, h.L, 50)
+    assert handover_predicted(h, to_anchor, 1e-4)
+    assert handover_predicted(h, to_anchor, PINNED_RTOL)
+    assert not handover_predicted(h, to_anchor, 2 * PINNED_RTOL)
+    assert not handover_predicted(h, to_anchor[:-1], 1e-4)  # 1.3 m short of it
+    assert not handover_predicted(h.as_rail(1e5), to_anchor, 1e-4)
+    import dataclasses
+
+    soft = dataclasses.replace(h, series_compliance=1e-6)
+    assert not handover_predicted(soft, to_anchor, 1e-4)
