@@ -160,8 +160,8 @@ def test_budget_of_auto_counts_the_modal_run_and_two_direct_runs(tmp_path):
 
 def test_the_hand_over_is_predicted_only_where_the_guides_pin_the_conveyance(tmp_path):
     """A motion to the anchor (l = L, w = 0) at rtol <= 1e-3 goes to the direct solver
-    without a modal run; short of the anchor, with a looser rtol, on rails or with a series
-    compliance (w > 0 everywhere) the modal run decides."""
+    without a modal run; short of the anchor, standing at it, with a looser rtol, on rails
+    or with a series compliance (w > 0 everywhere) the modal run decides."""
     from hoistsim.analysis.auto_method import PINNED_RTOL, handover_predicted
 
     h = _anchor(tmp_path).hoist
@@ -170,6 +170,7 @@ def test_the_hand_over_is_predicted_only_where_the_guides_pin_the_conveyance(tmp
     assert handover_predicted(h, to_anchor, PINNED_RTOL)
     assert not handover_predicted(h, to_anchor, 2 * PINNED_RTOL)
     assert not handover_predicted(h, to_anchor[:-1], 1e-4)  # 1.3 m short of it
+    assert not handover_predicted(h, np.full(9, h.L), 1e-4)  # standing pinned: no waves
     assert not handover_predicted(h.as_rail(1e5), to_anchor, 1e-4)
     import dataclasses
 

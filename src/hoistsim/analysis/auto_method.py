@@ -18,7 +18,7 @@ The run with the smaller estimate is the answer; the attribute ``solver_method_c
 says what was done.
 
 Step 1 is left out where its outcome is known (:func:`handover_predicted`): a motion that
-takes the conveyance to a guide anchor, where the guide ropes pin it (``w = 0``), with
+takes the conveyance to (or from) a guide anchor, where the guide ropes pin it (``w = 0``), with
 ``rtol <= PINNED_RTOL``.  There the modal truncation converges like n^-1.5 (the paper's
 case: 8.4e-3 on 20 modes, 1.25e-3 on 60 against a converged direct solution,
 docs/verification.md §7), so no basis of at most ``MAX_AUTO_MODES`` meets such an
@@ -52,13 +52,16 @@ PREDICTED = "modal not run: the conveyance reaches a guide anchor, where no moda
 
 def handover_predicted(hoist, lengths, rtol: float) -> bool:
     """Whether ``method = "auto"`` hands a run over to the direct solver whatever its modal
-    run says: the rope ``lengths`` [m] reach an anchor where the guide ropes pin the
-    conveyance (their compliance ``w`` is zero: ``l = L``, no series compliance, not rail
-    guided) and ``rtol <= PINNED_RTOL``."""
+    run says: the rope ``lengths`` [m] travel to (or from) an anchor where the guide ropes
+    pin the conveyance — their compliance ``w`` is zero there (``l = L``, no series
+    compliance, not rail guided) and not everywhere: the stiffening spring makes the short
+    waves no basis carries; a conveyance that stands pinned has none — and
+    ``rtol <= PINNED_RTOL``."""
     if rtol > PINNED_RTOL or hoist.rail:
         return False
     with np.errstate(all="ignore"):
-        return bool(np.any(hoist.guide_compliance(np.asarray(lengths, dtype=float)) <= 0.0))
+        pinned = hoist.guide_compliance(np.asarray(lengths, dtype=float)) <= 0.0
+    return bool(np.any(pinned) and not np.all(pinned))
 
 
 def _said(est: float | None) -> str:
