@@ -119,8 +119,13 @@ class BandedStepMaps(_PerStep):
         return BandedStepMaps(self.tab, self.p, arrays)
 
     def _matvec(self, ab: np.ndarray, x: np.ndarray) -> np.ndarray:
-        """``A_i x`` for the banded stage matrices ``ab (s, 2p + 1, n)``: ``(s, n)``."""
-        return band_matvec(ab, x, self.p)
+        """``A_i x`` for the banded stage matrices ``ab (s, 2p + 1, n)``: ``(s, n)``, by
+        BLAS's ``dgbmv`` on each (the storage is BLAS's band storage with ``kl = ku = p``;
+        a third of :func:`~.banded.band_matvec`'s time for one vector, per call)."""
+        from scipy.linalg.blas import dgbmv
+
+        n, p = self.n, self.p
+        return np.stack([dgbmv(n, n, p, p, 1.0, a, x) for a in ab])
 
     def apply(self, k: int, z: np.ndarray) -> np.ndarray:
         """``G[k] @ z`` for ``z = [q0; v0; 1]``: rows ``q1, v1, a1, e_q, e_v`` ``(5n,)``."""
