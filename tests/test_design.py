@@ -202,12 +202,28 @@ def test_a_margin_not_monotone_reports_every_sign_change(monkeypatch, capsys):
 
 def test_the_whole_range_holding_answers_its_end(monkeypatch):
     monkeypatch.setattr(design_module, "measure", _fake(lambda case: 0.01))
-    r = hs.design(_case(), "motion.v_max", "min_clearance_margin >= 0.005", progress=False)
+    r = hs.design(_case(), "motion.v_max", "min_clearance_margin >= 0.005", (1.0, 16.0),
+                  progress=False)
     assert r.bounds == (1.0, 16.0) and r.value == 1.0 and r.holds_everywhere
     assert "the whole range 1…16 m/s holds, 5 runs" in r.message
-    r = hs.design(_case(), "motion.v_max", "min_clearance_margin >= 0.005", largest=True,
-                  progress=False)
+    r = hs.design(_case(), "motion.v_max", "min_clearance_margin >= 0.005", (1.0, 16.0),
+                  largest=True, progress=False)
     assert r.value == 16.0 and r.message.startswith("greatest motion.v_max = 16 m/s")
+
+
+def test_a_default_range_is_widened_toward_the_answer(monkeypatch):
+    """No range given, and the condition holds over all of (v/4, 4 v): the range is widened
+    4 times lower at a time until it fails, and the answer is refined there; where it never
+    fails the widening stops after N_WIDEN and says the whole range holds."""
+    monkeypatch.setattr(design_module, "measure",
+                        _fake(lambda case: 0.01 * (case.hoist.T0s[0] - 1000.0) / 1000.0))
+    r = hs.design(_case(), "guides.T0", HOLDS, tol=10.0, progress=False)  # v = 30 kN
+    assert r.bounds[0] < 1000.0 <= r.value <= 1010.0 and r.bracket[1] - r.bracket[0] <= 10.0
+    assert [t.value for t in r.trials[5:7]] == [7500.0 / 4, 7500.0 / 16]
+    monkeypatch.setattr(design_module, "measure", _fake(lambda case: 0.01))
+    r = hs.design(_case(), "guides.T0", HOLDS, progress=False)
+    assert r.holds_everywhere and r.bounds == (7500.0 / 4**4, 120000.0)
+    assert len(r.trials) == 5 + design_module.N_WIDEN
 
 
 def test_a_failed_interior_run_is_a_failing_trial(monkeypatch):

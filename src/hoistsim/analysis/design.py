@@ -35,6 +35,9 @@ CONDITIONS = {"min_clearance_margin": ">=", "max_sway": "<="}
 CSV_COLUMNS = ("min_clearance_margin", "depth", "axis", "max_sway", "margin", "holds", "error")
 #: interior points run before refining: the cheap test of monotonicity
 N_INTERIOR = 3
+#: how many times a default range is widened, 4 times each, toward where the answer lies
+#: (when the condition holds, or fails, at every trial): at most v/1024 to 1024 v
+N_WIDEN = 4
 #: [m] the margin Brent's method is given for a trial that failed with an error
 _FAILED = -1.0
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
@@ -308,7 +311,9 @@ def design(case: Case, key: str, condition: str | Condition,
     bounds : (float, float), optional
         The range searched, ``lo < hi`` [the key's unit]; by default ``(v/4, 4 v)`` around
         the case's own value ``v`` (``(4 v, v/4)`` for a negative one; ``(1, 4 v)`` for a
-        whole-number key).
+        whole-number key), widened (for a positive key) by 4 at a time, up to
+        :data:`N_WIDEN` times, toward the answer while the condition holds or fails at
+        every trial.
     tol : float, optional
         The tolerance [the key's unit]: the final bracket is at most this wide; by default
         1e-3 of the range (1 for a whole-number key, where it must be >= 1).
@@ -341,7 +346,31 @@ def design(case: Case, key: str, condition: str | Condition,
     _run_ends(search, lo, hi)
     for v in _interior(lo, hi, knob.integer):
         search.run(v)
+    if bounds is None:  # the default range, not the user's: widen it toward the answer
+        lo, hi = _widen(search, lo, hi, bool(largest))
     return _answer(search, (lo, hi), step, bool(largest))
+
+
+def _widen(search: _Search, lo: float, hi: float, largest: bool) -> tuple[float, float]:
+    """Widen a default range ``0 < lo < hi`` by 4 at the end where the answer lies, while
+    the condition holds (least: lower; largest: higher) or fails (least: higher; largest:
+    lower) at every trial, at most :data:`N_WIDEN` times, until a value the case refuses."""
+    for _ in range(N_WIDEN):
+        flags = [t.holds for t in search.sorted(lo, hi)]
+        if any(flags) and not all(flags) or lo <= 0.0:
+            break
+        down = all(flags) != largest  # least and all hold, or largest and none holds
+        new = lo / 4.0 if down else hi * 4.0
+        if search.knob.integer:
+            new = float(math.floor(new) if down else math.ceil(new))
+            if new < 1.0 or new == lo:
+                break
+        try:
+            search.run(new, strict=True)
+        except ParameterError:  # a value the case refuses: the range ends here
+            break
+        lo, hi = (new, hi) if down else (lo, new)
+    return lo, hi
 
 
 def _run_ends(search: _Search, lo: float, hi: float) -> None:
