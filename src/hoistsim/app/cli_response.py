@@ -68,10 +68,7 @@ def simulate_cmd(case, out, method, modes, dt, integrator, rtol, plot_dir, csv, 
     """Lateral response of the hoist in CASE along its motion (NetCDF, optional CSV, plots)."""
     from pathlib import Path
 
-    import numpy as np
-
     from ..analysis.simulation import simulate
-    from ..analysis.summary import peak
     from .outputs import Outputs, write_csv, write_netcdf
     from .prepare import budget_of, load
 
@@ -92,7 +89,7 @@ def simulate_cmd(case, out, method, modes, dt, integrator, rtol, plot_dir, csv, 
         write_netcdf(res.to_spec(), plan["--out"])
     warn(res.warnings)
     _off_rope(res)
-    Ymax, t_max = peak(res.time, res.mass_displacement)
+    summary = res.summary()
     choice = res.settings.get("method_choice", "given")
     steps = res.settings.get("steps")
     march = ("" if steps is None or res.settings.get("integrator") != "auto"
@@ -101,12 +98,11 @@ def simulate_cmd(case, out, method, modes, dt, integrator, rtol, plot_dir, csv, 
                f"{res.settings['method']} "
                f"({res.settings['formulation']}, {res.settings['basis']})"
                + ("" if choice == "given" else f"; method {choice}"), err=True)
-    click.echo(f"max |Y| = {Ymax:.6g} m at t = {t_max:.2f} s, "
-               f"l = {np.interp(t_max, res.time, res.kin.l):.2f} m")
+    click.echo(f"max |Y| = {summary.max_mass_displacement:.6g} m at t = "
+               f"{summary.time_of_max:.2f} s, l = {summary.length_at_max:.2f} m")
     if res.mass_displacement_y is not None:
-        Ymax, t_max = peak(res.time, res.mass_displacement_y)
-        click.echo(f"max |Y| on axis y = {Ymax:.6g} m at t = {t_max:.2f} s, "
-                   f"l = {np.interp(t_max, res.time, res.kin.l):.2f} m")
+        click.echo(f"max |Y| on axis y = {summary.max_mass_displacement_y:.6g} m at t = "
+                   f"{summary.time_of_max_y:.2f} s, l = {summary.length_at_max_y:.2f} m")
 
 
 def _off_rope(res) -> None:
