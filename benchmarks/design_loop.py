@@ -24,6 +24,10 @@ Parts (wall times are best of ``--repeat`` whole-command runs, in seconds):
     The 25-case clearance map of docs/scripts/clearance_map.py on 1 and 2 workers
     (``ac24f53`` has no ``--summaries``: its sweep runs every summary, as it had to; it is
     timed on the first 4 cases and the rate given per case, ``--old-map-cases``).
+``sweep``
+    A sweep of the paper's case at defaults with every summary variable (simulate, the
+    energy, both stability runs: the self-check on), 4 cases of ``system.T0`` on 1 worker,
+    in cases per second, ``ac24f53`` against ``now``.
 ``design``
     ``hoistsim design examples/deep_shaft.toml --find guides.T0 --keep
     "min_clearance_margin >= 0" --tol 1000`` (``now`` only: the earlier versions have no
@@ -185,6 +189,20 @@ def clearance_map(work: Path, tmp: Path, old_cases: int) -> list[tuple]:
     return rows
 
 
+def paper_sweep(work: Path, tmp: Path) -> list[tuple]:
+    rows = []
+    case = _paper_case(tmp)
+    for name in ("ac24f53", "now"):
+        out = tmp / f"sweep_{name}.nc"
+        shutil.rmtree(str(out) + ".parts", ignore_errors=True)
+        t, _ = timed(command(work, name) + ["sweep", str(case), "--vary",
+                                            "system.T0=2e4:5e4:4", "--out", str(out),
+                                            "--workers", "1", "--no-progress",
+                                            "--overwrite"], 1)
+        rows.append((name, "paper sweep, 4 cases, 1 worker", t, f"{4 / t:.3g} cases/s"))
+    return rows
+
+
 def design(work: Path, tmp: Path) -> list[tuple]:
     out = tmp / "design.csv"
     t, text = timed(command(work, "now") + [
@@ -200,7 +218,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "hoistsim-bench")
     ap.add_argument("--setup", action="store_true", help="make the worktrees and venvs")
-    ap.add_argument("--parts", default="paper,clearance,map,design")
+    ap.add_argument("--parts", default="paper,clearance,map,sweep,design")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--old-map-cases", type=int, default=5,
                     help="cases of the map timed on ac24f53 (a multiple of 5; 0: none)")
@@ -218,6 +236,8 @@ def main() -> None:
             rows += clearance(args.work, tmp, args.repeat)
         if "map" in parts:
             rows += clearance_map(args.work, tmp, args.old_map_cases)
+        if "sweep" in parts:
+            rows += paper_sweep(args.work, tmp)
         if "design" in parts:
             rows += design(args.work, tmp)
     print(f"\n{os.cpu_count()} CPUs; load average {os.getloadavg()[0]:.2f} at the end\n")
