@@ -361,3 +361,23 @@ def test_banded_stack_algebra():
     np.testing.assert_allclose(A.solve(b), np.linalg.solve(dense, b[..., None])[..., 0],
                                rtol=1e-12)
     assert A.shape == (3, 14, 14)
+
+
+@pytest.mark.parametrize("n", [4, 12, 13, 40])
+def test_the_stage_matvecs_equal_the_dense_products(n):
+    """``BandedStepMaps._matvec`` (BLAS dgbmv, or the gather below 2p + 1 rows) is the
+    dense ``A_i x`` of each stage to round-off."""
+    from hoistsim.solvers.integrators._banded_maps import BandedStepMaps
+    from hoistsim.solvers.integrators.banded import BandedStack
+
+    p, s = 6, 4
+    rng = np.random.default_rng(n)
+    ab = rng.standard_normal((s, 2 * p + 1, n))
+    for d in range(-p, p + 1):  # the corners of the storage hold no entry: zero them
+        j = np.arange(n)
+        ab[:, p + d, (j + d < 0) | (j + d >= n)] = 0.0
+    x = rng.standard_normal(n)
+    maps = BandedStepMaps.__new__(BandedStepMaps)
+    maps.n, maps.p = n, p
+    dense = BandedStack(ab, p).todense()
+    np.testing.assert_allclose(maps._matvec(ab, x), dense @ x, rtol=0, atol=1e-12)

@@ -121,10 +121,14 @@ class BandedStepMaps(_PerStep):
     def _matvec(self, ab: np.ndarray, x: np.ndarray) -> np.ndarray:
         """``A_i x`` for the banded stage matrices ``ab (s, 2p + 1, n)``: ``(s, n)``, by
         BLAS's ``dgbmv`` on each (the storage is BLAS's band storage with ``kl = ku = p``;
-        a third of :func:`~.banded.band_matvec`'s time for one vector, per call)."""
+        a third of :func:`~.banded.band_matvec`'s time for one vector, per call; BLAS wants
+        at least ``2p + 1`` rows, so a smaller system, one or two elements, takes the
+        latter)."""
+        n, p = self.n, self.p
+        if n < 2 * p + 1:
+            return band_matvec(ab, x, p)
         from scipy.linalg.blas import dgbmv
 
-        n, p = self.n, self.p
         return np.stack([dgbmv(n, n, p, p, 1.0, a, x) for a in ab])
 
     def apply(self, k: int, z: np.ndarray) -> np.ndarray:
