@@ -533,9 +533,13 @@ SIGNAL_RUNS = {
               ["o/w.zarr", "o/plots/sweep_max_mass_displacement.png"]),
     "clearance": (["clearance", "case.toml", "--out", "o/c.csv", "--plot", "o/c.png",
                    "--no-progress"], ["o/c.csv", "o/c.png"]),
+    "design": (["design", "case.toml", "--find", "system.m1", "--keep",
+                "min_clearance_margin >= 0", "--out", "o/d.csv", "--plot", "o/d.png",
+                "--no-progress"], ["o/d.csv", "o/d.png"]),
 }
 #: the case each command runs under a signal
-SIGNAL_CASE_OF = {"sweep": TINY, "clearance": {**MEDIUM, "shaft": {"clearance_x": 1.0}}}
+SIGNAL_CASE_OF = {"sweep": TINY, "clearance": {**MEDIUM, "shaft": {"clearance_x": 1.0}},
+                  "design": {**MEDIUM, "shaft": {"clearance_x": 1.0}}}
 
 
 def _wait_for(tmp_path: Path, trigger: str, t0: float, proc) -> None:
@@ -560,6 +564,8 @@ SIGNAL_CASES = [
     ("sweep", signal.SIGTERM, "first-output"),
     ("clearance", signal.SIGINT, "after-1.0s"),
     ("clearance", signal.SIGTERM, "first-output"),
+    ("design", signal.SIGINT, "after-1.5s"),
+    ("design", signal.SIGTERM, "after-3.0s"),
 ]
 
 

@@ -23,7 +23,8 @@ N = int(os.environ.get("HOISTSIM_KILL_INSTANTS", "2"))
 RUNS = dict(SIGNAL_RUNS)
 if N > 2:
     RUNS["paper"] = (["paper", "--out", "o/paper", "--no-progress"], ["o/paper/report.html"])
-SPAN = {"simulate": 4.0, "report": 8.0, "sweep": 8.0, "paper": 30.0, "clearance": 6.0}
+SPAN = {"simulate": 4.0, "report": 8.0, "sweep": 8.0, "paper": 30.0, "clearance": 6.0,
+        "design": 8.0}
 _rng = random.Random(12)
 CASES = [(cmd, sig, round(_rng.uniform(0.3, SPAN[cmd]), 2))
          for cmd in RUNS for sig in (signal.SIGINT, signal.SIGTERM) for _ in range(N)]
