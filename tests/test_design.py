@@ -258,3 +258,22 @@ def test_the_python_api_names_its_arguments():
     object.__setattr__(built, "keys", None)  # a case built in Python has no reader to ask
     with pytest.raises(hs.ParameterError, match="built in Python, not read from a case file"):
         hs.design(built, "guides.T0", HOLDS)
+
+
+def test_the_runs_warnings_are_said_once_per_kind(monkeypatch):
+    """Trials that warn alike (the same words, other numbers) give one warning that says
+    how many more trials said the like."""
+    def measure(case):
+        m1 = case.hoist.m1
+        return 0.001 * (m1 - 300.0), 50.0, "x", 0.1, (
+            f"hoisting: the energy balance closes only to {m1 * 1e-6:.3g} of the largest",
+            "nothing moves the conveyance on axis y")
+
+    monkeypatch.setattr(design_module, "measure", measure)
+    r = hs.design(_case(), "system.m1", HOLDS, (100.0, 1000.0), tol=50.0, progress=False)
+    energy = [w for w in r.warnings if "energy balance" in w]
+    n = len(r.trials)
+    assert energy == [f"hoisting: the energy balance closes only to 0.0001 of the largest "
+                      f"(and {n - 1} more trials like it)"]
+    assert f"nothing moves the conveyance on axis y (and {n - 1} more trials like it)" \
+        in r.warnings

@@ -41,6 +41,7 @@ N_WIDEN = 4
 #: [m] the margin Brent's method is given for a trial that failed with an error
 _FAILED = -1.0
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_NUMBERS = re.compile(_NUMBER)
 _CONDITION = re.compile(rf"\s*(?P<q>\w+)\s*(?P<op>[<>]=)\s*(?P<x>{_NUMBER})\s*")
 
 
@@ -133,7 +134,8 @@ class DesignResult:
     message : str
         One line: the answer, or why there is none.
     warnings : tuple of str
-        A margin not monotone in the key, the runs' own warnings (each once).
+        A margin not monotone in the key, the runs' own warnings: each kind once (the
+        first trial's words, with how many trials said the like when more than one).
     """
 
     key: str
@@ -229,7 +231,7 @@ class _Search:
             progress
         self.trials: list[Trial] = []
         self.seen: dict[float, Trial] = {}
-        self.warnings: dict[str, None] = {}
+        self.warnings: dict[str, list[str]] = {}  # a warning's words without numbers -> all
 
     def case(self, value: float) -> Case:
         """The case at ``value``, with the query's ``[solver]`` options."""
@@ -248,7 +250,8 @@ class _Search:
             margin, depth, axis, sway, notes = measure(self.case(value))
             g = self.condition.margin(margin, sway)
             trial = Trial(value, margin, depth, axis, sway, g, bool(g >= 0.0))
-            self.warnings.update(dict.fromkeys(notes))
+            for note in notes:
+                self.warnings.setdefault(_NUMBERS.sub("#", note), []).append(note)
         except (HoistsimError, ArithmeticError) as err:
             if strict and isinstance(err, ParameterError):
                 raise
@@ -486,7 +489,9 @@ def _answer(search: _Search, bounds: tuple[float, float], tol: float,
         condition=search.condition, largest=largest, value=value,
         holds_everywhere=all(flags), bracket=bracket, bounds=bounds, tol=tol,
         trials=tuple(search.trials), sign_changes=tuple(search.changes()), message="")
-    notes = _monotone_note(result) + tuple(search.warnings)
+    said = tuple(like[0] + (f" (and {len(like) - 1} more trials like it)" if len(like) > 1
+                            else "") for like in search.warnings.values())
+    notes = _monotone_note(result) + said
     return _replace(result, message=_message(result), warnings=notes)
 
 
