@@ -226,7 +226,7 @@ def test_a_default_range_is_widened_toward_the_answer(monkeypatch):
     assert len(r.trials) == 5 + design_module.N_WIDEN
 
 
-def test_a_failed_interior_run_is_a_failing_trial(monkeypatch):
+def test_a_failed_interior_run_is_recorded_and_ends_the_search(monkeypatch):
     def g(case):
         if abs(case.hoist.m1 - 550.0) < 1.0:
             raise hs.SolverError("the run diverged")
@@ -237,6 +237,12 @@ def test_a_failed_interior_run_is_a_failing_trial(monkeypatch):
     failed = [t for t in r.trials if t.error]
     assert len(failed) == 1 and "SolverError: the run diverged" in failed[0].error
     assert not failed[0].holds and math.isnan(failed[0].min_clearance_margin)
+    assert r.value is None and "system.m1 = 550 kg failed" in r.message
+    ok = hs.design(_case(), "system.m1", HOLDS, (100.0, 500.0), tol=0.5, progress=False)
+    assert ok.value is None and ok.failed == ""  # nothing holds below 700 kg: no failure
+    monkeypatch.setattr(design_module, "measure",
+                        _fake(lambda case: 1e-4 * (case.hoist.m1 - 700.0)))
+    r = hs.design(_case(), "system.m1", HOLDS, (100.0, 1000.0), tol=0.5, progress=False)
     assert 699.5 <= r.value <= 700.5 and r.bracket[1] - r.bracket[0] <= 0.5
     ds = r.to_xarray()
     assert ds.sizes["trial"] == len(r.trials) and ds.attrs["key"] == "system.m1"
@@ -277,3 +283,76 @@ def test_the_runs_warnings_are_said_once_per_kind(monkeypatch):
                       f"(and {n - 1} more trials like it)"]
     assert f"nothing moves the conveyance on axis y (and {n - 1} more trials like it)" \
         in r.warnings
+
+
+# ---------------------------------------------------------------- the review's defects
+def test_a_failed_run_ends_the_search_with_no_answer(monkeypatch, tmp_path):
+    """A run that fails (a blow-up) says nothing of the condition: it neither closes a
+    bracket nor counts as failing it. The search ends with no answer and the command exits
+    1 with an error naming the value, the trials still written."""
+    from hoistsim.errors import SolverError
+
+    def measure(case):
+        if case.hoist.m1 > 700.0:
+            raise SolverError("the integration blew up")
+        return 0.001 * (case.hoist.m1 - 300.0), 50.0, "x", 0.1, ()
+
+    monkeypatch.setattr(design_module, "measure", measure)
+    r = hs.design(_case(), "system.m1", HOLDS, (100.0, 1000.0), tol=1.0, progress=False)
+    assert r.value is None and r.failed.startswith("SolverError: the integration blew up")
+    assert "failed (SolverError: the integration blew up): no answer" in r.message
+    out = tmp_path / "d.csv"
+    res = CliRunner().invoke(main, ["design", _toml(tmp_path / "c.toml"), "--find",
+                                    "system.m1", "--keep", HOLDS, "--range", "100:1000",
+                                    "--tol", "1", "--out", str(out)])
+    assert res.exit_code == 1 and "hoistsim: error: the clearance check at system.m1 = 1000" \
+        in res.stderr
+    assert out.exists() and "SolverError" in out.read_text()
+
+
+def test_a_default_range_stops_widening_where_runs_fail(monkeypatch):
+    from hoistsim.errors import SolverError
+
+    def measure(case):
+        if case.hoist.T0s[0] < 1000.0:
+            raise SolverError("blew up")
+        return 0.01, 50.0, "x", 0.1, ()
+
+    monkeypatch.setattr(design_module, "measure", measure)
+    r = hs.design(_case(), "guides.T0", HOLDS, progress=False)  # holds throughout
+    assert r.failed == "" and r.holds_everywhere and r.bounds[0] == 7500.0 / 4
+    assert sum(bool(t.error) for t in r.trials) == 1  # the one at 7500/16, then it stopped
+
+
+@pytest.mark.parametrize("tol, message", [
+    (1e300, "is not below the width of the range"),
+    (1e-300, "is below what floating point resolves"),
+])
+def test_a_tolerance_that_answers_nothing_is_refused(tol, message):
+    with pytest.raises(hs.ParameterError, match=message):
+        hs.design(_case(), "guides.T0", HOLDS, (2e4, 3e4), tol=tol, progress=False)
+
+
+@pytest.mark.parametrize("key", ["solver.dt", "solver.modes", "output.field_points"])
+def test_a_setting_of_the_computation_is_not_a_design_key(key):
+    with pytest.raises(hs.ParameterError, match=r"`key` = .* is a setting of the "
+                                                r"computation, not of the hoist"):
+        hs.design(_case(), key, HOLDS, progress=False)
+
+
+def test_a_widened_range_gets_a_tolerance_of_its_own_sign_change(monkeypatch):
+    """Widened from (7.5, 120) kN down to where the answer lies (230 N), the default
+    tolerance is 1e-3 of that sign change's bracket, not of the first range."""
+    monkeypatch.setattr(design_module, "measure",
+                        _fake(lambda case: 1e-5 * (case.hoist.T0s[0] - 230.0)))
+    r = hs.design(_case(), "guides.T0", HOLDS, progress=False)
+    assert 230.0 <= r.value and r.bracket[1] - r.bracket[0] <= 1.0 and r.tol < 1.0
+    assert r.message.startswith("least guides.T0 = 230")
+
+
+def test_a_huge_range_does_not_round_the_answer_away(monkeypatch):
+    monkeypatch.setattr(design_module, "measure",
+                        _fake(lambda case: 1e-6 * (case.hoist.T0s[0] - 24937.0)))
+    r = hs.design(_case(), "guides.T0", HOLDS, (1e4, 1e300), progress=False)
+    assert r.value is not None and r.value >= 24937.0
+    assert "least guides.T0 = 0 N" not in r.message and r.bracket[0] >= 1e4

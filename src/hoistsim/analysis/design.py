@@ -38,8 +38,17 @@ N_INTERIOR = 3
 #: how many times a default range is widened, 4 times each, toward where the answer lies
 #: (when the condition holds, or fails, at every trial): at most v/1024 to 1024 v
 N_WIDEN = 4
-#: [m] the margin Brent's method is given for a trial that failed with an error
-_FAILED = -1.0
+#: the most trials one query runs (a bisection to 1e-12 of its range takes about 40)
+MAX_TRIALS = 200
+
+
+class _Stopped(Exception):
+    """A trial failed with an error: the search ends (a failed run says nothing of the
+    condition, so it can neither close a bracket nor be stepped over)."""
+
+    def __init__(self, trial: Trial) -> None:
+        super().__init__(trial.error)
+        self.trial = trial
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _NUMBERS = re.compile(_NUMBER)
 _CONDITION = re.compile(rf"\s*(?P<q>\w+)\s*(?P<op>[<>]=)\s*(?P<x>{_NUMBER})\s*")
@@ -133,6 +142,9 @@ class DesignResult:
         changes from failing to holding or back; more than one: not monotone.
     message : str
         One line: the answer, or why there is none.
+    failed : str
+        The error of the run that ended the search ("" when none failed; then ``value`` is
+        None and the message says at which value it failed).
     warnings : tuple of str
         A margin not monotone in the key, the runs' own warnings: each kind once (the
         first trial's words, with how many trials said the like when more than one).
@@ -152,6 +164,7 @@ class DesignResult:
     sign_changes: tuple[tuple[float, float], ...]
     message: str
     warnings: tuple[str, ...] = ()
+    failed: str = ""
 
     @property
     def monotone(self) -> bool:
@@ -240,12 +253,16 @@ class _Search:
             c = c.replace(solver=c.solver.replace(**self.options))
         return c
 
-    def run(self, value: float, strict: bool = False) -> Trial:
-        """The trial at ``value`` (run now, or the earlier one); a failed run is a failing
-        trial carrying its message (``strict``: a refusal of the case is raised instead)."""
+    def run(self, value: float, strict: bool = False, tolerate: bool = False) -> Trial:
+        """The trial at ``value`` (run now, or the earlier one).  A run that fails is a
+        trial carrying its message, and ends the search (:class:`_Stopped`) unless
+        ``tolerate``; ``strict``: a refusal of the case is raised as it is."""
         value = float(round(value)) if self.knob.integer else float(value)
         if value in self.seen:
             return self.seen[value]
+        if len(self.trials) >= MAX_TRIALS:
+            raise ParameterError(f"`tol`: the search ran {MAX_TRIALS} trials without "
+                                 "narrowing its bracket to the tolerance; give a larger tol")
         try:
             margin, depth, axis, sway, notes = measure(self.case(value))
             g = self.condition.margin(margin, sway)
@@ -261,6 +278,8 @@ class _Search:
         self.seen[value] = trial
         if self.progress:
             self._report(trial)
+        if trial.error and not tolerate:
+            raise _Stopped(trial)
         return trial
 
     def _report(self, t: Trial) -> None:
@@ -272,12 +291,13 @@ class _Search:
         print(f"{head} \u2192 {tail}", file=sys.stderr, flush=True)
 
     def g(self, value: float) -> float:
-        """The condition's margin at ``value`` [m] (a failed run: a failing margin)."""
-        t = self.run(value)
-        return t.margin if math.isfinite(t.margin) else _FAILED
+        """The condition's margin at ``value`` [m] (a failed run ends the search)."""
+        return self.run(value).margin
 
     def sorted(self, lo: float = -math.inf, hi: float = math.inf) -> list[Trial]:
-        return sorted((t for t in self.trials if lo <= t.value <= hi), key=lambda t: t.value)
+        """The trials that ran (no error) with values in ``[lo, hi]``, by value."""
+        return sorted((t for t in self.trials if lo <= t.value <= hi and not t.error),
+                      key=lambda t: t.value)
 
     def changes(self) -> list[tuple[float, float]]:
         pts = self.sorted()
@@ -339,6 +359,12 @@ def design(case: Case, key: str, condition: str | Condition,
         For a key the case does not set or that is not one number, a condition not of the
         two forms, bounds not ``lo < hi`` or that the case refuses, a tolerance not > 0.
     """
+    if str(key).split(".")[0] in ("solver", "output"):
+        raise ParameterError(
+            f"`key` = {key!r} is a setting of the computation, not of the hoist: the answer "
+            "would be one of numerics, not of design; vary what is built or run, e.g. "
+            "guides.T0, guides.count, motion.v_max, system.m1, loads[0].peak, "
+            "shaft.clearance_x")
     knob = case.case_key(key, "`key`")
     cond = parse_condition(condition)
     lo, hi = _bounds(knob, bounds)
@@ -346,12 +372,39 @@ def design(case: Case, key: str, condition: str | Condition,
     if progress is None:
         progress = sys.stderr.isatty()
     search = _Search(knob, cond, dict(solver_options), bool(progress))
-    _run_ends(search, lo, hi)
-    for v in _interior(lo, hi, knob.integer):
-        search.run(v)
-    if bounds is None:  # the default range, not the user's: widen it toward the answer
-        lo, hi = _widen(search, lo, hi, bool(largest))
-    return _answer(search, (lo, hi), step, bool(largest))
+    try:
+        _run_ends(search, lo, hi)
+        for v in _interior(lo, hi, knob.integer):
+            search.run(v)
+        if bounds is None:  # the default range, not the user's: widen it toward the answer
+            lo, hi = _widen(search, lo, hi, bool(largest))
+            if tol is None:
+                step = _tolerance(knob, None, *_scale_of(search, lo, hi))
+        return _answer(search, (lo, hi), step, bool(largest))
+    except _Stopped as stop:
+        return _failed(search, (lo, hi), step, bool(largest), stop.trial)
+
+
+def _scale_of(search: _Search, lo: float, hi: float) -> tuple[float, float]:
+    """A widened default range's ``(lo, hi)`` for its default tolerance: the sign change
+    it found (1e-3 of that, not of the whole widened range), else the range."""
+    changes = search.changes()
+    return changes[0] if changes else (lo, hi)
+
+
+def _failed(search: _Search, bounds, tol: float, largest: bool, trial: Trial) -> DesignResult:
+    """The result of a search that a failed run ended: no answer, and why."""
+    k = search.knob
+    unit = "" if k.unit == "1" else f" {k.unit}"
+    message = (f"the clearance check at {k.key} = {trial.value:.6g}{unit} failed "
+               f"({trial.error}): no answer, since a failed run says nothing of "
+               f"{search.condition}; the {len(search.trials)} trials are in the output")
+    return DesignResult(
+        key=k.key, unit=k.unit, integer=k.integer, condition=search.condition,
+        largest=largest, value=None, holds_everywhere=False, bracket=bounds, bounds=bounds,
+        tol=tol, trials=tuple(search.trials), sign_changes=tuple(search.changes()),
+        message=message, warnings=tuple(w[0] for w in search.warnings.values()),
+        failed=trial.error)
 
 
 def _widen(search: _Search, lo: float, hi: float, largest: bool) -> tuple[float, float]:
@@ -369,8 +422,10 @@ def _widen(search: _Search, lo: float, hi: float, largest: bool) -> tuple[float,
             if new < 1.0 or new == lo:
                 break
         try:
-            search.run(new, strict=True)
+            trial = search.run(new, strict=True, tolerate=True)
         except ParameterError:  # a value the case refuses: the range ends here
+            break
+        if trial.error:  # a run that fails there: the range ends short of it
             break
         lo, hi = (new, hi) if down else (lo, new)
     return lo, hi
@@ -437,6 +492,15 @@ def _tolerance(knob: CaseKey, tol, lo: float, hi: float) -> float:
             raise ParameterError(f"`tol` = {tol!r}: {knob.key} takes whole numbers, so the "
                                  "tolerance is at least 1")
         t = float(math.floor(t))
+    if t >= hi - lo:
+        raise ParameterError(f"`tol` = {tol!r} is not below the width of the range "
+                             f"({lo:g} to {hi:g} {knob.unit}): it would answer nothing; give "
+                             f"a tol well below {hi - lo:g}")
+    finest = 1e3 * np.finfo(float).eps * max(abs(lo), abs(hi))
+    if t < finest:
+        raise ParameterError(f"`tol` = {tol!r} is below what floating point resolves at "
+                             f"{max(abs(lo), abs(hi)):g} {knob.unit}; give a tol of at least "
+                             f"{finest:.3g}")
     return t
 
 
@@ -464,9 +528,10 @@ def _refine(search: _Search, a: float, b: float, tol: float,
             pass
     while True:
         p, q = search.bracket(a, b, largest)
-        if q - p <= tol:
+        mid = math.floor((p + q) / 2.0) if search.knob.integer else 0.5 * (p + q)
+        if q - p <= tol or not p < mid < q:  # (not inside: neighbouring numbers)
             return p, q
-        search.run(math.floor((p + q) / 2.0) if search.knob.integer else 0.5 * (p + q))
+        search.run(mid)
 
 
 def _answer(search: _Search, bounds: tuple[float, float], tol: float,
@@ -508,6 +573,8 @@ def shown(result: DesignResult, v: float, toward: int = 0) -> str:
         return str(int(v))
     scale = max(abs(v), abs(result.bounds[0]), abs(result.bounds[1]), result.tol)
     place = math.floor(math.log10(result.tol)) - 1
+    if v != 0.0:  # never coarser than 3 digits of the value itself
+        place = min(place, math.floor(math.log10(abs(v))) - 2)
     digits = min(max(int(math.floor(math.log10(scale))) - place + 1, 3), 15)
     if toward:
         q = round(v * 10.0 ** -place, 6)

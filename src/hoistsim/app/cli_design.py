@@ -30,10 +30,13 @@ _OPTIONS = {"`key`": "`--find`", "`condition`": "`--keep`", "`bounds`": "`--rang
                    "X in metres.")
 @click.option("--range", "span", default=None, metavar="LO:HI",
               help="The range searched [the key's unit], LO < HI (default: the case's value "
-                   "v from v/4 to 4 v; 1 to 4 v for a whole-number key).")
+                   "v from v/4 to 4 v, widened 4x at a time, up to 4 times, toward the answer "
+                   "while the condition holds or fails throughout; 1 to 4 v for a "
+                   "whole-number key).")
 @click.option("--tol", type=float, default=None,
               help="The tolerance [the key's unit]: the final bracket is at most this wide "
-                   "(default: 1e-3 of the range; 1 for a whole-number key, where it is >= 1).")
+                   "(default: 1e-3 of the range, or of the bracket a widened range found; 1 "
+                   "for a whole-number key, where it is >= 1).")
 @click.option("--largest", is_flag=True,
               help="The greatest value that keeps the condition (default: the least).")
 @click.option("--out", default=None, type=str,
@@ -94,6 +97,11 @@ def design_cmd(case, key, condition, span, tol, largest, out, plot, method, mode
     warn(result.warnings)
     if out is not None:
         click.echo(f"wrote {out}: {len(result.trials)} trials", err=True)
+    if result.failed:  # the outputs hold the trials; the answer is an error
+        from ..errors import SolverError
+
+        refused = result.failed.startswith(("ParameterError", "CaseFileError"))
+        raise (ParameterError if refused else SolverError)(_as_options(result.message))
     click.echo(_as_options(result.message))
     if result.value is None:
         sys.exit(1)
