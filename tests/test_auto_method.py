@@ -54,8 +54,8 @@ def test_auto_hands_the_anchors_to_the_direct_solver_and_is_right(tmp_path):
     story = r.settings["method_choice"]
     # the motion ends at the anchor (w = 0): the modal attempt is left out, and rightly
     # (the modal run below is 30 times over rtol)
-    assert story.startswith('"auto": direct (modal not run: the conveyance reaches a guide '
-                            'anchor') and "16 elements" in story
+    assert story.startswith('"auto": direct (modal not run: predicted not to meet rtol, the '
+                            'conveyance reaching a guide anchor') and "16 elements" in story
     assert r.settings["elements"] <= MAX_AUTO_ELEMENTS and r.settings["mesh"] == "graded"
     # the modes note speaks of this answer (the projection), not of the modal run replaced
     projected = '"auto": 20 (the true modes a direct field is projected on)'
@@ -171,6 +171,8 @@ def test_the_hand_over_is_predicted_only_where_the_guides_pin_the_conveyance(tmp
     assert not handover_predicted(h, to_anchor, 2 * PINNED_RTOL)
     assert not handover_predicted(h, to_anchor[:-1], 1e-4)  # 1.3 m short of it
     assert not handover_predicted(h, np.full(9, h.L), 1e-4)  # standing pinned: no waves
+    # an end one rounding short of L (w = 1e-19 m/N) is the anchor still
+    assert handover_predicted(h, np.append(to_anchor[:-1], h.L * (1 - 2e-16)), 1e-4)
     assert not handover_predicted(h.as_rail(1e5), to_anchor, 1e-4)
     import dataclasses
 

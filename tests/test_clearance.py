@@ -283,4 +283,9 @@ def test_sweep_summaries_are_checked_up_front(tmp_path):
                                   str(tmp_path / "p")])
     assert r.exit_code == 2 and "`--plot`" in r.stderr and "--summaries" in r.stderr
     assert not out.exists() and not (tmp_path / "p").exists()
+    r = CliRunner().invoke(main, ["sweep", str(case), "--vary", "system.T0=2e4,3e4", "--out",
+                                  str(out), "--summaries", "min_clearance_margin", "--plot",
+                                  str(tmp_path / "p")])
+    assert r.exit_code == 2 and "the case has no [shaft] table" in r.stderr
+    assert not out.exists() and not (tmp_path / "p").exists()
     assert not (tmp_path / "w.nc.parts").exists()

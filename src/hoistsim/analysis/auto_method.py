@@ -47,7 +47,8 @@ MAX_AUTO_ELEMENTS = 36
 #: without a modal run first (50 modes at n^-1.5 from 1.25e-3 on 60: about 1.6e-3)
 PINNED_RTOL = 1e-3
 #: what ``solver_method_choice`` says of a modal run left out
-PREDICTED = "modal not run: the conveyance reaches a guide anchor, where no modal basis meets rtol"
+PREDICTED = ("modal not run: predicted not to meet rtol, the conveyance reaching a guide "
+             "anchor")
 
 
 def handover_predicted(hoist, lengths, rtol: float) -> bool:
@@ -60,7 +61,8 @@ def handover_predicted(hoist, lengths, rtol: float) -> bool:
     if rtol > PINNED_RTOL or hoist.rail:
         return False
     with np.errstate(all="ignore"):
-        pinned = hoist.guide_compliance(np.asarray(lengths, dtype=float)) <= 0.0
+        w = hoist.guide_compliance(np.asarray(lengths, dtype=float))
+    pinned = w <= 1e-9 * np.max(w)  # zero but for round-off in the last length (1e-19 m/N)
     return bool(np.any(pinned) and not np.all(pinned))
 
 

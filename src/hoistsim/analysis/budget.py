@@ -257,8 +257,12 @@ def check_api_frequencies(n_points: float, modes: int, method: str) -> None:
 
 @contextlib.contextmanager
 def _from_python():
-    """The budget of a call from Python (the process's memory, or the larger one a command
-    holds it to), with refusals that do not point at a command-line option."""
+    """The budget of a run from Python: the one a command holds (its memory option: every
+    run of the command, a design query's trials too, is held to it), else the memory this
+    process may use, with refusals that point at a larger machine."""
     held = _SCOPE.get()
-    with scope(max(_available(), 0.0 if held is None else held.limit)) as budget:
+    if held is not None:
+        yield held.limit
+        return
+    with scope(_available()) as budget:
         yield budget.limit

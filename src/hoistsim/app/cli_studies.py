@@ -192,6 +192,12 @@ def _sweep(case, varies, out, workers, scheduler, plot_dir, progress, lock, summ
             raise ParameterError(f"`--vary` names the same key (or last name) twice: {list(grid)}"
                                  "; vary each once")
         check_keys(c.source, grid)
+        if (summaries is not None and "min_clearance_margin" in wanted and c.shaft is None
+                and not any(k.startswith("shaft.") for k in grid)):
+            raise ParameterError(
+                "`--summaries` asks for min_clearance_margin, and the case has no [shaft] "
+                "table to check clearances against; add one (`shaft.clearance_x` and/or "
+                "`shaft.clearance_y` [m]) or leave the name out")
         check_sweep({k: len(v) for k, v in grid.items()}, workers, limit())
         _check_scheduler(scheduler)
         plan.ready()
