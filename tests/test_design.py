@@ -356,3 +356,10 @@ def test_a_huge_range_does_not_round_the_answer_away(monkeypatch):
     r = hs.design(_case(), "guides.T0", HOLDS, (1e4, 1e300), progress=False)
     assert r.value is not None and r.value >= 24937.0
     assert "least guides.T0 = 0 N" not in r.message and r.bracket[0] >= 1e4
+
+
+def test_the_python_api_refuses_an_unknown_option_and_a_non_boolean_largest():
+    with pytest.raises(hs.ParameterError, match="`foo` is not a \\[solver\\] key"):
+        hs.design(_case(), "guides.T0", HOLDS, (2e4, 3e4), progress=False, foo=1)
+    with pytest.raises(hs.ParameterError, match="`largest` = 'no' must be True or False"):
+        hs.design(_case(), "guides.T0", HOLDS, (2e4, 3e4), largest="no", progress=False)

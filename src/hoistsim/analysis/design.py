@@ -369,6 +369,12 @@ def design(case: Case, key: str, condition: str | Condition,
     cond = parse_condition(condition)
     lo, hi = _bounds(knob, bounds)
     step = _tolerance(knob, tol, lo, hi)
+    bad = sorted(set(solver_options) - set(case.solver.keys()))
+    if bad:
+        raise ParameterError(f"`{bad[0]}` is not a [solver] key; give [solver] keys such as "
+                             "modes, dt, method, rtol")
+    if not isinstance(largest, bool | np.bool_):
+        raise ParameterError(f"`largest` = {largest!r} must be True or False")
     if progress is None:
         progress = sys.stderr.isatty()
     search = _Search(knob, cond, dict(solver_options), bool(progress))
