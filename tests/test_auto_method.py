@@ -115,7 +115,21 @@ def test_auto_keeps_the_modal_answer_when_the_direct_one_is_no_better(tmp_path):
     """Two elements given: the direct run's own estimate (36 % from one element) is worse
     than the modal truncation, so "auto" keeps the modal answer, says why, and its warning
     stands; with one element the direct run has no estimate and is not trusted either."""
-    r = hs.simulate(_anchor(tmp_path), elements=2, progress=False)
+    import hoistsim.analysis.simulation as sim
+
+    runs = []
+    solve = sim._solve
+
+    def counted(case, settings, solver, *a, **k):
+        runs.append((solver.name, settings.elements))
+        return solve(case, settings, solver, *a, **k)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(sim, "_solve", counted)
+        r = hs.simulate(_anchor(tmp_path), elements=2, progress=False)
+    # the motion ends at the anchor: direct first (predicted), then the modal run decides,
+    # and the direct run is not made again
+    assert runs.count(("direct", 2)) == 1 and runs[0] == ("direct", 2)
     assert r.settings["method"] == "modal" and not r.accuracy.reliable
     assert "direct on 2 elements: 0.3" in r.settings["method_choice"]
     assert any("the direct solver on 2 elements did no better" in w for w in r.warnings)

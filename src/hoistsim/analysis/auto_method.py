@@ -33,12 +33,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
 from .accuracy import largest_truncation as _estimate
 
-__all__ = ["choose_method", "direct_settings", "modal_settings", "handover_predicted",
+__all__ = ["choose_method", "direct_runs", "DirectRuns", "direct_settings", "modal_settings",
+           "handover_predicted",
            "MAX_AUTO_ELEMENTS", "PINNED_RTOL"]
 
 #: the most elements ``method = "auto"`` grows the direct solver to (16 → 24 → 36)
@@ -107,7 +109,8 @@ def direct_settings(settings, elements: int, asked):
     return settings.derive(method="direct", **dict.fromkeys(_own("modal")), **own)
 
 
-def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, asked=None):
+def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, asked=None,
+                  direct: DirectRuns | None = None):
     """Run ``method = "auto"`` to its end.
 
     Parameters
@@ -138,8 +141,12 @@ def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, ask
     tried : tuple of int
         The element counts of the direct runs tried (empty: no hand-over was tried).
 
-    Returns None instead when ``first`` is None and the direct solver does not meet
-    ``rtol``: the modal run decides (the caller runs it and calls again).
+    direct : DirectRuns, optional
+        The direct runs already made (a prediction that did not hold): not made again.
+
+    Returns the :class:`DirectRuns` instead when ``first`` is None and the direct solver
+    does not meet ``rtol``: the modal run decides (the caller runs it and calls again with
+    them).
     """
     rtol, asked = settings.rtol, asked or settings
     if not modes_auto or settings.formulation == "paper":
@@ -150,6 +157,31 @@ def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, ask
         unused = " and ".join(f"solver.{k} not used" for k in ("elements", "order", "mesh")
                               if getattr(asked, k) is not None)
         return first, "modal", settings, '"auto": modal' + (f" ({unused})" if unused else ""), ()
+    if direct is None:
+        direct = direct_runs(hoist, settings, solve, asked)
+        if first is None and (direct.best[2] is None or direct.best[2] > rtol):
+            return direct  # the prediction did not hold: the modal run decides
+    (axes, s, est), tried = direct.best, direct.tried
+    story = [PREDICTED if first is None else f"modal truncation {modal:.2g} over rtol",
+             *direct.story]
+    if est is None or est > modal:  # the direct solver did no better: keep the modal
+        return first, "modal", settings, '"auto": modal (' + "; ".join(story) + ")", tried
+    return axes, "direct", s, '"auto": direct (' + "; ".join(story) + ")", tried
+
+
+@dataclass(frozen=True)
+class DirectRuns:
+    """The direct runs of a hand-over: the ``best`` ``(axes, settings, estimate)``, the
+    element counts ``tried`` and what each gave (``story``)."""
+
+    best: tuple
+    tried: tuple[int, ...]
+    story: tuple[str, ...]
+
+
+def direct_runs(hoist, settings, solve: Callable, asked) -> DirectRuns:
+    """Steps 2 and 3: the direct solver on ``solver.elements`` (default 16), then 1.5 times
+    as many while over ``rtol``, up to :data:`MAX_AUTO_ELEMENTS`."""
     from ..solvers.direct.solver import ELEMENTS
 
     fixed = asked.elements is not None
@@ -157,10 +189,9 @@ def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, ask
     s = direct_settings(settings, e, asked)
     axes = solve("direct", s, True)
     est = _estimate(hoist, axes)
-    story = [PREDICTED if first is None else f"modal truncation {modal:.2g} over rtol",
-             f"direct on {e} elements: {_said(est)}"]
+    story = [f"direct on {e} elements: {_said(est)}"]
     best, tried = (axes, s, est), [e]
-    while (not fixed and est is not None and est > rtol
+    while (not fixed and est is not None and est > settings.rtol
            and math.ceil(1.5 * e) <= MAX_AUTO_ELEMENTS):
         m, e = e, math.ceil(1.5 * e)
         s_next = direct_settings(settings, e, asked)
@@ -170,10 +201,4 @@ def choose_method(hoist, settings, first, modes_auto: bool, solve: Callable, ask
         tried.append(e)
         if best[2] is None or (est is not None and est < best[2]):
             best = (axes, s, est)
-    axes, s, est = best  # the direct run with the smallest estimate
-    if first is None and (est is None or est > rtol):
-        return None  # the prediction did not hold: the modal run decides
-    if est is None or est > modal:  # the direct solver did no better: keep the modal
-        return first, "modal", settings, '"auto": modal (' + "; ".join(story) + ")", \
-            tuple(tried)
-    return axes, "direct", s, '"auto": direct (' + "; ".join(story) + ")", tuple(tried)
+    return DirectRuns(best, tuple(tried), tuple(story))

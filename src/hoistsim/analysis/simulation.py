@@ -25,7 +25,7 @@ from ..model.spectrum import modified_frequencies
 from ..solvers import AUTO_METHOD, get_solver
 from ..solvers.base import Model, Trajectory
 from .accuracy import Accuracy, axis_answer, judged, merge_accuracy
-from .auto_method import choose_method, handover_predicted, modal_settings
+from .auto_method import DirectRuns, choose_method, handover_predicted, modal_settings
 from .auto_modes import choose_modes
 from .budget import check_api_run
 from .case import Case
@@ -463,16 +463,19 @@ def simulate(
         return _solve(case.derive(solver=s), s, get_solver(name), time, loads, progress,
                       estimate)
 
-    chosen = None
+    chosen = direct = None
     if method_auto and auto and settings.formulation != "paper" and handover_predicted(
             case.hoist, case.motion(time).length, settings.rtol):  # docs/theory.md §11.3
         chosen = choose_method(case.hoist, settings, None, auto, run_with, asked)
+        if isinstance(chosen, DirectRuns):  # the prediction did not hold
+            chosen, direct = None, chosen
     if chosen is None:
         (x, y), settings, note = _first_run(case, settings, solver, auto, run_with)
         case = case.derive(solver=settings)
         name, method_note, tried = solver.name, "", ()
         if method_auto:  # docs/theory.md §11.3
-            chosen = choose_method(case.hoist, settings, (x, y), auto, run_with, asked)
+            chosen = choose_method(case.hoist, settings, (x, y), auto, run_with, asked,
+                                   direct)
     if chosen is not None:
         (x, y), name, settings, method_note, tried = chosen
         case = case.derive(solver=settings)
