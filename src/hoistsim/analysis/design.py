@@ -385,17 +385,19 @@ def design(case: Case, key: str, condition: str | Condition,
         if bounds is None:  # the default range, not the user's: widen it toward the answer
             lo, hi = _widen(search, lo, hi, bool(largest))
             if tol is None:
-                step = _tolerance(knob, None, *_scale_of(search, lo, hi))
+                step = _tolerance(knob, None, *_scale_of(search, lo, hi, bool(largest)))
         return _answer(search, (lo, hi), step, bool(largest))
     except _Stopped as stop:
         return _failed(search, (lo, hi), step, bool(largest), stop.trial)
 
 
-def _scale_of(search: _Search, lo: float, hi: float) -> tuple[float, float]:
+def _scale_of(search: _Search, lo: float, hi: float,
+              largest: bool) -> tuple[float, float]:
     """A widened default range's ``(lo, hi)`` for its default tolerance: the sign change
-    it found (1e-3 of that, not of the whole widened range), else the range."""
+    that answers the query (1e-3 of that, not of the whole widened range), else the
+    range."""
     changes = search.changes()
-    return changes[0] if changes else (lo, hi)
+    return (changes[-1] if largest else changes[0]) if changes else (lo, hi)
 
 
 def _failed(search: _Search, bounds, tol: float, largest: bool, trial: Trial) -> DesignResult:
