@@ -241,9 +241,10 @@ def check_frequencies(n_points: float, modes: int, method: str, key_points: str,
 
 
 def check_api_run(case, settings) -> None:
-    """Refuse, from Python, a run that would not fit in the memory this process may use at
-    all (the CLI has checked its own, smaller budget before): ``hs.simulate(case,
-    dt=1e-9)`` is a ParameterError naming ``solver.dt``, not a MemoryError."""
+    """Refuse, from Python, a run over the budget of :func:`_from_python` (the command's,
+    when one holds a scope; else the memory this process may use at all):
+    ``hs.simulate(case, dt=1e-9)`` is a ParameterError naming ``solver.dt``, not a
+    MemoryError."""
     with _from_python() as limit:
         check_run(case, settings, {}, limit, runs=1)
 
