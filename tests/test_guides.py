@@ -37,6 +37,17 @@ def test_detuned_ropes_are_springs_in_parallel(law):
 
 
 @pytest.mark.parametrize("law", ["paper", "exact"])
+def test_equal_ropes_among_others_count_each(law):
+    """Ropes alike are summed once times their count (model/guides.py): a layout of two
+    pairs and a lone rope is still the sum of its five springs, value and rates."""
+    T0, rho2 = (2e4, 3e4, 2e4, 3e4, 2.5e4), (1.0, 1.2, 1.0, 1.2, 1.0)
+    h = hs.Hoist(**PAPER, guide_stiffness=law, guides=GuideLayout(count=5, T0=T0, rho2=rho2))
+    l = np.array([0.5, 10.0, 203.5, 394.999])
+    k = sum(_ke_rope(law, t, r, 395.0, l) for t, r in zip(T0, rho2, strict=True))
+    np.testing.assert_allclose(1.0 / h.guide_compliance(l), k, rtol=1e-13)
+
+
+@pytest.mark.parametrize("law", ["paper", "exact"])
 def test_the_two_rope_shorthand_is_a_layout_of_two(law):
     short = hs.Hoist(**PAPER, rho2=1.0, T0=3e4, guide_stiffness=law)
     layout = hs.Hoist(**PAPER, guide_stiffness=law, guides=GuideLayout(T0=3e4, rho2=1.0))

@@ -17,27 +17,10 @@ from hoistsim.app.cli import main
 from hoistsim.solvers import SOLVER_METHODS, SOLVERS
 from hoistsim.solvers.settings import SolverSettings
 
+from .conftest import ANCHOR_TOML
+
 #: the paper's hoist for the first 2 s of its descent (a short run for the command line)
-SHORT = """\
-[system]
-rho1 = 1.8
-rho2 = 1.0
-m1 = 530.0
-L = 395.0
-T0 = 3.0e4
-[motion]
-profile = "trapezoidal"
-l_start = 5.0
-l_end = 395.0
-v_max = 6.0
-a_max = 0.75
-[excitation]
-kind = "sine"
-amplitude = 0.02
-frequency = 3.141592653589793
-[solver]
-t_end = 2.0
-"""
+SHORT = ANCHOR_TOML.replace("l_start = 330.0", "l_start = 5.0") + "[solver]\nt_end = 2.0\n"
 
 #: a toy solver in one module: the modal solver under another name, with one option of its
 #: own that sets what it claims to hold per time step

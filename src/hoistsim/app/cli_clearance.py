@@ -12,6 +12,41 @@ from .shell import _guarded, _key_help, main, output_options, warn
 from .solver_flags import method_option
 
 
+def run_options(fn):
+    """The options of a command whose every run is a clearance check (``clearance``,
+    ``design``): the solver, ``--modes``, ``--dt``, the accuracy options."""
+    fn = _accuracy_options(fn)
+    fn = click.option("--dt", type=float, default=None, help=f"{_key_help('dt')}.")(fn)
+    fn = click.option("--modes", type=MODES, default=None, help=f"{_key_help('modes')}.")(fn)
+    return method_option("Solver (default: the case's, auto).")(fn)
+
+
+def table_kind(out: str) -> str:
+    """``"csv"`` or ``"nc"`` by the suffix of ``--out`` (anything else refused)."""
+    from pathlib import Path
+
+    kind = {".nc": "nc", ".csv": "csv"}.get(Path(out).suffix.lower())
+    if kind is None:
+        raise ParameterError(f"`--out` = {out!r} must end in .csv or .nc (the format follows "
+                             f"the extension); got {Path(out).suffix or 'no suffix'!r}")
+    return kind
+
+
+def load_checked(case, plan, **options):
+    """The case with the command line's ``options`` (:func:`.prepare.load`), refused
+    without a ``[shaft]`` table; then the budget of its runs, both directions.  Returns
+    ``(case, names)``."""
+    from .prepare import check_budget, load
+
+    c, names = load(case, plan, **options)
+    if c.shaft is None:
+        raise ParameterError(f"case {case!r} has no [shaft] table; add one with "
+                             "`shaft.clearance_x` and/or `shaft.clearance_y` [m]")
+    plan.ready()
+    check_budget(c, c.solver, names, runs=2 * (2 if c.shaft.both_directions else 1))
+    return c, names
+
+
 @main.command(name="clearance")
 @click.argument("case", type=click.Path(dir_okay=False))
 @click.option("--out", required=True, type=str,
@@ -20,10 +55,7 @@ from .solver_flags import method_option
 @click.option("--plot", type=str, default=None,
               help="The drawing: sway envelopes against depth with the clearance lines "
                    "(.png, .pdf or .svg).")
-@method_option("Solver (default: the case's, auto).")
-@click.option("--modes", type=MODES, default=None, help=f"{_key_help('modes')}.")
-@click.option("--dt", type=float, default=None, help=f"{_key_help('dt')}.")
-@_accuracy_options
+@run_options
 @click.option("--progress/--no-progress", default=None,
               help="Progress bar on stderr (default: only on a terminal).")
 @output_options
@@ -39,27 +71,16 @@ def clearance_cmd(case, out, plot, method, modes, dt, integrator, rtol, progress
     Exit status: 0 when every margin is >= 0; 1 when a clearance is violated (the outputs
     are still written) or a solver fails; 2 on bad input.
     """
-    from pathlib import Path
-
     from ..analysis.clearance import CSV_HEADER, clearance
     from .outputs import Outputs, write_csv, write_netcdf
-    from .prepare import check_budget, load
 
-    kind = {".nc": "nc", ".csv": "csv"}.get(Path(out).suffix.lower())
-    if kind is None:
-        raise ParameterError(f"`--out` = {out!r} must end in .csv or .nc (the format follows "
-                             f"the extension); got {Path(out).suffix or 'no suffix'!r}")
+    kind = table_kind(out)
     with Outputs("clearance") as plan:
         plan.file("--out", out, kind, header=CSV_HEADER if kind == "csv" else None)
         if plot is not None:
             plan.file("--plot", plot, "plot")
-        c, names = load(case, plan, method=method, modes=modes, dt=dt, integrator=integrator,
-                        rtol=rtol)
-        if c.shaft is None:
-            raise ParameterError(f"case {case!r} has no [shaft] table; add one with "
-                                 "`shaft.clearance_x` and/or `shaft.clearance_y` [m]")
-        plan.ready()
-        check_budget(c, c.solver, names, runs=2 * (2 if c.shaft.both_directions else 1))
+        c, _ = load_checked(case, plan, method=method, modes=modes, dt=dt,
+                            integrator=integrator, rtol=rtol)
         check = clearance(c, progress=progress)
         if plot is not None:
             from . import plots

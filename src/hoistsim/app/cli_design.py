@@ -9,9 +9,8 @@ import sys
 import click
 
 from ..errors import ParameterError
-from .cli_response import MODES, _accuracy_options
-from .shell import _guarded, _key_help, main, output_options, warn
-from .solver_flags import method_option
+from .cli_clearance import load_checked, run_options, table_kind
+from .shell import _guarded, main, output_options, warn
 
 #: the Python arguments of :func:`hoistsim.design` and the options that give them
 _OPTIONS = {"`key`": "`--find`", "`condition`": "`--keep`", "`bounds`": "`--range`",
@@ -47,10 +46,7 @@ _OPTIONS = {"`key`": "`--find`", "`condition`": "`--keep`", "`bounds`": "`--rang
 @click.option("--plot", type=str, default=None,
               help="The drawing: the condition's quantity [m] against KEY for every trial, "
                    "the threshold, the answer and the final bracket (.png, .pdf or .svg).")
-@method_option("Solver (default: the case's, auto).")
-@click.option("--modes", type=MODES, default=None, help=f"{_key_help('modes')}.")
-@click.option("--dt", type=float, default=None, help=f"{_key_help('dt')}.")
-@_accuracy_options
+@run_options
 @click.option("--progress/--no-progress", default=None,
               help="One line per trial on stderr (default: only on a terminal).")
 @output_options
@@ -68,16 +64,10 @@ def design_cmd(case, key, condition, span, tol, largest, out, plot, method, mode
     Exit status: 0 with an answer; 1 when no value in the range keeps the condition (the
     outputs are still written) or a solver fails; 2 on bad input.
     """
-    from pathlib import Path
-
     from ..analysis.design import CSV_COLUMNS
     from .outputs import Outputs
-    from .prepare import check_budget, load
 
-    kind = {".nc": "nc", ".csv": "csv"}.get(Path(out).suffix.lower()) if out else None
-    if out is not None and kind is None:
-        raise ParameterError(f"`--out` = {out!r} must end in .csv or .nc (the format follows "
-                             f"the extension); got {Path(out).suffix or 'no suffix'!r}")
+    kind = None if out is None else table_kind(out)
     bounds = None if span is None else _parse_range(span)
     with Outputs("design") as plan:
         if out is not None:
@@ -85,13 +75,8 @@ def design_cmd(case, key, condition, span, tol, largest, out, plot, method, mode
             plan.file("--out", out, kind, header=header)
         if plot is not None:
             plan.file("--plot", plot, "plot")
-        c, names = load(case, plan, method=method, modes=modes, dt=dt, integrator=integrator,
-                        rtol=rtol)
-        if c.shaft is None:
-            raise ParameterError(f"case {case!r} has no [shaft] table; add one with "
-                                 "`shaft.clearance_x` and/or `shaft.clearance_y` [m]")
-        plan.ready()
-        check_budget(c, c.solver, names, runs=2 * (2 if c.shaft.both_directions else 1))
+        c, _ = load_checked(case, plan, method=method, modes=modes, dt=dt,
+                            integrator=integrator, rtol=rtol)
         result = _search(c, key, condition, bounds, tol, largest, progress)
         _write(result, plan, kind, plot)
     warn(result.warnings)
