@@ -187,8 +187,9 @@ def test_simulate_netcdf_has_energy_variables(tmp_path):
 def test_the_quadrature_error_estimate_bounds_the_balance_of_an_exact_rate():
     """E = 1 − cos ωt with its exact rate ω sin ωt: the balance's residual is the quadrature
     of dE/dt alone, and `quadrature_error` (the balance on every other sample) bounds it
-    within a factor 2 at every step size while both fall faster than h³ (measured ratios
-    1.39, 1.37, 1.26; the residual falls 9.7× and 8.0× per halving)."""
+    within a factor 2 at every step size while both fall like h⁴ (measured ratios
+    1.61, 1.37, 1.12; the residual falls 21.6× and 17.8× per halving: fourth order on every
+    interval, the ends too)."""
     import dataclasses
 
     from hoistsim.analysis.energy import EnergyHistory
@@ -206,7 +207,7 @@ def test_the_quadrature_error_estimate_bounds_the_balance_of_an_exact_rate():
         res = np.abs(e.balance_residual).max()
         assert res <= e.quadrature_error.max() <= 2.0 * res
         residuals.append(res)
-    assert residuals[0] / residuals[1] > 7.0 and residuals[1] / residuals[2] > 7.0
+    assert residuals[0] / residuals[1] > 14.0 and residuals[1] / residuals[2] > 14.0
 
 
 @pytest.mark.parametrize("basis", ["true", "amm"])

@@ -53,7 +53,8 @@ class EnergyHistory:
     top_flux, jerk_term, guide_term, load_term : [W]
         Its four terms (``load_term``: the power of the lateral loads, docs/loads.md §4).
     energy_rate_numeric : [W]
-        Fourth-order central differences of ``energy`` (second order next to the ends): on a
+        Fourth-order differences of ``energy`` (one-sided at the ends and next to a shorter
+        last interval; :func:`_derivative`): on a
         short rope E oscillates at twice its mode frequencies, and a second-order difference
         errs by ``(2ωΔt)²/6`` of that part — 8 % for the 34 rad/s mode of a 5 m rope at
         Δt = 0.01 s; the fourth-order one by ``(2ωΔt)⁴/30``, 0.7 %.
@@ -88,8 +89,8 @@ class EnergyHistory:
     def balance_residual(self) -> np.ndarray:
         """``(E(t) − E(0) − ∫₀ᵗ dE/dt − Σ corner jumps) / max E`` [-], ``(n_t,)``.
 
-        The integral is the trapezoidal rule with its Euler–Maclaurin end correction
-        (fourth order on a uniform grid), so that a resolved solution closes to far below
+        The integral is the trapezoidal rule with its Euler–Maclaurin correction on each
+        interval (fourth order), so that a resolved solution closes to far below
         the tolerances it is judged by; an unresolved or unstable one does not.
         """
         scale = np.max(np.abs(self.energy)) or 1.0
@@ -99,9 +100,9 @@ class EnergyHistory:
     @property
     def quadrature_error(self) -> np.ndarray:
         """The estimated error of :attr:`balance_residual` [-] that comes from integrating
-        dE/dt on the output grid, ``(n_t,)``: ``|R_h − R_2h| / 7``, the same balance on every
-        other sample (the rule is fourth order where dE/dt is resolved; /7 takes third, for
-        the partly resolved rate where the check is in doubt), carried to the odd samples.
+        dE/dt on the output grid, ``(n_t,)``: ``|R_h − R_2h| / 15``, the same balance on every
+        other sample (the rule and the differences of dE/dt it corrects with are fourth
+        order on every interval, the ends too), carried to the odd samples.
 
         Where it accounts for the residual, the output interval ``dt`` — not the solution —
         limits the check (a pulse, or the high rope modes of a short rope in ``dE/dt``).
@@ -113,7 +114,7 @@ class EnergyHistory:
         cum = np.cumsum(self.corner_jump)
         coarse = _residual(self.time[::2], self.energy[::2], self.energy_rate[::2], cum[::2],
                            scale)
-        est = np.abs(self.balance_residual[::2] - coarse) / 7.0
+        est = np.abs(self.balance_residual[::2] - coarse) / 15.0
         out = np.repeat(est, 2)[:n]
         out[1:-1:2] = np.maximum(est[:-1], est[1:])[: out[1:-1:2].size]
         return out
@@ -188,24 +189,57 @@ def energy_history(hoist: Hoist, kin: Kinematics, terms: EnergyTerms) -> EnergyH
 
 
 def _residual(t, E, r, jumps, scale) -> np.ndarray:
-    """``(E − E(0) − ∫ r dt − jumps) / scale``: the trapezoidal rule with its Euler–Maclaurin
-    end correction (fourth order on a uniform grid); ``jumps`` cumulative [J]."""
+    """``(E − E(0) − ∫ r dt − jumps) / scale``: on each interval the trapezoidal rule with
+    its Euler–Maclaurin correction ``−h²/12 (r'(t+h) − r'(t))`` (the two-point Hermite rule,
+    fourth order on any grid: the output grid is uniform but for a shorter last interval);
+    ``jumps`` cumulative [J]."""
     h = np.diff(t)
-    integral = np.concatenate([[0.0], np.cumsum(0.5 * h * (r[1:] + r[:-1]))])
-    if r.size >= 5 and np.allclose(h, h[0], rtol=1e-9, atol=0.0):
+    step = 0.5 * h * (r[1:] + r[:-1])
+    if r.size >= 5:
         dr = _derivative(r, t)
-        integral -= h[0] ** 2 / 12.0 * (dr - dr[0])
+        step -= h**2 / 12.0 * np.diff(dr)
+    integral = np.concatenate([[0.0], np.cumsum(step)])
     return (E - (E[0] + integral + jumps)) / scale
 
 
 def _derivative(y: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """dy/dt by fourth-order central differences on a uniform grid (second order at the ends
-    and on a non-uniform grid)."""
-    d = np.gradient(y, t)
+    """dy/dt of samples ``y (n,)`` at times ``t (n,)`` [s]: fourth-order central differences
+    where five neighbouring samples are equally spaced, else the derivative of the quartic
+    through the five nearest samples (fourth order too: the ends, a shorter last interval)."""
+    n = y.size
+    if n < 5:
+        return np.gradient(y, t)
+    d = np.empty_like(y, dtype=float)
     h = np.diff(t)
-    if y.size >= 5 and np.allclose(h, h[0], rtol=1e-9, atol=0.0):
-        d[2:-2] = (y[:-4] - 8.0 * y[1:-3] + 8.0 * y[3:-1] - y[4:]) / (12.0 * h[0])
+    even = np.abs(h[1:] - h[:-1]) <= 1e-9 * np.abs(h[1:])  # h[k] == h[k+1]
+    centred = np.zeros(n, dtype=bool)  # samples k whose stencil k-2 … k+2 is uniform
+    centred[2:-2] = even[:-2] & even[1:-1] & even[2:]
+    centred[2:-2] &= np.abs(h[1:-2] - h[2:-1]) <= 1e-9 * np.abs(h[2:-1])
+    k = np.flatnonzero(centred)
+    d[k] = (y[k - 2] - 8.0 * y[k - 1] + 8.0 * y[k + 1] - y[k + 2]) / (12.0 * h[k])
+    rest = np.flatnonzero(~centred)
+    if rest.size:
+        first = np.clip(rest - 2, 0, n - 5)
+        idx = first[:, None] + np.arange(5)[None, :]  # (m, 5) the stencils
+        d[rest] = np.sum(_lagrange_slope(t[idx], t[rest]) * y[idx], axis=1)
     return d
+
+
+def _lagrange_slope(xs: np.ndarray, x0: np.ndarray) -> np.ndarray:
+    """Weights ``(m, p)`` of the derivative at ``x0 (m,)`` of the polynomial through the
+    points ``xs (m, p)``: ``L_j'(x0) = Σ_{k≠j} 1/(x_j − x_k) Π_{i≠j,k} (x0 − x_i)/(x_j − x_i)``."""
+    p = xs.shape[1]
+    w = np.zeros_like(xs)
+    for j in range(p):
+        for k in range(p):
+            if k == j:
+                continue
+            term = 1.0 / (xs[:, j] - xs[:, k])
+            for i in range(p):
+                if i not in (j, k):
+                    term = term * (x0 - xs[:, i]) / (xs[:, j] - xs[:, i])
+            w[:, j] += term
+    return w
 
 
 def _ke_rate(h, kin) -> np.ndarray:

@@ -94,7 +94,9 @@ def simulate_cmd(case, out, method, modes, dt, integrator, rtol, plot_dir, csv, 
     steps = res.settings.get("steps")
     march = ("" if steps is None or res.settings.get("integrator") != "auto"
              else f" ({steps} integrator steps, halved for the answer)")
-    click.echo(f"wrote {out}: {res.time.size} samples every {res.settings['dt']:g} s{march}, "
+    from ..model.motion import grid_spacing
+
+    click.echo(f"wrote {out}: {res.time.size} samples {grid_spacing(res.time)}{march}, "
                f"{res.settings['method']} "
                f"({res.settings['formulation']}, {res.settings['basis']})"
                + ("" if choice == "given" else f"; method {choice}"), err=True)

@@ -24,7 +24,7 @@ from .._schema import NUMBER, STRING, key
 from .._tables import read_two_columns, smoothing_spline
 from ..errors import ParameterError
 
-__all__ = ["MotionState", "PiecewiseJerkProfile", "TableProfile", "time_grid"]
+__all__ = ["MotionState", "PiecewiseJerkProfile", "TableProfile", "grid_spacing", "time_grid"]
 
 #: a speed within this fraction of the motion's largest is rest (a profile's or a table
 #: spline's round-off at its ends: 4e-16 m/s at 2 m/s, 5e-13 m/s for a table's flat rows)
@@ -242,12 +242,34 @@ class TableProfile:
 
 
 def time_grid(t_end: float, dt: float) -> np.ndarray:
-    """Uniform time grid from 0 to ``t_end`` [s] with a step as close to ``dt`` as fits.
+    """The output grid from 0 to ``t_end`` [s]: the exact multiples ``t_k = k·dt`` that
+    fall before ``t_end``, and ``t_end`` itself.
 
-    Returns ``(n_steps + 1,)`` times; ``n_steps = ceil(t_end/dt)`` (rounded so that
-    73 s at 0.01 s gives exactly 7,300 steps).
+    Returns ``(n + 1,)`` times, uniform but for a shorter last interval when ``t_end`` is
+    not a multiple of ``dt`` (an 85.83 s run at 0.01 s: 8,583 steps of 0.01 s, then
+    0.003 s, so that t = 10.00 s is a sample).  A remainder within 1e-9 of ``dt`` is
+    round-off: 73 s at 0.01 s gives exactly 7,300 steps.
     """
     t_end = val.positive("solver.t_end", t_end, "s")
     dt = val.positive("solver.dt", dt, "s")
-    n = max(int(np.ceil(t_end / dt - 1e-9)), 1)
-    return np.linspace(0.0, t_end, n + 1)
+    ratio = t_end / dt
+    n = int(np.floor(ratio + 1e-9))
+    if n < 1:
+        return np.array([0.0, t_end])
+    t = np.arange(n + 1) * dt
+    if ratio - n > 1e-9:
+        return np.append(t, t_end)
+    t[-1] = t_end
+    return t
+
+
+def grid_spacing(time: np.ndarray) -> str:
+    """How ``time`` [s] is spaced, in words: ``"every 0.01 s"``, or ``"every 0.01 s, the
+    last 0.003 s"`` when the run's end is not a multiple of the interval."""
+    h = np.diff(time)
+    if h.size == 0:
+        return "a single sample"
+    first = float(h[0])
+    if h.size == 1 or np.allclose(h, first, rtol=1e-9, atol=0.0):
+        return f"every {first:g} s"
+    return f"every {first:g} s, the last {float(h[-1]):.6g} s"

@@ -73,7 +73,8 @@ class SolverSettings:
                            help="number of modes (orders q_i), or \"auto\": chosen from "
                                 f"rtol, {AUTO_MODES} to {MAX_AUTO_MODES}")
     dt: float = key(0.01, kind=NUMBER, unit="s",
-                    help="output interval (the step of integrator = \"newmark\")")
+                    help="output interval: samples at k·dt and at t_end (the step of "
+                         "integrator = \"newmark\")")
     t_end: float | None = key(None, kind=NUMBER, unit="s",
                               help="end time (default: the end of the motion)")
     method: str = key(AUTO_METHOD, kind=STRING, help="solver; \"auto\": modal, or direct where "
