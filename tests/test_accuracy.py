@@ -106,8 +106,10 @@ def test_the_energy_balance_closes_for_a_resolved_run(runs):
 @pytest.mark.parametrize("method", ["auto", "modal", "direct"])
 def test_a_conveyance_held_at_the_anchors_is_not_a_blow_up(method, tmp_path):
     """Standing at l = L the guides pin the conveyance: Y is round-off (1e-11 m).  Its errors
-    are judged against what counts as zero (atol), not against max|Y| ~ 0: no warning, no
-    'blow-up', and method = auto keeps the modal answer."""
+    are judged against what counts as zero (atol), not against max|Y| ~ 0: no warning of the
+    sway, no 'blow-up', and method = auto keeps the modal answer.  The rope, excited at the
+    sheave, still carries energy, whose error is its own (20 modes: claimed 1.8e-3 against
+    a true 6.7e-4 from 64 elements at rtol 1e-8, which the energy's warning states)."""
     case = tmp_path / "held.toml"
     case.write_text(
         "[system]\nrho1 = 1.8\nrho2 = 1.0\nm1 = 530.0\nL = 395.0\nT0 = 3.0e4\n"
@@ -116,9 +118,11 @@ def test_a_conveyance_held_at_the_anchors_is_not_a_blow_up(method, tmp_path):
     r = CliRunner().invoke(main, ["simulate", str(case), "--out", str(tmp_path / "h.nc"),
                                   "--method", method])
     assert r.exit_code == 0, r.output
-    assert "warning" not in r.output and "blow-up" not in r.output
+    assert "conveyance's sway" not in r.output and "blow-up" not in r.output
     res = hs.simulate(hs.load_case(case), method=method, progress=False)
-    assert res.accuracy.reliable
+    assert res.accuracy.time_error <= res.accuracy.rtol
+    assert res.accuracy.truncation_error <= res.accuracy.rtol
+    assert all("energy" in w for w in res.warnings)
     assert np.abs(res.mass_displacement).max() < 1e-8
     if method == "auto":
         assert res.settings["method"] == "modal"
@@ -247,3 +251,23 @@ def test_advice_at_the_floor_of_rtol_does_not_ask_for_a_lower_rtol():
     r = hs.simulate(_mid_shaft(modes=6, rtol=1e-10), method="modal", progress=False)
     assert r.warnings and not any("lower `solver.rtol`" in w for w in r.warnings)
     assert any("near the floor of round-off" in w for w in r.warnings)
+
+
+@pytest.mark.slow
+def test_the_claimed_energy_error_bounds_the_true_one(tmp_path):
+    """The energy's own estimate (the coarser run's and the smaller basis' energies against
+    the answer's) against a reference (64 elements, rtol 1e-8) on the rope excited at the
+    sheave above a conveyance held at the anchors: measured claims 2.7x, 2.4x, 3.1x the
+    true 6.7e-4, 8.9e-5, 8.0e-5 — within [true/1.5, 10 true], as issue 24 asks."""
+    case = tmp_path / "held.toml"
+    case.write_text(
+        "[system]\nrho1 = 1.8\nrho2 = 1.0\nm1 = 530.0\nL = 395.0\nT0 = 3.0e4\n"
+        "[motion]\nprofile = \"stationary\"\nl_start = 395.0\nduration = 3.0\n"
+        "[excitation]\nkind = \"sine\"\namplitude = 0.02\nfrequency = 3.141592653589793\n")
+    c = hs.load_case(case)
+    ref = hs.simulate(c, method="direct", elements=64, rtol=1e-8, progress=False).energy.energy
+    for kw in (dict(method="modal"), dict(method="modal", modes=40), dict(method="direct")):
+        r = hs.simulate(c, progress=False, **kw)
+        true = np.abs(r.energy.energy - ref).max() / ref.max()
+        assert true / 1.5 <= r.accuracy.energy_error <= 10.0 * true, kw
+        assert r.to_xarray().attrs["energy_error"] == r.accuracy.energy_error

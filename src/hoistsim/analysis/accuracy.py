@@ -9,9 +9,14 @@ A run is judged by three independent measures, all relative:
     same run on every other step; ``auto``: the same run on the bisected steps);
 ``truncation_error``
     the same for the truncation of the modal basis (the run on 2/3 of the modes);
+``energy_error``
+    the same two estimates carried to the energy, ``max|ΔE| / max E``: E of the coarser
+    run (time) and of the smaller basis (truncation, with its rate), against the answer's;
 ``energy_balance``
     ``max |E(t) − E(0) − ∫ dE/dt − corner jumps| / max E`` — the energy balance of the
-    PDE, which a resolved solution closes and an unresolved or unstable one does not.
+    PDE, which a resolved solution closes and an unresolved or unstable one does not, an
+    independent check of the solution (it is no estimate of ``energy_error``: on a short
+    rope the output grid's quadrature of dE/dt dominates it).
 
 Both exclude the last :data:`END_WINDOW` seconds of a run that ends with the conveyance
 at the guide anchors (l = L), where the guide spring grows without bound and holds the
@@ -19,8 +24,10 @@ conveyance to a fraction of a millimetre.  The energy balance, evaluated on the 
 grid, is also left out where that grid cannot resolve the conveyance's own oscillation
 (``2 ω_c Δt > 1``, ``ω_c = sqrt(2 ke/(m1 + me))``): there the energy exchanges at 2 ω_c
 and a quadrature on the samples is no measure of the solution.  Each is compared with
-the requested tolerance (``solver.rtol`` for Y, ten times it for the energy); an answer
-over it carries a warning that names the setting to change, and an integration wrong by
+the requested tolerance (``solver.rtol`` for Y, :data:`ENERGY_WARN` times it for the
+estimated energy error; the balance warns where what the output grid's quadrature cannot
+explain of it exceeds :data:`ENERGY_FACTOR` times it); an answer over it carries a
+warning that names the setting to change, and an integration wrong by
 more than the answer's own size (a blow-up) is an error; a truncation error of any size is a
 warning (it is the model's size, which ``solver.modes`` answers).
 """
@@ -39,12 +46,17 @@ from ..solvers.stepping import zero_level
 from .energy import energy_history
 
 __all__ = ["Accuracy", "assess", "axis_answer", "merge_accuracy", "relative_error", "sway_floor",
-           "END_WINDOW", "ENERGY_FACTOR"]
+           "END_WINDOW", "ENERGY_FACTOR", "ENERGY_WARN"]
 
 #: seconds before the end of a descent to the anchors that the self-check leaves out [s]
 END_WINDOW = 0.1
-#: the energy balance is judged against this multiple of ``solver.rtol``
+#: the energy balance (beyond its quadrature's error) is judged against this multiple of
+#: ``solver.rtol``
 ENERGY_FACTOR = 10.0
+#: the estimated energy error warns beyond this multiple of ``solver.rtol``: no alarm
+#: where the true error is within rtol and none missed beyond 10 rtol while the estimate
+#: is within a factor 3 of the truth (docs/verification.md §9)
+ENERGY_WARN = 3.0
 #: an estimated error beyond this (relative) is a blow-up, not an answer
 BLOW_UP = 1.0
 
@@ -72,6 +84,9 @@ class Accuracy:
         False when the model is too small for the error of its size to be estimated (fewer
         than 3 modes, one element): ``truncation_error`` is then None and the answer is
         not reliable.
+    energy_error : float or None
+        Estimated ``max|ΔE| / max E`` from the time integration and the truncation (None:
+        no energy, or no estimate).
     """
 
     rtol: float
@@ -81,6 +96,7 @@ class Accuracy:
     warnings: tuple[str, ...] = ()
     energy_quadrature: float | None = None
     estimated: bool = True
+    energy_error: float | None = None
 
     @property
     def reliable(self) -> bool:
@@ -93,6 +109,7 @@ class Accuracy:
                 "error_estimate": np.nan if self.time_error is None else self.time_error,
                 "truncation_error": (np.nan if self.truncation_error is None
                                      else self.truncation_error),
+                "energy_error": np.nan if self.energy_error is None else self.energy_error,
                 "energy_balance_error": (np.nan if self.energy_balance is None
                                          else self.energy_balance),
                 "energy_balance_quadrature_error": (np.nan if self.energy_quadrature is None
@@ -154,7 +171,8 @@ def largest_truncation(hoist, axes) -> float | None:
 def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
            modes_note: str = "", refine: str | None = None,
            kind: str = "truncation", floor: float = 0.0,
-           unestimated: str | None = None) -> Accuracy:
+           unestimated: str | None = None,
+           energy_parts: tuple[float, float] | None = None) -> Accuracy:
     """The self-check of a run (arrays ``(n_t,)``); raises SolverError on a blow-up.
 
     Parameters
@@ -176,6 +194,9 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
     unestimated : str, optional
         Why the model's size has no estimate (too few modes or elements to compare with a
         smaller run): a warning naming the setting, and the answer is not reliable.
+    energy_parts : (float, float), optional
+        The estimated relative error of the energy from the time integration and from the
+        truncation (:func:`energy_error`); their sum is ``energy_error``.
     """
     time_error, truncation = (None if e is None else
                               relative_error(time, length, hoist, Y, e, floor)
@@ -208,23 +229,12 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
     if unestimated is not None:
         what.append(unestimated)
     if truncation is not None and truncation > rtol:
-        refine = refine or (f"raise `solver.modes` (now {modes_note or settings.modes}) or "
-                            "use method = \"direct\"")
         what.append(f"the estimated {kind} error of the conveyance's sway is "
                     f"{truncation:.3g} of {of}, over `solver.rtol` = {rtol:g}; "
                     f"{refine}")
-    if balance is not None and balance > ENERGY_FACTOR * rtol:
-        if quad >= 0.5 * balance:  # the output grid's quadrature explains most of it
-            what.append(f"the energy balance closes only to {balance:.3g} of the largest "
-                        f"energy, over {ENERGY_FACTOR:g} x `solver.rtol`, because the output "
-                        f"interval cannot integrate dE/dt closer (estimated {quad:.2g}); "
-                        f"reduce `solver.dt` (now {settings.dt:g} s) to check it")
-        else:  # the solution, or a corner the output grid's quadrature cannot resolve
-            what.append(f"the energy balance closes only to {balance:.3g} of the largest "
-                        f"energy, over {ENERGY_FACTOR:g} x `solver.rtol`; {step}"
-                        + ("" if settings.integrator == "newmark" else
-                           f", or reduce `solver.dt` (now {settings.dt:g} s) if it is the "
-                           "output grid's quadrature of dE/dt"))
+    refine = refine or (f"raise `solver.modes` (now {modes_note or settings.modes}) or "
+                        "use method = \"direct\"")
+    what += _energy_warnings(energy_parts, balance, quad, rtol, kind, step, refine)
     # a blow-up is the integration's (or a non-finite answer): a truncation error, however
     # large, is a question of the model's size, which the warning answers
     worst = max([e for e in (time_error, balance) if e is not None], default=0.0)
@@ -233,7 +243,26 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
                           + "; ".join(what or ["its result is not finite"])
                           + "; no result is given")
     return Accuracy(rtol, time_error, truncation, balance, tuple(what), quad,
-                    unestimated is None)
+                    unestimated is None, None if energy_parts is None else sum(energy_parts))
+
+
+def _energy_warnings(parts, balance, quad, rtol, kind, step, refine) -> list[str]:
+    """The warnings that guard the energy: its estimated error ``sum(parts)`` (time
+    integration, ``kind``) over :data:`ENERGY_WARN` x rtol, naming the setting of the larger
+    part; the balance beyond what the output grid's quadrature of dE/dt explains of it (a
+    short rope's high modes, a pulse: no measure of the solution) over
+    :data:`ENERGY_FACTOR` x rtol."""
+    what = []
+    if parts is not None and sum(parts) > ENERGY_WARN * rtol:
+        what.append(f"the estimated error of the energy is {sum(parts):.3g} of its largest "
+                    f"value ({parts[0]:.2g} from the time integration, {parts[1]:.2g} from "
+                    f"the {kind}), over {ENERGY_WARN:g} x `solver.rtol` = "
+                    f"{ENERGY_WARN * rtol:g}; " + (step if parts[0] >= parts[1] else refine))
+    if balance is not None and balance - 3.0 * quad > ENERGY_FACTOR * rtol:
+        what.append(f"the energy balance closes only to {balance:.3g} of the largest "
+                    f"energy, over {ENERGY_FACTOR:g} x `solver.rtol` beyond what the output "
+                    f"grid's quadrature of dE/dt explains (estimated {quad:.2g}); {step}")
+    return what
 
 
 def _unestimated(model, traj, name: str) -> str | None:
@@ -267,7 +296,7 @@ def merge_accuracy(x: Accuracy, y: Accuracy) -> Accuracy:
                     worse(x.energy_balance, y.energy_balance),
                     x.warnings + tuple(f"on axis y, {w}" for w in y.warnings),
                     worse(x.energy_quadrature, y.energy_quadrature),
-                    x.estimated and y.estimated)
+                    x.estimated and y.estimated, worse(x.energy_error, y.energy_error))
 
 
 def axis_answer(case, settings, kin, model, traj, modes_note="", name="modal",
@@ -292,5 +321,35 @@ def axis_answer(case, settings, kin, model, traj, modes_note="", name="modal",
                       settings, modes_note, refine,
                       "discretisation" if name == "direct" else "truncation",
                       sway_floor(settings, case.hoist, kin, model.initial),
-                      _unestimated(model, traj, name))
+                      _unestimated(model, traj, name),
+                      energy_error(case.hoist, kin, model, traj, energy))
     return Y, Y_error, energy, accuracy
+
+
+def energy_error(hoist, kin, model, traj, energy) -> tuple[float, float] | None:
+    """The estimated ``max|ΔE| / max E`` of a run's energy [-] over the judged samples
+    (:func:`judged`), ``(from the time integration, from the truncation)``: the energy of
+    the coarser run of the time estimate (the state less its estimated error,
+    ``Trajectory.error`` and ``error_dot``) and of the smaller basis of the truncation
+    estimate (``Trajectory.truncation_terms``, divided by ``(n/m)^p − 1`` as the sway's
+    is), each against the answer's; None without an energy or an estimate."""
+    if energy is None or (traj.error_dot is None and traj.truncation_terms is None):
+        return None
+    E = energy.energy
+    keep = judged(kin.time, kin.l, hoist.L)
+    scale = float(np.max(np.abs(E[keep]))) or 1.0
+
+    def part(delta) -> float:
+        e = float(np.max(np.abs(delta[keep]))) / scale
+        return e if np.isfinite(e) else np.inf
+
+    in_time = in_size = 0.0
+    if traj.error is not None and traj.error_dot is not None:
+        coarse = Trajectory(traj.state - traj.error, traj.state_dot - traj.error_dot,
+                            traj.state_ddot, traj.beta, traj.gamma)
+        in_time = part(E - energy_history(hoist, kin, model.energy_terms(coarse)).energy)
+    if traj.truncation_terms is not None and traj.truncation_sizes is not None:
+        n, m = traj.truncation_sizes
+        smaller = energy_history(hoist, kin, traj.truncation_terms).energy
+        in_size = part((E - smaller) / ((n / m) ** traj.truncation_rate - 1.0))
+    return in_time, in_size

@@ -54,6 +54,12 @@ class Trajectory:
         ``(n_steps + 1,)`` [s]: the step ends the error-controlled integrator chose (None
         for a fixed-step run); the run on a smaller basis, for the truncation estimate,
         takes the same steps instead of choosing its own.
+    error_dot : ndarray or None
+        The same estimate as ``error`` for ``state_dot``, ``(n_t, n_state)``: with it the
+        error of the energy (quadratic in the state and its rate) is estimated.
+    truncation_terms : EnergyTerms or None
+        The energy terms of the smaller run that ``truncation`` compares with (None: no
+        such run): the truncation estimate of the energy.
     """
 
     state: np.ndarray
@@ -67,6 +73,8 @@ class Trajectory:
     truncation_rate: float | None = None
     truncation_sizes: tuple[int, int] | None = None
     steps: np.ndarray | None = None
+    error_dot: np.ndarray | None = None
+    truncation_terms: EnergyTerms | None = None
 
 
 @dataclass(frozen=True)

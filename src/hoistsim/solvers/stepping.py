@@ -83,4 +83,4 @@ def collocation_trajectory(system, time: np.ndarray, q0: np.ndarray, qd0: np.nda
             "system_evaluations": coarse.n_system_evaluations + fine.n_system_evaluations,
             "integrator_rtol": rtol}
     return Trajectory(fine.q, fine.qd, fine.qdd, 0.25, 0.5, fine.q - coarse.q, info,
-                      steps=coarse.t_steps)
+                      steps=coarse.t_steps, error_dot=fine.qd - coarse.qd)

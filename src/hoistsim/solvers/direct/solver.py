@@ -64,9 +64,10 @@ class DirectRun:
         # on the answer's own (bisected) steps, so that the difference is the elements'
         # alone — and without bisecting them again
         fine = None if traj.steps is None else bisected(traj.steps)
-        return discretisation_estimate(traj, self.mass_displacement(traj),
-                                       coarse.mass_displacement(
-                                           coarse.integrate(steps=fine)), e, m)
+        small = coarse.integrate(steps=fine)
+        return replace(discretisation_estimate(traj, self.mass_displacement(traj),
+                                               coarse.mass_displacement(small), e, m),
+                       truncation_terms=coarse.energy_terms(small))
 
     def _collocation(self, progress=None, steps=None) -> Trajectory:
         """Radau IIA with error control (or on the step ends ``steps``) on the banded
@@ -80,11 +81,16 @@ class DirectRun:
                                     kin.time, u0, ud0, self.settings,
                                     self.prescribed.breakpoints(kin.time[0], kin.time[-1]),
                                     amplitude, progress, estimate=own_check, steps=steps)
-        error = None if tr.error is None else np.concatenate([0.0 * kin.e[:, None], tr.error], 1)
+        error = error_dot = None
+        if tr.error is not None:
+            zero = 0.0 * kin.e[:, None]  # the sheave's node is prescribed: no error
+            error = np.concatenate([zero, tr.error], 1)
+            error_dot = np.concatenate([zero, tr.error_dot], 1)
         return Trajectory(self.model.full_state(tr.state),
                           np.concatenate([kin.ed[:, None], tr.state_dot], axis=1),
                           np.concatenate([kin.edd[:, None], tr.state_ddot], axis=1),
-                          tr.beta, tr.gamma, error, tr.integrator, steps=tr.steps)
+                          tr.beta, tr.gamma, error, tr.integrator, steps=tr.steps,
+                          error_dot=error_dot)
 
     def _newmark(self, progress=None) -> Trajectory:
         """Newmark-β on the banded system of the free nodes."""
@@ -96,11 +102,14 @@ class DirectRun:
         coarse = newmark_stepwise(kin.time[::2], lambda k: self.model.system(2 * k), u0, ud0,
                                   beta=s.beta, gamma=s.gamma, solve=banded.solve)
         error = richardson_error(kin.time, res, coarse)
+        error_dot = richardson_error(kin.time, res, coarse, of="q_dot")
+        zero = 0.0 * kin.e[:, None]
         return Trajectory(self.model.full_state(res.q),
                           np.concatenate([kin.ed[:, None], res.q_dot], axis=1),
                           np.concatenate([kin.edd[:, None], res.q_ddot], axis=1),
-                          res.beta, res.gamma, np.concatenate([0.0 * kin.e[:, None], error], 1),
-                          {"integrator": "newmark", "steps": kin.time.size - 1})
+                          res.beta, res.gamma, np.concatenate([zero, error], 1),
+                          {"integrator": "newmark", "steps": kin.time.size - 1},
+                          error_dot=np.concatenate([zero, error_dot], 1))
 
     def displacement(self, traj: Trajectory, xi: np.ndarray) -> np.ndarray:
         """y [m] at relative positions ``xi (n_t, n_x)``."""

@@ -175,9 +175,10 @@ def _integrate(time, step, q0, qd0, qdd0, beta, gamma, progress) -> NewmarkResul
     return NewmarkResult(q, qd, qdd, beta, gamma)
 
 
-def richardson_error(time: np.ndarray, fine: NewmarkResult, coarse: NewmarkResult) -> np.ndarray:
+def richardson_error(time: np.ndarray, fine: NewmarkResult, coarse: NewmarkResult,
+                     of: str = "q") -> np.ndarray:
     """Estimated global error ``(n_t, n)`` of ``fine`` from ``coarse``, the same problem on
-    every other step of ``time`` (``time[::2]``).
+    every other step of ``time`` (``time[::2]``); ``of``: the field, ``"q"`` or ``"q_dot"``.
 
     Newmark-β is of order ``p = 2`` for γ = 1/2 (else 1): the error of the coarse run is
     ``2^p`` times the fine one's, so ``(q_fine − q_coarse)/(2^p − 1)`` estimates the fine
@@ -185,7 +186,7 @@ def richardson_error(time: np.ndarray, fine: NewmarkResult, coarse: NewmarkResul
     """
     p = 2 if abs(fine.gamma - 0.5) < 1e-12 else 1
     t2 = time[::2]
-    d = (fine.q[::2] - coarse.q) / (2.0**p - 1.0)
+    d = (getattr(fine, of)[::2] - getattr(coarse, of)) / (2.0**p - 1.0)
     if d.shape[0] == time.size:
         return d
     return np.stack([np.interp(time, t2, d[:, j]) for j in range(d.shape[1])], axis=1)

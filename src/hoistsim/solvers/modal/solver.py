@@ -118,21 +118,24 @@ class ModalModel:
         if not self.estimate or self.printed or self.galerkin.n < 3:
             return traj
         n = self.galerkin.n
-        return replace(traj, truncation=self._truncation(traj), truncation_rate=TRUNCATION_RATE,
-                       truncation_sizes=(n, max(2, round(2 * n / 3))))
+        error, terms = self._truncation(traj)
+        return replace(traj, truncation=error, truncation_rate=TRUNCATION_RATE,
+                       truncation_sizes=(n, max(2, round(2 * n / 3))), truncation_terms=terms)
 
-    def _truncation(self, traj: Trajectory) -> np.ndarray:
+    def _truncation(self, traj: Trajectory):
         """The truncation error of Y [m], ``(n_t,)``: from the same run on ``m = 2n/3``
         modes, ``|Y_n − Y_m| / ((n/m)^p − 1)`` with the rate ``p`` = :data:`TRUNCATION_RATE`
         measured where the truncation concentrates (the last metres before the anchors;
-        mid-shaft the frozen spectrum converges like n^-3: docs/verification.md §3.1)."""
+        mid-shaft the frozen spectrum converges like n^-3: docs/verification.md §3.1);
+        with the smaller run's energy terms (the same estimate of the energy)."""
         n = self.galerkin.n
         m = max(2, round(2 * n / 3))
         smaller = ModalModel(self.hoist, self.kin, self.settings.derive(modes=m),
                              self.initial, self.prescribed, estimate=False)
-        Y_m = smaller.mass_displacement(smaller.integrate(steps=traj.steps))
-        diff = self.mass_displacement(traj) - Y_m
-        return np.abs(diff) / ((n / m) ** TRUNCATION_RATE - 1.0)
+        small = smaller.integrate(steps=traj.steps)
+        diff = self.mass_displacement(traj) - smaller.mass_displacement(small)
+        return (np.abs(diff) / ((n / m) ** TRUNCATION_RATE - 1.0),
+                smaller.energy_terms(small))
 
     def system(self, t: np.ndarray):
         """M, C, K ``(k, n, n)`` and F ``(k, n)`` at any times ``t (k,)`` [s].
@@ -197,7 +200,8 @@ class ModalModel:
         coarse = newmark(t[half], M[half], C[half], K[half], F[half], q0, qd0, beta=b, gamma=g)
         return Trajectory(res.q, res.q_dot, res.q_ddot, res.beta, res.gamma,
                           richardson_error(t, res, coarse),
-                          {"integrator": "newmark", "steps": t.size - 1})
+                          {"integrator": "newmark", "steps": t.size - 1},
+                          error_dot=richardson_error(t, res, coarse, of="q_dot"))
 
     def initial_state(self, M0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``q(0)``, ``q̇(0)`` for the ``[initial]`` table.
