@@ -8,7 +8,9 @@ import pytest
 from hoistsim import Hoist
 
 ROOT = Path(__file__).resolve().parents[1]
-PAPER_TOML = ROOT / "examples" / "paper.toml"
+# the paper's case at its own 20 modes (what most tests were measured on; the shipped
+# examples/paper.toml is the same case at the defaults)
+PAPER_TOML = ROOT / "examples" / "paper_20_modes.toml"
 
 #: the last 65 m of the paper's descent to the guide anchors, as a case file (no [solver]):
 #: where the truncation in modes and the stiff conveyance mode concentrate

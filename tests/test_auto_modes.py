@@ -20,7 +20,7 @@ from .conftest import ANCHOR_TOML
 
 
 def _paper(**solver):
-    c = hs.load_case("examples/paper.toml")
+    c = hs.load_case("examples/paper_20_modes.toml")
     return c.replace(solver=dataclasses.replace(c.solver, **solver))
 
 
@@ -95,14 +95,14 @@ def test_auto_says_what_the_tolerance_would_need_beyond_its_cap(tmp_path):
 
 
 def test_cli_modes_takes_a_number_or_auto(tmp_path):
-    bad = CliRunner().invoke(main, ["simulate", "examples/paper.toml", "--out",
+    bad = CliRunner().invoke(main, ["simulate", "examples/paper_20_modes.toml", "--out",
                                     str(tmp_path / "r.nc"), "--modes", "lots"])
     assert bad.exit_code == 2 and "is not a whole number >= 1 or \"auto\"" in bad.output
     assert not (tmp_path / "r.nc").exists()
 
 
 def test_case_file_modes_must_be_a_number_or_auto(tmp_path):
-    text = open("examples/paper.toml").read().replace("modes = 20", 'modes = "lots"')
+    text = open("examples/paper_20_modes.toml").read().replace("modes = 20", 'modes = "lots"')
     case = tmp_path / "c.toml"
     case.write_text(text)
     r = CliRunner().invoke(main, ["simulate", str(case), "--out", str(tmp_path / "r.nc")])

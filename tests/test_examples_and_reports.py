@@ -40,10 +40,18 @@ def test_paper_command_reproduces_the_figures_and_claims(tmp_path):
     assert html.count("data:image/png;base64,") >= 8  # self-contained
     assert "Where hoistsim departs from the printed equations" in html
     assert html.count(">reproduced") == 8 and html.count(">differs") == 1
-    # the claims on the sway and the energy rest on 20 modes, whose truncation in the last
-    # metres before the anchors is over rtol: they are marked, and the warning printed
-    assert html.count("(unreliable: the estimated truncation error") == 4
-    assert "UNRELIABLE" in r.stdout and "hoistsim: warning:" in r.stderr
+    # at the defaults every run meets rtol: no claim is marked, no accuracy warning; the
+    # paper's own 20 modes are shown beside them as a comparison that says what it is
+    assert "unreliable" not in html and "UNRELIABLE" not in r.stdout
+    assert "warning" not in r.stderr
+    assert html.count(">comparison") == 1 and (out / "simulate_20_modes.nc").exists()
+    found = re.search(r"comparison  For comparison, the paper's own setting: 20 modes.*\n.*"
+                      r"differs from the default answer by ([0-9.e-]+) of max\|Y\|; its own "
+                      r"truncation estimate ([0-9.e-]+)", r.stdout)
+    assert found, r.stdout
+    # the 20-mode answer's own estimate is of the size of its departure from the defaults
+    # (measured 0.0084 and 0.0071), both over rtol = 1e-4
+    assert 1e-3 < float(found[1]) < 0.05 and 0.3 < float(found[2]) / float(found[1]) < 3
     # the claim's numbers against the trapezoid's closed form, not against its own text: from
     # rest at l0, l = l0 + a t²/2 until v_max, then l0 + v²/2a + v (t − v/a)
     toml = tomllib.loads(PAPER_CASE.read_text())  # the case the command runs

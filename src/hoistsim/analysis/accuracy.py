@@ -221,19 +221,19 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
             f"lower `solver.rtol` (now {rtol:g})" if rtol >= 10.0 * MIN_RTOL else
             f"`solver.rtol` = {rtol:g} is near the floor of round-off (it may not go below "
             f"{MIN_RTOL:g}), so this is the accuracy the run can reach: raise `solver.rtol`")
+    refine = refine or (f"raise `solver.modes` (now {modes_note or settings.modes}) or "
+                        "use method = \"direct\"")
     what = []
     if time_error is not None and time_error > rtol:
         what.append(f"the estimated time-integration error of the conveyance's sway is "
-                    f"{time_error:.3g} of {of}, over `solver.rtol` = {rtol:g}; "
-                    f"{step}")
+                    f"{time_error:.3g} of {of}, over `solver.rtol` = {rtol:g}"
+                    f"{_span(time, length, hoist, Y, Y_error, floor, rtol)}; {step}")
     if unestimated is not None:
         what.append(unestimated)
     if truncation is not None and truncation > rtol:
         what.append(f"the estimated {kind} error of the conveyance's sway is "
-                    f"{truncation:.3g} of {of}, over `solver.rtol` = {rtol:g}; "
-                    f"{refine}")
-    refine = refine or (f"raise `solver.modes` (now {modes_note or settings.modes}) or "
-                        "use method = \"direct\"")
+                    f"{truncation:.3g} of {of}, over `solver.rtol` = {rtol:g}"
+                    f"{_span(time, length, hoist, Y, Y_truncation, floor, rtol)}; {refine}")
     what += _energy_warnings(energy_parts, balance, quad, rtol, kind, step, refine)
     # a blow-up is the integration's (or a non-finite answer): a truncation error, however
     # large, is a question of the model's size, which the warning answers
@@ -244,6 +244,19 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
                           + "; no result is given")
     return Accuracy(rtol, time_error, truncation, balance, tuple(what), quad,
                     unestimated is None, None if energy_parts is None else sum(energy_parts))
+
+
+def _span(time, length, hoist, Y, error, floor: float, rtol: float) -> str:
+    """Where an estimate is over rtol, in words: ``" from t = 61.3 to 73 s (l = 331 to
+    395 m)"`` — the first and last judged samples whose error exceeds it."""
+    keep = judged(time, length, hoist.L)
+    scale = max(float(np.max(np.abs(Y[keep]))), floor) or 1.0
+    over = np.flatnonzero(keep & ~(np.abs(error) <= rtol * scale))
+    if over.size == 0:
+        return ""
+    a, b = over[0], over[-1]
+    return (f" from t = {time[a]:.4g} to {time[b]:.4g} s (l = {length[a]:.4g} to "
+            f"{length[b]:.4g} m)")
 
 
 def _energy_warnings(parts, balance, quad, rtol, kind, step, refine) -> list[str]:

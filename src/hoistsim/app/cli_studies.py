@@ -32,7 +32,7 @@ def paper(out, progress) -> None:
         _paper_budget()
         claims = paper_report(plan["--out"], progress=progress)
     for c in claims:
-        mark = "reproduced" if c.reproduced else "DIFFERS   "
+        mark = "comparison" if c.comparison else "reproduced" if c.reproduced else "DIFFERS   "
         click.echo(f"{mark}  {c.claim}")
         click.echo(f"            hoistsim: {c.computed}"
                    + ("" if c.reliable else "  (UNRELIABLE: the self-check is over tolerance)"))

@@ -66,11 +66,13 @@ def _save(fig, path):
     of our own once saved.  Returns the figure."""
     if path is None:
         return fig
+    # the layout is fitted once, here; bbox_inches="tight" would draw every figure once more
+    # per file to trim its margins (the paper's nine figures: 1.4 s of 5 s)
     fig.tight_layout()
     for p in (path if isinstance(path, list | tuple) else [path]):
         with atomic_path(p) as tmp, _quiet_postscript():
             fmt = Path(p).suffix.lstrip(".") or "png"
-            fig.savefig(tmp, dpi=150, bbox_inches="tight", format=fmt,
+            fig.savefig(tmp, dpi=150, format=fmt,
                         metadata={"Creator": current_creator()})
     if getattr(fig, _OURS, False):
         plt.close(fig)
@@ -223,15 +225,22 @@ def fig8_stability(stability_result, path=None, *, ax=None):
     return _save(fig, path)
 
 
-def compare_response(corrected, printed, path=None, *, ax=None):
-    """Y(t) [m] of the consistent formulation beside the printed Eq. (23), same axes."""
+def compare_response(corrected, printed, path=None, *, ax=None, given=None,
+                     given_label: str = ""):
+    """Y(t) [m] of the consistent formulation beside the printed Eq. (23), same axes; with
+    ``given``, another run of the consistent one (a coarser setting) dashed over it."""
     fig, ax = _axes(ax, 2, 1, sharex=True, sharey=True, figsize=(7, 5))
+    if given is not None:
+        ax[0].plot(given.time, given.mass_displacement, "C1--", lw=0.8, label=given_label)
     for a, r, name in zip(ax, (corrected, printed),
                           ("consistent weak form (hoistsim)", "Eq. (23) as printed"), strict=True):
-        a.plot(r.time, r.mass_displacement, "k-", lw=0.8)
+        a.plot(r.time, r.mass_displacement, "k-", lw=0.8,
+               label="defaults" if given is not None and a is ax[0] else None)
         a.set_title(f"conveyance displacement — {name}", fontsize=10)
         a.set_ylabel("Y(t) [m]")
         a.grid(alpha=0.3)
+    if given is not None:
+        ax[0].legend(loc="upper left", fontsize=7)
     ax[-1].set_xlabel("time t [s]")
     return _save(fig, path)
 

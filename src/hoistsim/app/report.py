@@ -31,6 +31,10 @@ from .outputs import atomic_path, write_csv, write_netcdf, write_table
 __all__ = ["Claim", "paper_report", "case_report", "PAPER_CASE"]
 
 PAPER_CASE = Path(__file__).resolve().parent / "data" / "paper.toml"
+#: the paper's own basis, 20 modes: run beside the defaults as a comparison (its truncation
+#: in the last metres before the anchors is over rtol, which is why the defaults hand the
+#: descent to the direct solver)
+PAPER_MODES = 20
 #: the files :func:`case_report` writes into its folder
 REPORT_FILES = ["report.html", "simulate.nc", "stability.nc", "stability.csv"] + [
     f"{n}.{e}" for n in ("frequencies", "response", "envelope", "energy", "stability")
@@ -48,6 +52,7 @@ class Claim:
     reproduced: bool
     reason: str
     warnings: tuple[str, ...] = ()  # the self-check of the run behind it, if over tolerance
+    comparison: bool = False  # a setting shown beside the answer, not a claim of the paper
 
     @property
     def reliable(self) -> bool:
@@ -108,11 +113,32 @@ def paper_report(out: str | Path, progress: bool | None = None) -> list[Claim]:
                         **{f"omega_cable_{i + 1}": (cable[:, i], "rad/s") for i in range(6)},
                         **{f"omega_rail_{i + 1}": (rail[:, i], "rad/s") for i in range(6)}})
 
-    res = simulate(case, progress=progress)
-    printed = simulate(case, formulation="paper", progress=progress)
-    E = res.energy
+    res = simulate(case, progress=progress)  # the defaults: accurate to solver.rtol
+    printed = simulate(case, formulation="paper", modes=PAPER_MODES, progress=progress)
+    given = simulate(case, method="modal", modes=PAPER_MODES, progress=progress)
     write_netcdf(res.to_xarray(), out / "simulate.nc")
     write_netcdf(printed.to_xarray(), out / "simulate_printed.nc")
+    write_netcdf(given.to_xarray(), out / f"simulate_{PAPER_MODES}_modes.nc")
+    _response_figures(out, res)
+    stab = stability(case, progress=progress)
+    _figure("fig8", out, lambda p: plots.fig8_stability(stab, p))
+    write_netcdf(stab.to_xarray(), out / "fig8.nc")
+    _stability_csv(stab, out / "fig8.csv")
+    _figure("printed_vs_corrected", out,
+            lambda p: plots.compare_response(res, printed, p, given=given,
+                                             given_label=f"{PAPER_MODES} modes (the paper's)"))
+
+    claims = _paper_claims(case, res, stab, lengths, om, cable, rail)
+    claims.append(_at_the_papers_setting(res, given))
+    _write_html(out / "report.html", "hoistsim reproduces: Lateral response and energetics of "
+                "cable-guided hoisting system with time-varying length",
+                _paper_sections(out, claims, res, printed, case))
+    return claims
+
+
+def _response_figures(out: Path, res) -> None:
+    """Figs. 5–7 of the run ``res`` with their data."""
+    E = res.energy
     _figure("fig5", out, lambda p: plots.fig5_response(res, p))
     _data("fig5", out, {"time": (res.time, "s"), "mass_displacement": (res.mass_displacement,
                                                                          "m"),
@@ -125,17 +151,21 @@ def paper_report(out: str | Path, progress: bool | None = None) -> list[Claim]:
                         "energy_rate": (E.energy_rate, "W"),
                         "energy_rate_numeric": (E.energy_rate_numeric, "W"),
                         "energy_rate_paper": (E.energy_rate_paper, "W")})
-    stab = stability(case, progress=progress)
-    _figure("fig8", out, lambda p: plots.fig8_stability(stab, p))
-    write_netcdf(stab.to_xarray(), out / "fig8.nc")
-    _stability_csv(stab, out / "fig8.csv")
-    _figure("printed_vs_corrected", out, lambda p: plots.compare_response(res, printed, p))
 
-    claims = _paper_claims(case, res, stab, lengths, om, cable, rail)
-    _write_html(out / "report.html", "hoistsim reproduces: Lateral response and energetics of "
-                "cable-guided hoisting system with time-varying length",
-                _paper_sections(out, claims, res, printed, case))
-    return claims
+
+def _at_the_papers_setting(res, given) -> Claim:
+    """The paper's 20 modes beside the defaults: a comparison, said to be one (its
+    self-check is over rtol by design; it marks no claim unreliable)."""
+    Y, Y20 = (peak(r.time, r.mass_displacement)[0] for r in (res, given))
+    t20 = given.accuracy.truncation_error
+    dev = float(np.max(np.abs(given.mass_displacement - res.mass_displacement))) / Y
+    return Claim(f"For comparison, the paper's own setting: {PAPER_MODES} modes (Fig. 5).",
+                 f"max|Y| = {Y20 * 1e3:.2f} mm ({res.settings['method']} at the defaults: "
+                 f"{Y * 1e3:.2f} mm); differs from the default answer by {dev:.2g} of max|Y|; "
+                 f"its own truncation estimate {t20:.2g}",
+                 True, f"{PAPER_MODES} modes do not resolve the last metres before the anchors "
+                 f"to rtol = {res.accuracy.rtol:g} (docs/verification.md §7.2): the defaults "
+                 "hand the descent to the direct solver.", comparison=True)
 
 
 def _stability_csv(stab, path: Path) -> None:
@@ -204,7 +234,7 @@ def _paper_sections(out, claims, res, printed, case) -> list[tuple[str, str]]:
     rows = "".join(
         f"<tr><td>{html.escape(c.claim)}</td><td>{html.escape(c.computed)}</td>"
         f"<td class='{'ok' if c.reproduced else 'no'}'>"
-        f"{'reproduced' if c.reproduced else 'differs'}"
+        f"{'comparison' if c.comparison else 'reproduced' if c.reproduced else 'differs'}"
         f"{'' if c.reliable else ' (unreliable: ' + html.escape('; '.join(c.warnings)) + ')'}"
         f"</td><td>{html.escape(c.reason)}</td></tr>"
         for c in claims)

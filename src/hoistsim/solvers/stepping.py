@@ -4,8 +4,9 @@ integrators (which know nothing of ropes or of settings).
 ``auto``
     Radau IIA collocation (4 stages, order 7, L-stable) with error control
     (:mod:`hoistsim.solvers.integrators.collocation`): steps chosen from an embedded
-    estimate, the corners of the motion as step ends, dense output onto the uniform
-    ``dt`` grid.  Its tolerance is ``solver.rtol / 10`` (calibrated so that the error of
+    estimate, the corners of the motion as step ends, dense output (quintic Hermite
+    on each step's q, q', q'': local error O(h⁶)) onto the output grid ``k·dt`` and
+    ``t_end``.  Its tolerance is ``solver.rtol / 10`` (calibrated so that the error of
     the conveyance's sway meets ``solver.rtol``: docs/verification.md §7); the run is
     repeated on the bisected steps, and the difference is the reported error estimate of
     the coarser run — the finer run is the answer.
