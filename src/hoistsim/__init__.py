@@ -47,6 +47,7 @@ _PUBLIC = {
     "Pulse": "model.loads", "TableLoad": "model.loads", "Ramp": "model.loads",
     "StabilityResult": "analysis.stability", "VARIABLES": "analysis.variables",
     "design": "analysis.design", "DesignResult": "analysis.design", "CaseKey": "analysis.case",
+    "verify": "analysis.verify",
 }
 
 __all__ = ["__version__", "CaseFileError", "HoistsimError", "ParameterError", "SolverError",

@@ -16,6 +16,7 @@ from . import (  # noqa: F401  (register)
     cli_frequencies,
     cli_response,
     cli_studies,
+    cli_verify,
 )
 from .shell import main
 
