@@ -111,8 +111,9 @@ def _bessel_determinant(omega, p: _Raw, l: float, pinned: bool):
 def bessel_roots(p: _Raw, l: float, n: int, pinned: bool = False) -> np.ndarray:
     """The n lowest roots ω [rad/s] of the frozen hoist's frequency equation at length l [m].
 
-    A scan of the determinant at 1/50 of the taut-string spacing π c/l (c the rope's fastest
-    wave speed, so no two roots share a step), then Brent's method on each sign change.
+    A scan of the determinant in steps of π c1/(50 l), c1 = sqrt(g m1/ρ1) the slowest wave
+    speed (at the conveyance), 1/50 of the smallest asymptotic spacing of the roots, then
+    Brent's method on each sign change (docs/verification.md §8.1).
     """
     from scipy import optimize
 
