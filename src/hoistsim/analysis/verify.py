@@ -321,12 +321,13 @@ def energy_checks(quick: bool = False) -> list[Check]:
     case = Case(hoist=_hoist(), motion=stationary(100.0, T), excitation=sine(0.02, np.pi),
                 loads=(load,), output=OutputSettings(above_mass=()),
                 solver=SolverSettings(dt=0.01, modes=10))
-    r = simulate(case, method="modal", rtol=1e-9, progress=False)
+    rtol = 1e-9
+    r = simulate(case, method="modal", rtol=rtol, progress=False)
     res = float(np.max(np.abs(r.energy.balance_residual)))
     rows = [Check(case="energy.balance.modal",
                   exact="E(t) − E(0) = ∫ dE/dt dt, theory.md §9, loads.md (4.1) (§8.3)",
                   quantity=f"max |balance residual| / max E over {T:g} s", unit="-",
-                  expected=0.0, computed=res, error=res, tolerance=1e-6)]
+                  expected=0.0, computed=res, error=res, tolerance=10.0 * rtol)]
     r, load, st = _mms_run(0.05, method="modal", basis="amm", rtol=1e-10)
     want = load.energy(st)
     err = _rel(want, r.energy.energy)
@@ -491,7 +492,7 @@ def manufactured_checks(quick: bool = False) -> list[Check]:
     modes = (5, 10) if quick else (5, 10, 20)
     errs = []
     for n in modes:
-        r, load, st = _mms_run(0.05, method="modal", modes=n, rtol=1e-10)
+        r, load, st = _mms_run(0.05, method="modal", modes=n, rtol=1e-8 if quick else 1e-10)
         errs.append(_rel(load.sway(st), r.mass_displacement))
     order = -observed_order(modes, errs)
     rows.append(Check(
