@@ -36,7 +36,7 @@ from .verify_rows import Check
 __all__ = [
     "SOURCES", "verify", "frequency_checks", "static_checks", "energy_checks",
     "paper_checks", "manufactured_checks", "SmoothRamp", "ManufacturedLoad", "ROUND_OFF",
-    "TINY",
+    "TINY", "bessel_roots", "static_sway", "ramp_residual", "observed_order",
 ]
 
 #: [-] the tolerance of a comparison of two double-precision evaluations of one exact
@@ -62,7 +62,21 @@ def _hoist(**changes):
 # ----------------------------------------------------------------------------
 @dataclass(frozen=True)
 class _Raw:
-    """The parameters of a two-rope "paper"-law hoist, as the docs write them."""
+    """The parameters of a two-rope "paper"-law hoist, as the docs write them.
+
+    Attributes
+    ----------
+    rho1, rho2 : float
+        Hoisting-rope and guide-rope linear densities [kg/m].
+    m1 : float
+        Conveyance mass [kg].
+    L : float
+        Guide-rope length [m].
+    T0 : float
+        Preload of each guide rope [N].
+    g : float
+        Gravity [m/s²].
+    """
 
     rho1: float
     rho2: float
@@ -122,6 +136,8 @@ def bessel_roots(p: _Raw, l: float, n: int, pinned: bool = False) -> np.ndarray:
     om = step * np.arange(1, int(60 * (n + 1) * c_top / math.sqrt(p.g * p.m1 / p.rho1)))
     d = _bessel_determinant(om, p, l, pinned)
     idx = np.flatnonzero(np.sign(d[:-1]) != np.sign(d[1:]))[:n]
+    if idx.size < n:  # the scan reaches past ω_n (ω_n < n π c_top/l): a bug of this scan
+        raise RuntimeError(f"the Bessel scan found {idx.size} of {n} roots at l = {l:g} m")
     return np.array([optimize.brentq(_bessel_determinant, om[i], om[i + 1],
                                      args=(p, l, pinned), xtol=1e-300, rtol=1e-15)
                      for i in idx])
