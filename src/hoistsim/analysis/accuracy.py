@@ -357,12 +357,15 @@ def energy_error(hoist, kin, model, traj, energy) -> tuple[float, float] | None:
         return e if np.isfinite(e) else np.inf
 
     in_time = in_size = 0.0
+    E_coarse = None
     if traj.error is not None and traj.error_dot is not None:
         coarse = Trajectory(traj.state - traj.error, traj.state_dot - traj.error_dot,
                             traj.state_ddot, traj.beta, traj.gamma)
-        in_time = part(E - energy_history(hoist, kin, model.energy_terms(coarse)).energy)
+        E_coarse = energy_history(hoist, kin, model.energy_terms(coarse)).energy
+        in_time = part(E - E_coarse)
     if traj.truncation_terms is not None and traj.truncation_sizes is not None:
         n, m = traj.truncation_sizes
         smaller = energy_history(hoist, kin, traj.truncation_terms).energy
-        in_size = part((E - smaller) / ((n / m) ** traj.truncation_rate - 1.0))
+        ref = E_coarse if traj.truncation_of_coarse and E_coarse is not None else E
+        in_size = part((ref - smaller) / ((n / m) ** traj.truncation_rate - 1.0))
     return in_time, in_size

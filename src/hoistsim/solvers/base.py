@@ -60,7 +60,20 @@ class Trajectory:
     truncation_terms : EnergyTerms or None
         The energy terms of the smaller run that ``truncation`` compares with (None: no
         such run): the truncation estimate of the energy.
+    truncation_of_coarse : bool
+        True when the smaller run replayed the coarse steps of the time estimate and is
+        compared with that coarser run (the state less ``error``), not with the answer:
+        the difference is then the basis' alone, at half the cost of the answer's steps.
     """
+
+    @property
+    def coarse_state(self) -> np.ndarray:
+        """The state of the coarser run of an error-controlled integration (``state −
+        error``), which the truncation estimate compares with; else the state."""
+        if self.truncation_of_coarse and self.error is not None:
+            return self.state - self.error
+        return self.state
+
 
     state: np.ndarray
     state_dot: np.ndarray
@@ -75,6 +88,7 @@ class Trajectory:
     steps: np.ndarray | None = None
     error_dot: np.ndarray | None = None
     truncation_terms: EnergyTerms | None = None
+    truncation_of_coarse: bool = False
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ from ...model.sway import sway_amplitude
 from ..base import EnergyTerms, Trajectory
 from ..integrators import banded
 from ..integrators.newmark import newmark_stepwise, richardson_error
-from ..stepping import bisected, collocation_trajectory
+from ..stepping import collocation_trajectory
 from .model import DirectModel
 from .options import ELEMENTS, MESH, ORDER  # the defaults, declared with the options
 
@@ -61,11 +61,14 @@ class DirectRun:
         m = max(1, round(2 * e / 3))
         coarse = DirectRun(self.hoist, self.kin, self.settings.derive(elements=m),
                            self.initial, self.prescribed, estimate=False)
-        # on the answer's own (bisected) steps, so that the difference is the elements'
-        # alone — and without bisecting them again
-        fine = None if traj.steps is None else bisected(traj.steps)
-        small = coarse.integrate(steps=fine)
-        return replace(discretisation_estimate(traj, self.mass_displacement(traj),
+        # on the coarse steps of the time estimate, against the coarser run on them (the
+        # answer less its estimated error), so that the difference is the elements' alone,
+        # at half the cost of the answer's bisected steps (Newmark: the same fixed steps)
+        traj = replace(traj, truncation_of_coarse=traj.steps is not None)
+        small = coarse.integrate(steps=traj.steps)
+        reference = Trajectory(traj.coarse_state, traj.state_dot, traj.state_ddot,
+                               traj.beta, traj.gamma)
+        return replace(discretisation_estimate(traj, self.mass_displacement(reference),
                                                coarse.mass_displacement(small), e, m),
                        truncation_terms=coarse.energy_terms(small))
 

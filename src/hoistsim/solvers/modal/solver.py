@@ -118,6 +118,7 @@ class ModalModel:
         if not self.estimate or self.printed or self.galerkin.n < 3:
             return traj
         n = self.galerkin.n
+        traj = replace(traj, truncation_of_coarse=traj.steps is not None)
         error, terms = self._truncation(traj)
         return replace(traj, truncation=error, truncation_rate=TRUNCATION_RATE,
                        truncation_sizes=(n, max(2, round(2 * n / 3))), truncation_terms=terms)
@@ -127,13 +128,17 @@ class ModalModel:
         modes, ``|Y_n − Y_m| / ((n/m)^p − 1)`` with the rate ``p`` = :data:`TRUNCATION_RATE`
         measured where the truncation concentrates (the last metres before the anchors;
         mid-shaft the frozen spectrum converges like n^-3: docs/verification.md §3.1);
-        with the smaller run's energy terms (the same estimate of the energy)."""
+        with the smaller run's energy terms (the same estimate of the energy).  The
+        smaller run replays the coarse steps of the time estimate and is compared with the
+        coarser run on them (:attr:`Trajectory.coarse_state`): the modes' difference alone."""
         n = self.galerkin.n
         m = max(2, round(2 * n / 3))
         smaller = ModalModel(self.hoist, self.kin, self.settings.derive(modes=m),
                              self.initial, self.prescribed, estimate=False)
         small = smaller.integrate(steps=traj.steps)
-        diff = self.mass_displacement(traj) - smaller.mass_displacement(small)
+        reference = Trajectory(traj.coarse_state, traj.state_dot, traj.state_ddot,
+                               traj.beta, traj.gamma)
+        diff = self.mass_displacement(reference) - smaller.mass_displacement(small)
         return (np.abs(diff) / ((n / m) ** TRUNCATION_RATE - 1.0),
                 smaller.energy_terms(small))
 
