@@ -169,7 +169,8 @@ def energy_history(hoist: Hoist, kin: Kinematics, terms: EnergyTerms) -> EnergyH
     yx0 = f.top_pull / T0  # the head-sheave slope from the consistent flux (docs/theory.md §9)
     V0 = kin.ed + v * yx0
     top = 0.5 * h.rho1 * v * V0**2 - 0.5 * v * T0 * yx0**2 - T0 * yx0 * kin.ed
-    jerk_term = -(jerk / (h.g - a)) * f.strain_rope  # −(ȧ/2)∫[m1 + ρ1(l − x)] y_x² dx
+    # −(ȧ/2)∫[m1 + ρ1(l − x)] y_x² dx; none for a uniform tension, which a does not change
+    jerk_term = jerk * h.tension_sensitivity(a) * f.strain_rope
     guide_term = _ke_rate(h, kin) * f.Y**2
     load_term = np.zeros_like(E) if f.load_power is None else f.load_power
     rate = top + jerk_term + guide_term + load_term
@@ -182,7 +183,8 @@ def energy_history(hoist: Hoist, kin: Kinematics, terms: EnergyTerms) -> EnergyH
     corner = np.abs(da) > 1e-9 + 1.5 * np.abs(jerk[1:]) * np.diff(kin.time)
     jump = np.zeros_like(E)
     # T1 ∝ (g − a): ΔE = ½ ∫ ΔT1 y_x² = −Δa · strain / (g − a) with the state after the jump
-    jump[1:][corner] = -(da[corner] / (h.g - a[1:][corner])) * f.strain_rope[1:][corner]
+    jump[1:][corner] = (da[corner] * h.tension_sensitivity(a[1:][corner])
+                        * f.strain_rope[1:][corner])
     return EnergyHistory(kin.time, E, f.kinetic_rope, f.strain_rope, kinetic_mass, guide_spring,
                          rate, top, jerk_term, guide_term, numeric, paper, jump, load_term)
 

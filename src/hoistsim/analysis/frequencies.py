@@ -48,6 +48,7 @@ from ..model.spectrum import (
     check_modes,
     constant_wave_velocity,
     sine_frequencies,
+    sine_residual,
 )
 
 __all__ = ["FREQUENCY_METHODS", "natural_frequencies"]
@@ -188,6 +189,10 @@ def natural_frequencies(
     if method == "numerical":
         return _numerical(hoist, l, a, n_modes, n_cheb)
     L2, A2 = l[:, None], a[:, None]
+    if method == "exact" and hoist.uniform_tension:
+        # a uniform tension has the sine modes sin(ωx/c), c = sqrt(T1/ρ1), as its exact
+        # modes: the Bessel functions are those of the gravity law's linear tension
+        return sine_frequencies(hoist, L2, A2, n_modes, hoist.wave_velocity(L2, A2), method)
     if method in ("modified", "constant"):
         c = (
             hoist.wave_velocity(L2, A2)
@@ -278,7 +283,11 @@ def _bessel_jets(z: Jet):
 
 
 def _exact_residual(hoist: Hoist, omega: Jet, l: Jet, a: Jet):
-    """Determinant form of the exact frequency equation, smooth in ω, l and a."""
+    """Determinant form of the exact frequency equation, smooth in ω, l and a (for a uniform
+    tension the sine equation, exact there)."""
+    if hoist.uniform_tension:
+        c = hoist.wave_velocity(l, a)
+        return sine_residual(hoist, omega * l / c, l, a, c)
     ga = hoist.g - a
     z0 = 2.0 * omega * ((l + hoist.m1 / hoist.rho1) / ga).sqrt()
     z1 = 2.0 * omega * ((hoist.m1 / hoist.rho1) / ga).sqrt()

@@ -28,7 +28,7 @@ from ..errors import ParameterError
 from .guides import GuideLayout, exact_compliance, paper_compliance, per_rope
 from .jet import Jet, as_jet
 
-__all__ = ["Hoist", "GuideStiffness", "GUIDE_STIFFNESS", "PIN_COMPLIANCE"]
+__all__ = ["Hoist", "GuideStiffness", "GUIDE_STIFFNESS", "PIN_COMPLIANCE", "TENSION_LAWS"]
 
 #: Where the guides pin the conveyance (w = 0 at l = L) the spring 2ke = 1/w is infinite; the
 #: solvers that need it as a number cap it at 1/PIN_COMPLIANCE = 1e15 N/m (both ropes), which
@@ -36,6 +36,10 @@ __all__ = ["Hoist", "GuideStiffness", "GUIDE_STIFFNESS", "PIN_COMPLIANCE"]
 PIN_COMPLIANCE = 1e-15
 
 GuideStiffness = Literal["paper", "exact"]
+TensionLaw = Literal["gravity", "uniform"]
+#: the tension laws of the hoisting rope a case file may name, with what each means
+TENSION_LAWS = {"gravity": "Eq. (3), the rope's and the conveyance's weight; default",
+                "uniform": "a uniform tension system.T1, a verification setting"}
 #: the guide-stiffness laws a case file may name, with what each means
 GUIDE_STIFFNESS = {"paper": "Eq. (8), default", "exact": "heavy guide rope"}
 
@@ -75,6 +79,13 @@ class Hoist:
         mode never leaves the basis as ke → ∞ (docs/theory.md §6.4).
     guides : GuideLayout or None, optional
         The ``[guides]`` layout; None: two ropes of ``T0`` and ``rho2`` (the paper's).
+    tension_law : {"gravity", "uniform"}, optional
+        ``"gravity"`` (default): Eq. (3), ``T1 = [m1 + rho1 (l − x)] (g − a)``.
+        ``"uniform"``: ``T1`` is the same everywhere and at every time, whatever ``x`` and
+        ``a`` — not a hoist, a *verification setting*: the translating string with the exact
+        solution of docs/theory.md §13.
+    T1 : float or None, optional
+        The uniform tension [N] (``tension_law = "uniform"`` needs it, ``"gravity"`` refuses it).
 
     Attributes
     ----------
@@ -96,10 +107,16 @@ class Hoist:
     rail_stiffness: float | None = key(None, kind=NUMBER, unit="N/m", case=False)
     series_compliance: float = key(0.0, kind=NUMBER, unit="m/N", case=False)
     guides: GuideLayout | None = key(None, kind="table", case=False)
+    tension_law: TensionLaw = key(
+        "gravity", kind=STRING, help="tension law of the hoisting rope: its weight (Eq. (3)) "
+        "or, a verification setting, uniform", choices=tuple(TENSION_LAWS))
+    T1: float | None = key(None, kind=NUMBER, unit="N",
+                           help="uniform tension of the hoisting rope, with tension_law = "
+                           "\"uniform\" (a verification setting)")
 
     def __post_init__(self) -> None:
         for name, spec in keys_of(Hoist).items():
-            if spec.kind == NUMBER and name not in ("T0", "rho2"):
+            if spec.kind == NUMBER and name not in ("T0", "rho2", "T1"):
                 value = v.positive(f"system.{name}", getattr(self, name), spec.unit)
                 object.__setattr__(self, name, value)
         if self.guides is not None and not isinstance(self.guides, GuideLayout):
@@ -117,6 +134,7 @@ class Hoist:
                 f"`system.guide_stiffness` = {self.guide_stiffness!r} is not known; use "
                 + " or ".join(f'"{k}" ({d})' for k, d in GUIDE_STIFFNESS.items())
             )
+        self._check_tension_law()
         if self.rail_stiffness is not None:
             k = float(self.rail_stiffness)
             if not k > 0:
@@ -126,7 +144,29 @@ class Hoist:
                 )
             object.__setattr__(self, "rail_stiffness", k)
 
+    def _check_tension_law(self) -> None:
+        if self.tension_law not in TENSION_LAWS:
+            raise ParameterError(
+                f"`system.tension_law` = {self.tension_law!r} is not known; use "
+                + " or ".join(f'"{k}" ({d})' for k, d in TENSION_LAWS.items()))
+        if self.tension_law == "gravity" and self.T1 is not None:
+            raise ParameterError(
+                f"`system.T1` = {self.T1!r} N is given but `system.tension_law` = \"gravity\" "
+                "(the tension of Eq. (3)); use tension_law = \"uniform\" or drop T1")
+        if self.tension_law == "uniform":
+            if self.T1 is None:
+                raise ParameterError("`system.T1` is missing; `system.tension_law` = "
+                                     "\"uniform\" needs the uniform tension [N]")
+            object.__setattr__(self, "T1", v.positive("system.T1", self.T1, "N",
+                                                      why="a slack rope has no lateral "
+                                                      "stiffness"))
+
     # ------------------------------------------------------------------
+    @property
+    def uniform_tension(self) -> bool:
+        """True for the verification setting ``tension_law = "uniform"``."""
+        return self.tension_law == "uniform"
+
     @property
     def guide_count(self) -> int:
         """The number of guide ropes."""
@@ -154,7 +194,9 @@ class Hoist:
 
     # ------------------------------------------------------------------
     def tension(self, x, l, a=0.0):
-        """Hoisting-rope tension, Eq. (3): ``T1 = [m1 + rho1 (l - x)] (g - a)`` [N].
+        """Hoisting-rope tension [N]: Eq. (3), ``T1 = [m1 + rho1 (l - x)] (g - a)``, or the
+        uniform ``T1`` of ``tension_law = "uniform"``; always
+        ``tension_factor(a) · tension_profile(x, l)``.
 
         Parameters
         ----------
@@ -163,7 +205,29 @@ class Hoist:
         a : array_like or Jet
             Rope acceleration [m/s²].
         """
-        return (self.m1 + self.rho1 * (l - x)) * (self.g - a)
+        return self.tension_profile(x, l) * self.tension_factor(a)
+
+    def tension_parts(self) -> tuple[float, float]:
+        """``(T_end, dT)`` of :meth:`tension_profile` ``= T_end + dT (l − x)``: ``(m1, rho1)``
+        [kg, kg/m] for the gravity law, ``(T1, 0)`` [N, N/m] for the uniform tension."""
+        return (self.T1, 0.0) if self.uniform_tension else (self.m1, self.rho1)
+
+    def tension_profile(self, x, l):
+        """The tension per unit :meth:`tension_factor`: ``m1 + rho1 (l − x)`` [kg] (gravity
+        law), or ``T1`` [N] (uniform), at positions ``x`` and lengths ``l`` [m]."""
+        end, slope = self.tension_parts()
+        return end + slope * (l - x)
+
+    def tension_factor(self, a):
+        """What the tension profile is multiplied by at acceleration ``a`` [m/s²]: ``g − a``
+        [m/s²] (gravity law), or 1 (uniform tension, independent of ``a``)."""
+        return 1.0 + 0.0 * a if self.uniform_tension else self.g - a
+
+    def tension_sensitivity(self, a):
+        """``(∂T1/∂a) / T1`` [s²/m] at acceleration ``a``: ``−1/(g − a)`` (gravity law), 0
+        (uniform).  The jerk's power ``(ȧ/2) ∫ ∂T1/∂a y_x² dx`` is this times ``ȧ`` times the
+        strain energy (docs/theory.md §9)."""
+        return 0.0 * a if self.uniform_tension else -1.0 / (self.g - a)
 
     def ke(self, l):
         """Stiffness of *one* guide rope at the conveyance, ``ke(l)`` [N/m] (Eq. (8)).
@@ -211,8 +275,14 @@ class Hoist:
         """Modified wave velocity, Eq. (16), in closed form [m/s].
 
         ``c = l / ∫_0^l sqrt(rho1/T1) dx = ½ sqrt((g - a)/rho1) (sqrt(m1 + rho1 l) + sqrt(m1))``:
-        the mean of the wave speeds at the two ends of the rope (docs/theory.md §2).
+        the mean of the wave speeds at the two ends of the rope (docs/theory.md §2);
+        ``sqrt(T1/rho1)`` for the uniform tension (with which the sine modes are exact).
         """
+        if self.uniform_tension:
+            c = np.sqrt(self.T1 / self.rho1)
+            if isinstance(l, Jet) or isinstance(a, Jet):
+                return as_jet(l) * 0.0 + as_jet(a) * 0.0 + c
+            return c + 0.0 * np.asarray(l, float) + 0.0 * np.asarray(a, float)
         ga = self.g - a
         if isinstance(l, Jet) or isinstance(a, Jet):
             ga = as_jet(ga)

@@ -18,9 +18,10 @@ import numpy as np
 from .. import _validate as val
 from .._schema import NUMBER, Kinds, key
 from ..errors import ParameterError
-from .motion import PiecewiseJerkProfile, TableProfile, _assemble
+from .motion import MotionState, PiecewiseJerkProfile, TableProfile, _assemble
 
-__all__ = ["MOTION_KEYS", "PROFILES", "Profile", "SCurve", "Stationary", "Trapezoidal",
+__all__ = ["ConstantSpeed", "MOTION_KEYS", "PROFILES", "Profile", "SCurve", "Stationary",
+           "Trapezoidal",
            "s_curve", "stationary", "trapezoidal"]
 
 #: profile -> the class of a ``[motion]`` table; a profile adds itself with ``register``
@@ -195,3 +196,58 @@ def s_curve(l_start: float, l_end: float, v_max: float, a_max: float,
 def stationary(l_start: float, duration: float) -> PiecewiseJerkProfile:
     """The :class:`Stationary` motion: at rest at ``l_start`` [m] for ``duration`` [s]."""
     return Stationary(l_start, duration).motion()
+
+
+@dataclass(frozen=True)
+class ConstantSpeed:
+    """A motion at constant speed from its first instant, ``l(t) = l_start + v t`` on
+    ``0 <= t <= duration`` (Python only, not a ``[motion]`` profile: a winder starts from
+    rest).  It is the motion of the exact moving-string solution that ``hoistsim verify``
+    compares the solvers with (docs/theory.md §13); ``v > 0`` lowers, ``v < 0`` hoists.
+    Outside ``[0, duration]`` the length is held at its end values, at rest.
+
+    Parameters
+    ----------
+    l_start : float
+        Rope length at t = 0 [m].
+    v : float
+        The constant speed ``dl/dt`` [m/s], not zero.
+    duration : float
+        How long it lasts [s].
+    """
+
+    l_start: float
+    v: float
+    duration: float
+    kind: ClassVar[str] = "constant-speed"
+    duration_keys: ClassVar[tuple[str, ...]] = ()
+    shape_key: ClassVar[str] = "motion"
+
+    def __post_init__(self) -> None:
+        _length("l_start", self.l_start)
+        val.positive("motion.duration", self.duration, "s")
+        if not (np.isfinite(self.v) and self.v != 0.0):
+            raise ParameterError(f"`motion.v` = {self.v!r} m/s must be a finite speed, not 0")
+        _length("l_end", self.l_end)
+
+    @property
+    def l_end(self) -> float:
+        """Rope length at the end [m]."""
+        return float(self.l_start + self.v * self.duration)
+
+    def breakpoints(self) -> np.ndarray:
+        """The start and the end [s] (where the speed jumps to and from zero)."""
+        return np.array([0.0, float(self.duration)])
+
+    def reversed(self) -> ConstantSpeed:
+        """The same motion run backwards, ``l_r(t) = l(T − t)``."""
+        return ConstantSpeed(self.l_end, -self.v, self.duration)
+
+    def __call__(self, t) -> MotionState:
+        """The motion at times ``t`` [s] (any shape, flattened to 1-D)."""
+        t = np.atleast_1d(np.asarray(t, dtype=float)).ravel()
+        tc = np.clip(t, 0.0, self.duration)
+        inside = (t >= 0.0) & (t <= self.duration)
+        zero = np.zeros_like(t)
+        return MotionState(t, self.l_start + self.v * tc, np.where(inside, self.v, 0.0),
+                           zero, zero)

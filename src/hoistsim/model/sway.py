@@ -29,6 +29,9 @@ def quasi_static_sway(hoist, l, a, F, f) -> float:
     """The largest ``(|F| + |f| l)/(k_g + k_r)`` [m] over arrays ``(n_t,)`` of the length
     [m], the acceleration [m/s²], the force on the conveyance [N] and the rope load [N/m]."""
     l, a = np.asarray(l, float), np.asarray(a, float)
-    k_rope = hoist.rho1 * (hoist.g - a) / np.log1p(hoist.rho1 * l / hoist.m1)
+    if hoist.uniform_tension:  # a string of uniform tension T1 pulled aside at its end
+        k_rope = hoist.T1 / l
+    else:
+        k_rope = hoist.rho1 * (hoist.g - a) / np.log1p(hoist.rho1 * l / hoist.m1)
     k = 1.0 / hoist.pin_compliance(l) + k_rope
     return float(np.max((np.abs(F) + np.abs(f) * l) / k))

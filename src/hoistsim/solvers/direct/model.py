@@ -14,7 +14,11 @@ balance of the PDE (no spurious growth when hoisting):
     Mass ü + C u̇ + K u = 0,
     Mass = ρ1 l P0 + (m1 + me) e_N e_Nᵀ,
     C    = ρ1 v (P0 + P1 − P1ᵀ),
-    K    = ρ1 a P1 − (ρ1 v²/l) P2 + ((g − a)/l)(m1 D0 + ρ1 l D1) + 2 ke e_N e_Nᵀ.
+    K    = ρ1 a P1 − (ρ1 v²/l) P2 + ((g − a)/l)(m1 D0 + ρ1 l D1) + 2 ke e_N e_Nᵀ,
+
+the tension part ``(T1/l)``-weighted as ``(τ(a)/l)(T_end D0 + dT l D1)`` for the tension
+``T1 = τ(a) [T_end + dT (l − x)]`` of :meth:`Hoist.tension_parts` (``τ = g − a``,
+``(m1, ρ1)``; the uniform tension of verification: ``τ = 1``, ``(T1, 0)``).
 """
 
 from __future__ import annotations
@@ -40,8 +44,10 @@ def grading_ratio(hoist: Hoist, kin: Kinematics) -> float:
     """``r`` of :func:`~.mesh.graded_boundaries` for a run: the rope's weight over the
     conveyance's on the longest rope, ``ρ1 max(l)/m1`` (the wave speed falls like
     ``sqrt(1 + r(1 − ξ))`` toward the conveyance), at least :data:`GRADING_FLOOR` (the short
-    waves the conveyance radiates as its guide spring stiffens near the anchors)."""
-    return max(GRADING_FLOOR, hoist.rho1 * float(np.max(kin.l)) / hoist.m1)
+    waves the conveyance radiates as its guide spring stiffens near the anchors; a uniform
+    tension has no other reason to grade)."""
+    end, slope = hoist.tension_parts()
+    return max(GRADING_FLOOR, slope * float(np.max(kin.l)) / end)
 
 
 class DirectModel:
@@ -139,10 +145,10 @@ class DirectModel:
         m = self.constant
         l, v, a = kin.l[:, None], kin.v[:, None], kin.a[:, None]
         row = {k: m[k][0] for k in m}
-        ga = h.g - a
+        ga, (end, slope) = h.tension_factor(a), h.tension_parts()
         r = (h.rho1 * l * (udd @ row["P0"][:, None]) + h.rho1 * v * (ud @ row["skew"][:, None])
              + h.rho1 * a * (u @ row["P1"][:, None]) - h.rho1 * v * v / l * (u @ row["P2"][:, None])
-             + ga * h.m1 / l * (u @ row["D0"][:, None]) + ga * h.rho1 * (u @ row["D1"][:, None]))
+             + ga * end / l * (u @ row["D0"][:, None]) + ga * slope * (u @ row["D1"][:, None]))
         r = r[:, 0] - kin.l * kin.f * self._p0_one[0]
         T0 = h.tension(0.0, kin.l, kin.a)
         return T0 * (-r + h.rho1 * kin.v * kin.ed) / (T0 - h.rho1 * kin.v**2)
@@ -176,11 +182,16 @@ class DirectModel:
 
         ``rest`` is the paper's ``ȳ = ȳ_t = 0``: ``y = e(0)(1 − ξ)``, ``y_t = ė(0)(1 − ξ)``.
         ``sine``: ``y = A sin(πξ)`` with ``y_t = 0`` (the motion starts from rest).
+        ``field``: the :class:`~hoistsim.model.initial.InitialField` at the nodes.
         """
         xi = self.mesh.nodes[1:]
         e0, ed0 = float(self.kin.e[0]), float(self.kin.ed[0])
         v, l = float(self.kin.v[0]), float(self.kin.l[0])
-        if not initial.at_rest:
+        if initial.field is not None:
+            f, x = initial.field, l * xi
+            y, y_t, y_x = (np.asarray(c(x), float) + 0.0 * x
+                           for c in (f.displacement, f.velocity, f.slope))
+        elif not initial.at_rest:
             A = initial.amplitude
             y, y_t, y_x = A * np.sin(np.pi * xi), 0.0 * xi, A * np.pi / l * np.cos(np.pi * xi)
         else:
@@ -189,15 +200,38 @@ class DirectModel:
         return y, y_t + xi * v * y_x
 
 
+    def end_field(self, u: np.ndarray, ud: np.ndarray):
+        """The field of the nodal values ``u``, ``u̇`` ``(n_dof,)`` at the last time of the run
+        (an :class:`~hoistsim.model.initial.InitialField`, to start another run from)."""
+        from ...model.initial import InitialField
+
+        l, v, mesh = float(self.kin.l[-1]), float(self.kin.v[-1]), self.mesh
+
+        def slope(x):
+            xi = np.clip(np.atleast_1d(np.asarray(x, float)) / l, 0.0, 1.0)
+            return mesh.interpolation(xi, derivative=True) @ u / l
+
+        def displacement(x):
+            xi = np.clip(np.atleast_1d(np.asarray(x, float)) / l, 0.0, 1.0)
+            return mesh.interpolation(xi) @ u
+
+        def velocity(x):  # at fixed ξ, u_t = y_t + ξ v y_x
+            xi = np.clip(np.atleast_1d(np.asarray(x, float)) / l, 0.0, 1.0)
+            return mesh.interpolation(xi) @ ud - xi * v * slope(x)
+
+        return InitialField(displacement=displacement, velocity=velocity, slope=slope,
+                            amplitude=max(float(np.max(np.abs(u))), 1e-300))
+
+
 def _coefficients(h: Hoist, l, v, a) -> dict:
     """The scalar coefficients of the constant matrices (docs/theory.md §8) for the length
     ``l`` [m], velocity ``v`` [m/s] and acceleration ``a`` [m/s²] (arrays broadcast)."""
-    ga = h.g - a
+    ga, (end, slope) = h.tension_factor(a), h.tension_parts()
     return {
         "mass_P0": h.rho1 * l,
         "damp": h.rho1 * v,
         "K_P1": h.rho1 * a,
         "K_P2": -h.rho1 * v * v / l,
-        "K_D0": ga * h.m1 / l,
-        "K_D1": ga * h.rho1,
+        "K_D0": ga * end / l,
+        "K_D1": ga * slope,
     }

@@ -106,6 +106,11 @@ class DirectRun:
         """y [m] at relative positions ``xi (n_t, n_x)``."""
         return self.model.displacement(xi, traj.state)
 
+    def end_field(self, traj: Trajectory):
+        """The field at the run's last time, an :class:`~hoistsim.model.initial.InitialField`
+        (to start another run from the state this one ended in)."""
+        return self.model.end_field(traj.state[-1], traj.state_dot[-1])
+
     def mass_displacement(self, traj: Trajectory) -> np.ndarray:
         """The last node is the conveyance: ``Y(t)`` [m]."""
         return traj.state[:, -1]
@@ -132,7 +137,8 @@ class DirectRun:
         """Kinetic and strain energy of the rope [J] as quadratic forms of the nodal values.
 
         ``½∫ρ1 l (u_t + (v/l)(1−ξ)u_ξ)² dξ = ½ρ1 l u̇ᵀP0u̇ + ρ1 v u̇ᵀP1u + ½(ρ1v²/l) uᵀP2u`` and
-        ``½∫(T1/l) u_ξ² dξ = ½((g−a)/l) uᵀ(m1 D0 + ρ1 l D1) u``: exact for the field, whose
+        ``½∫(T1/l) u_ξ² dξ = ½((g−a)/l) uᵀ(m1 D0 + ρ1 l D1) u`` (a uniform tension: ``½(T1/l)
+        uᵀD0u``): exact for the field, whose
         slope is discontinuous at the element boundaries (a global Gauss rule is not).
         """
         m, h, kin = self.model.constant, self.hoist, self.kin
@@ -144,8 +150,9 @@ class DirectRun:
 
         kinetic = (0.5 * h.rho1 * l * form(ud, m["P0"], ud) + h.rho1 * v * form(ud, m["P1"], u)
                    + 0.5 * h.rho1 * v * v / l * form(u, m["P2"], u))
-        strain = 0.5 * (h.g - a) / l * (h.m1 * form(u, m["D0"], u)
-                                        + h.rho1 * l * form(u, m["D1"], u))
+        end, slope = h.tension_parts()  # T1 = τ(a) [T_end + dT l (1 − ξ)]
+        strain = 0.5 * h.tension_factor(a) / l * (end * form(u, m["D0"], u)
+                                                  + slope * l * form(u, m["D1"], u))
         return kinetic, strain
 
 

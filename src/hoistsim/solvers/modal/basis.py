@@ -165,7 +165,8 @@ class TrueModeBasis(_WeakForm):
         c = h.wave_velocity(l)[:, None]
         alpha = 1.0 - h.end_mass * w * (theta * c / l[:, None]) ** 2
         good = np.abs(alpha) >= 0.5
-        via_root = -(h.m1 * h.g * theta / l[:, None]) * np.cos(theta) / np.where(good, alpha, 1.0)
+        end = h.tension(l, l, 0.0)[:, None]  # T1(l) at a = 0: m1 g, or a uniform T1
+        via_root = -(end * theta / l[:, None]) * np.cos(theta) / np.where(good, alpha, 1.0)
         with np.errstate(divide="ignore", invalid="ignore"):
             direct = phi / w
         return self.spring_weight(l), np.where(good, via_root, direct)

@@ -13,7 +13,8 @@ at the conveyance ``φ̇ = v φ'``, ``φ̈ = v² φ'' + a φ'``.  So
     F = −χ F_χ(l) + (e/l)(g − a) F_T(l) + f F_f(l) + F φ(l)       (6.4d; docs/loads.md (2.2))
 
 ``C₁`` and ``K_v`` are ``C`` and the inertia part of ``K`` at ``v = 1, a = 0``; ``K_T`` and
-``F_T`` carry the tension ``[m1 + ρ1 (l − x)]`` per unit ``g − a``; ``F_χ = ρ1 ∫ (1 − ξ) U_j``,
+``F_T`` carry the tension ``[m1 + ρ1 (l − x)]`` per unit ``g − a`` (``Hoist.tension_profile``:
+a uniform ``T1`` per unit 1); ``F_χ = ρ1 ∫ (1 − ξ) U_j``,
 ``F_f = ∫ U_j``.  Every part but the guide springs' weight ``W`` (which grows without
 bound at the anchors, and is evaluated at each time) is smooth in ``l`` and is interpolated
 by Chebyshev polynomials on panels of ``l``, refined until the last coefficients are below
@@ -262,12 +263,13 @@ class MatrixTable:
         p = {name: vals[:, sl].reshape((-1,) + shape)
              for name, (sl, shape) in _layout(self.n).items()}
         v, a = kin.v[:, None], kin.a[:, None]
+        ga = h.tension_factor(a)  # g − a, or 1 for a uniform tension
         W, s = self.basis.spring_weight(kin.l), p["s"]
         C = v[:, :, None] * p["C1"]
-        K = (W[:, :, None] * s[:, :, None] * s[:, None, :] + (h.g - a)[:, :, None] * p["KT"]
+        K = (W[:, :, None] * s[:, :, None] * s[:, None, :] + ga[:, :, None] * p["KT"]
              + (v * v)[:, :, None] * p["Kv"] + (0.5 * a)[:, :, None] * p["C1"])
         F = (-lift_acceleration(kin)[:, None] * p["Fchi"]
-             + (kin.e / kin.l * (h.g - kin.a))[:, None] * p["FT"]
+             + (kin.e / kin.l * h.tension_factor(kin.a))[:, None] * p["FT"]
              + kin.f[:, None] * p["Ff"] + kin.F[:, None] * p["phi"])
         return p["M"], C, K, F
 
@@ -301,7 +303,7 @@ def _parts(basis, phases, xi: np.ndarray, weights: np.ndarray, l: np.ndarray) ->
     b = BasisValues(U, Ux, DU, DDU, phi.f, phi.f1, phi.f2, None)
     lc = l[:, None]
     rho_w = h.rho1 * lc * weights[None, :]
-    tension_w = h.tension(lc * xi[None, :], lc, h.g - 1.0) * lc * weights[None, :]
+    tension_w = h.tension_profile(lc * xi[None, :], lc) * lc * weights[None, :]
     parts = {"M": mass_matrix(b, rho_w, h.end_mass), "C1": damping_matrix(b, rho_w, h.end_mass),
              "Kv": inertia_stiffness(b, rho_w, h.end_mass), "KT": tension_stiffness(b, tension_w),
              "s": s, "Fchi": inertia_load(b, xi, rho_w), "FT": boundary_load(b, tension_w),

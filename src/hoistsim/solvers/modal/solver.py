@@ -95,6 +95,11 @@ class ModalModel:
         # ... and the matrices' parts on the same lengths (docs/theory.md §6.6)
         self._matrices = _matrix_table(self.galerkin, self._table, kin)
         self.printed = isinstance(basis, PrintedModeBasis)
+        if self.printed and hoist.uniform_tension:
+            raise ParameterError("`system.tension_law` = \"uniform\" needs the consistent "
+                                 "formulation (the printed Eqs. (22)-(23) carry the weight of "
+                                 "the rope, [m1 + rho1 (l - x)] g, in their terms); remove "
+                                 "`solver.formulation` = \"paper\"")
         if self.printed and kin.loaded:
             raise ParameterError("lateral loads need the consistent formulation (the printed "
                                  "Eq. (23) has no conveyance equation to carry them); remove "
@@ -214,6 +219,8 @@ class ModalModel:
         if self.initial.at_rest:
             return np.zeros(n), np.zeros(n)
         k0 = self.kin[slice(0, 1)]
+        if self.initial.field is not None:
+            return self._field_state(M0, k0)
         if abs(float(k0.v[0])) > AT_REST * float(np.max(np.abs(self.kin.v))):
             raise ParameterError(
                 "`initial.kind` = \"sine\" needs the motion to start from rest (v(0) = 0); "
@@ -231,6 +238,55 @@ class ModalModel:
         q0 = np.linalg.solve(kkt, np.concatenate([U.T @ (W * y0), [0.0]]))[:n]
         qd0 = np.linalg.solve(kkt, np.concatenate([U.T @ (W * yd0), [0.0]]))[:n]
         return q0, qd0
+
+    def _field_state(self, M0: np.ndarray, k0: Kinematics) -> tuple[np.ndarray, np.ndarray]:
+        """``q(0)``, ``q̇(0)`` of an :class:`~hoistsim.model.initial.InitialField`: ``y − h``
+        and ``Dy/Dt − Dh/Dt − Σ DU_i q_i`` projected in the inner product of M(0), with the
+        conveyance's ``Y(0) = y(l)`` and ``Ẏ(0) = Dy/Dt(l)`` imposed exactly (as for
+        ``sine``)."""
+        g, n, f = self.galerkin, self.galerkin.n, self.initial.field
+        l, v = float(k0.l[0]), float(k0.v[0])
+        xi = np.concatenate([g.xi, [1.0]])
+        p = g.phases
+        b = g.basis.evaluate(k0, xi, Jet(p.f[:1], p.f1[:1], p.f2[:1]))
+        U, DU, phi, dphi = b.U[0, :-1], b.DU[0], b.phi[0], b.dphi[0]
+        W = self.hoist.rho1 * l * g.weights
+        x = l * xi
+        one_m = 1.0 - xi
+        e, ed = float(k0.e[0]), float(k0.ed[0])
+        y0 = np.asarray(f.displacement(x), float) - e * one_m
+        kkt = np.block([[M0, phi[:, None]], [phi[None, :], np.zeros((1, 1))]])
+        q0 = np.linalg.solve(kkt, np.concatenate([U.T @ (W * y0[:-1]), [y0[-1]]]))[:n]
+        # Dh/Dt of the lift h = e (1 − ξ): (ė − e v/l)(1 − ξ)
+        V = f.material_velocity(x, v) - (ed - e * v / l) * one_m - DU @ q0
+        qd0 = np.linalg.solve(kkt, np.concatenate([U.T @ (W * V[:-1]),
+                                                   [V[-1] - dphi @ q0 + DU[-1] @ q0]]))[:n]
+        return q0, qd0
+
+    def end_field(self, traj: Trajectory):
+        """The field at the run's last time, an :class:`~hoistsim.model.initial.InitialField`
+        (to start another run from the state this one ended in)."""
+        from ...model.initial import InitialField
+
+        g, k = self.galerkin, self.kin[slice(-1, None)]
+        l, v = float(k.l[0]), float(k.v[0])
+        p = g.phases
+        theta = Jet(p.f[-1:], p.f1[-1:], p.f2[-1:])
+        q, qd, qdd = traj.state[-1:], traj.state_dot[-1:], traj.state_ddot[-1:]
+
+        def parts(x):
+            xi = np.clip(np.atleast_1d(np.asarray(x, float)) / l, 0.0, 1.0)
+            rate, slope = g.basis.field(k, xi, theta, q, qd, qdd)[:2]
+            U = g.basis.shape(theta, xi[None, :], k)[0]
+            e, ed = float(k.e[0]), float(k.ed[0])
+            y = e * (1.0 - xi) + U @ q[0]
+            y_x = -e / l + slope[0]
+            Dy = (ed - e * v / l) * (1.0 - xi) + rate[0]
+            return y, Dy - v * y_x, y_x
+
+        size = float(np.max(np.abs(parts(np.linspace(0.0, l, 201))[0])))
+        return InitialField(displacement=lambda x: parts(x)[0], velocity=lambda x: parts(x)[1],
+                            slope=lambda x: parts(x)[2], amplitude=max(size, 1e-300))
 
     # ------------------------------------------------------------------
     def displacement(self, traj: Trajectory, xi: np.ndarray) -> np.ndarray:
