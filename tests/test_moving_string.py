@@ -77,11 +77,17 @@ def test_frequency_and_the_hoisting_solution_is_the_lowering_one_reversed():
     assert np.allclose(up.energy(s[:, 0]), down.energy(D - s[:, 0]), rtol=1e-12)
 
 
-def test_exact_energy_quadrature_has_converged():
-    """E(t) of the exact field on 400 Gauss points agrees with 800 to round-off."""
-    ex = vm.MovingString(RHO, T, 10.0, 4.0, n=3)
-    t = np.linspace(0.0, 1.5, 5)
-    assert np.allclose(ex.energy(t, 400), ex.energy(t, 800), rtol=1e-13, atol=0.0)
+@pytest.mark.parametrize("l0,v,n", [(10.0, 4.0, 1), (16.0, -4.0, 1), (5.0, 12.0, 3),
+                                    (30.0, -0.5, 2)])
+def test_exact_energy_closed_form_against_quadrature(l0, v, n):
+    """E(t) in closed form (docs/theory.md (13.6)) is the quadrature of the exact field
+    (measured to 3e-14), and a wrong β in the closed form is not."""
+    ex = vm.MovingString(RHO, T, l0, v, n=n, amplitude=0.01)
+    t = np.linspace(0.0, 1.0, 5)
+    assert np.allclose(ex.energy(t), ex.energy_quadrature(t, 400), rtol=1e-12, atol=0.0)
+    assert np.allclose(ex.energy(t), ex.energy_quadrature(t, 800), rtol=1e-12, atol=0.0)
+    wrong = vm.MovingString(RHO, T, l0, v, n=n, amplitude=0.01, beta=1.05 * v / 20.0)
+    assert not np.allclose(wrong.energy(t), ex.energy(t), rtol=1e-3)
 
 
 # ---------------------------------------------------------------------------------------

@@ -115,10 +115,28 @@ class MovingString:
                             slope=lambda x: self.field(x, t)[2],
                             amplitude=2.0 * abs(self.amplitude))
 
-    def energy(self, t, points: int = 400):
-        """``E(t) = ½ ∫₀^l [ρ (Dy/Dt)² + T y_x²] dx`` [J] by Gauss–Legendre quadrature of the
-        exact field (``points`` nodes: 400 integrate it to round-off for the phases of a few
-        half waves), at times ``t`` [s] (1-D)."""
+    def energy(self, t):
+        """``E(t) = ½ ∫₀^l [ρ (Dy/Dt)² + T y_x²] dx`` [J] in closed form (docs/theory.md
+        (13.6)) at times ``t`` [s] (1-D):
+        ``E = ρK²/(2|β||v|) [H(w)] from w = ln(l(1 − |β|)/|v|) to ln(l(1 + |β|)/|v|)`` with
+        ``K = 2nπvA/Λ``, ``α = 2nπ/Λ``, ``Λ = ln((1+β)/(1−β))`` and
+        ``H(w) = −e^(−w) [1 + (cos 2αw − 2α sin 2αw)/(1 + 4α²)]``."""
+        t = np.atleast_1d(np.asarray(t, float))
+        b, lam = abs(self._b), self._lam
+        alpha = 2.0 * self.n * np.pi / lam
+        K2 = (2.0 * self.n * np.pi * self.v * self.amplitude / lam) ** 2
+
+        def H(w):
+            return -np.exp(-w) * (1.0 + (np.cos(2 * alpha * w) - 2 * alpha
+                                         * np.sin(2 * alpha * w)) / (1.0 + 4 * alpha**2))
+
+        l, speed = self.length(t), abs(self.v)
+        return self.rho * K2 / (2.0 * b * speed) * (H(np.log(l * (1 + b) / speed))
+                                                     - H(np.log(l * (1 - b) / speed)))
+
+    def energy_quadrature(self, t, points: int = 400):
+        """:meth:`energy` by Gauss–Legendre quadrature of the field on ``points`` nodes [J]
+        (its check)."""
         t = np.atleast_1d(np.asarray(t, float))
         xi, w = gauss_legendre(points)
         l = self.length(t)[:, None]
