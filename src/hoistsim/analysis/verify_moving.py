@@ -244,8 +244,9 @@ def _string_rows(method: str, direction: str, result, exact: MovingString,
 def moving_string_checks(quick: bool = False, *, beta: float | None = None) -> list[Check]:
     """The rows of the exact moving string (docs/theory.md §13): y mid-rope and near the
     conveyance, and E(t), for lowering and hoisting, by the direct and the modal solver.
-    ``quick``: the direct solver's lowering rows alone.  ``beta`` breaks the exact solution
-    on purpose (a test's wrong β in ``R``).
+    ``quick``: the direct solver's lowering rows alone.  ``beta`` breaks the "exact" solution
+    the runs are compared with on purpose (a test's wrong β in ``R``; the runs start from the
+    true one).
 
     Returns
     -------
@@ -257,9 +258,9 @@ def moving_string_checks(quick: bool = False, *, beta: float | None = None) -> l
                                                           f", {MODAL['modes']} modes")])
     for method, settings, label in runs:
         for direction in ("lowering",) if quick else ("lowering", "hoisting"):
-            exact = _string(direction, beta)
-            rows += _string_rows(method, direction, string_run(exact, D, **settings), exact,
-                                 label)
+            exact = _string(direction)
+            rows += _string_rows(method, direction, string_run(exact, D, **settings),
+                                 _string(direction, beta), label)
     return rows
 
 
@@ -287,13 +288,21 @@ def reversal_pair(method: str, hoist: Hoist | None = None, motion=None, *,
     motion = motion or trapezoidal(*r["motion"])
     case = Case(hoist=hoist, motion=motion, solver=SolverSettings(dt=r["dt"]),
                 initial=InitialState(kind="sine", amplitude=r["amplitude"]))
-    settings = REVERSAL_SETTINGS[method]
-    down = simulate(case, progress=False, **settings)
+    down = simulate(case, progress=False, **REVERSAL_SETTINGS[method])
+    return down, hoisting_from(down, method, reverse=reverse), motion
+
+
+def hoisting_from(down, method: str, *, reverse: bool = True):
+    """The run along ``down``'s motion reversed from the state ``down`` ended in, its velocity
+    reversed (``reverse=False``: kept, no time reverse), by ``method``."""
+    from .simulation import simulate
+
     start = down.model.end_field(down.trajectory)
     start = start.reversed() if reverse else start
-    up = simulate(case.replace(motion=motion.reversed(), initial=InitialState(field=start)),
-                  progress=False, **settings)
-    return down, up, motion
+    case = down.case
+    return simulate(case.replace(motion=case.motion.reversed(),
+                                 initial=InitialState(field=start)),
+                    progress=False, **REVERSAL_SETTINGS[method])
 
 
 def reversal_error(down, up, motion) -> tuple[float, float, float]:
