@@ -23,9 +23,10 @@ import numpy as np
 from ..model.hoist import Hoist
 from ..model.initial import InitialField, InitialState
 from ..model.modes import gauss_legendre
-from ..model.profiles import ConstantSpeed
+from ..model.profiles import ConstantSpeed, trapezoidal
 from ..solvers.settings import SolverSettings
 from .case import Case
+from .simulation import simulate
 from .verify_rows import Check
 
 __all__ = ["MovingString", "moving_string_checks", "time_reversal_checks"]
@@ -190,8 +191,6 @@ def string_hoist(rho: float, T: float, L: float) -> Hoist:
 def string_run(exact: MovingString, duration: float, dt: float = 0.01, **settings):
     """``simulate`` of the hoist of :func:`string_hoist` along ``exact``'s motion from its
     field at t = 0, with the solver ``settings`` (overrides of :func:`simulate`)."""
-    from .simulation import simulate
-
     L = max(exact.l0, float(exact.length(duration))) * 1.25
     case = Case(hoist=string_hoist(exact.rho, exact.T, L),
                 motion=ConstantSpeed(exact.l0, exact.v, duration),
@@ -231,12 +230,14 @@ def _string_rows(method: str, direction: str, result, exact: MovingString,
     for where, xi in POINTS.items():
         exp, got, err = _sway_error(result, exact, xi)
         rows.append(Check(case=f"moving_string.{direction}.{method}", exact=EXACT,
-                          quantity=f"y {where} (x = {xi:g} l), max over the run{label}",
+                          quantity=f"y {where} (x = {xi:g} l): max|y|; error max over the "
+                          f"run of |y − y_exact| / max|y_exact|{label}",
                           unit="m", expected=exp, computed=got, error=err,
                           tolerance=_tolerance(method, direction, where)))
     exp, got, err = _energy_error(result, exact)
     rows.append(Check(case=f"moving_string.{direction}.{method}", exact=EXACT,
-                      quantity=f"E(t), max over the run{label}", unit="J", expected=exp,
+                      quantity=f"E(t): max E; error max over the run of |E − E_exact| / "
+                      f"max E_exact{label}", unit="J", expected=exp,
                       computed=got, error=err, tolerance=_tolerance(method, direction, "E")))
     return rows
 
@@ -280,9 +281,6 @@ def reversal_pair(method: str, hoist: Hoist | None = None, motion=None, *,
     """The lowering run and the hoisting run started from its final state with the velocity
     reversed, by ``method`` (:data:`REVERSAL_SETTINGS`): ``(down, up, motion)``.
     ``reverse=False`` keeps the final velocity (no time reverse: a test's broken row)."""
-    from ..model.profiles import trapezoidal
-    from .simulation import simulate
-
     r = REVERSAL
     hoist = hoist or Hoist(**r["hoist"])
     motion = motion or trapezoidal(*r["motion"])
@@ -295,8 +293,6 @@ def reversal_pair(method: str, hoist: Hoist | None = None, motion=None, *,
 def hoisting_from(down, method: str, *, reverse: bool = True):
     """The run along ``down``'s motion reversed from the state ``down`` ended in, its velocity
     reversed (``reverse=False``: kept, no time reverse), by ``method``."""
-    from .simulation import simulate
-
     start = down.model.end_field(down.trajectory)
     start = start.reversed() if reverse else start
     case = down.case
@@ -332,7 +328,8 @@ def time_reversal_checks(quick: bool = False) -> list[Check]:
         rows.append(Check(
             case=f"time_reversal.hoist.{method}",
             exact="reversibility of the undamped model under t → −t, v → −v, docs/theory.md §13.4",
-            quantity="E at equal lengths, hoisting from the lowering run's final state, max "
-            "over the run", unit="J", expected=exp, computed=got, error=err,
+            quantity="E at equal lengths, hoisting from the lowering run's final state "
+            "reversed: max E; error max |E_up(l) − E_down(l)| / max E_down, corners left out",
+            unit="J", expected=exp, computed=got, error=err,
             tolerance=TOLERANCES[("reversal", "E")]))
     return rows
