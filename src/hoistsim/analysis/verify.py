@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.load_protocol import Load
+from .verify_moving import moving_string_checks, time_reversal_checks
 from .verify_rows import Check
 
 __all__ = [
@@ -525,6 +526,7 @@ def manufactured_checks(quick: bool = False) -> list[Check]:
 #: the functions whose rows make the table, each ``(quick: bool) -> list[Check]``
 SOURCES: list[Callable[[bool], list[Check]]] = [
     frequency_checks, static_checks, energy_checks, paper_checks, manufactured_checks,
+    moving_string_checks, time_reversal_checks,
 ]
 
 _COLUMNS = ("case", "exact", "quantity", "unit", "expected", "computed", "error", "tolerance")

@@ -160,6 +160,8 @@ DIRECT = {"method": "direct", "rtol": 1e-8, "elements": 16, "mesh": "uniform"}
 MODAL = {"method": "modal", "rtol": 1e-6, "modes": 20}
 #: what the string's sway is compared at: mid-rope, and σ = l − x = 0.05 l from the conveyance
 POINTS = {"mid-rope": 0.5, "near the conveyance": 0.95}
+#: the rows' names of those points
+KEYS = {"mid-rope": "mid", "near the conveyance": "end"}
 
 #: the tolerances of the rows [-], each 3 to 20 times the error it measured (docs/theory.md
 #: §13.3), so that a row can fail: (method, quantity) or (method, direction, quantity).  The
@@ -229,13 +231,14 @@ def _string_rows(method: str, direction: str, result, exact: MovingString,
     rows = []
     for where, xi in POINTS.items():
         exp, got, err = _sway_error(result, exact, xi)
-        rows.append(Check(case=f"moving_string.{direction}.{method}", exact=EXACT,
-                          quantity=f"y {where} (x = {xi:g} l): max|y|; error max over the "
+        name = f"moving_string.{direction}.{method}.y_{KEYS[where]}"
+        rows.append(Check(case=name,
+                          exact=EXACT, quantity=f"y {where} (x = {xi:g} l): max|y|; error max over the "
                           f"run of |y − y_exact| / max|y_exact|{label}",
                           unit="m", expected=exp, computed=got, error=err,
                           tolerance=_tolerance(method, direction, where)))
     exp, got, err = _energy_error(result, exact)
-    rows.append(Check(case=f"moving_string.{direction}.{method}", exact=EXACT,
+    rows.append(Check(case=f"moving_string.{direction}.{method}.energy", exact=EXACT,
                       quantity=f"E(t): max E; error max over the run of |E − E_exact| / "
                       f"max E_exact{label}", unit="J", expected=exp,
                       computed=got, error=err, tolerance=_tolerance(method, direction, "E")))
