@@ -232,8 +232,8 @@ def _string_rows(method: str, direction: str, result, exact: MovingString,
     for where, xi in POINTS.items():
         exp, got, err = _sway_error(result, exact, xi)
         name = f"moving_string.{direction}.{method}.y_{KEYS[where]}"
-        rows.append(Check(case=name,
-                          exact=EXACT, quantity=f"y {where} (x = {xi:g} l): max|y|; error max over the "
+        rows.append(Check(case=name, exact=EXACT,
+                          quantity=f"y {where} (x = {xi:g} l): max|y|; error max over the "
                           f"run of |y − y_exact| / max|y_exact|{label}",
                           unit="m", expected=exp, computed=got, error=err,
                           tolerance=_tolerance(method, direction, where)))
