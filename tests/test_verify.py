@@ -159,8 +159,8 @@ def test_energy_row_fails_when_the_load_power_is_off(monkeypatch):
 
     plain = accuracy.energy_history
 
-    def wrong(hoist, kin, terms):
-        E = plain(hoist, kin, terms)
+    def wrong(hoist, kin, terms, breaks=()):
+        E = plain(hoist, kin, terms, breaks)
         return dataclasses.replace(E, energy_rate=E.energy_rate + 0.01 * E.load_term,
                                    load_term=1.01 * E.load_term)
 

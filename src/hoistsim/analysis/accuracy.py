@@ -318,7 +318,8 @@ def axis_answer(case, settings, kin, model, traj, modes_note="", name="modal",
     ``(kin, model, traj)`` of a finished run (``tried``: the element counts of the direct
     runs ``method = "auto"`` tried before keeping the modal answer)."""
     terms = model.energy_terms(traj)
-    energy = energy_history(case.hoist, kin, terms) if terms is not None else None
+    breaks = _motion_breaks(case.motion)
+    energy = energy_history(case.hoist, kin, terms, breaks) if terms is not None else None
     Y = model.mass_displacement(traj)
     Y_error = None
     if traj.error is not None:
@@ -337,6 +338,13 @@ def axis_answer(case, settings, kin, model, traj, modes_note="", name="modal",
                       _unestimated(model, traj, name),
                       energy_error(case.hoist, kin, model, traj, energy))
     return Y, Y_error, energy, accuracy
+
+
+def _motion_breaks(motion) -> np.ndarray:
+    """The corners of a motion [s] (where its acceleration or jerk jumps); none for a
+    motion that declares none."""
+    get = getattr(motion, "breakpoints", None)
+    return np.asarray(get() if get is not None else (), dtype=float)
 
 
 def energy_error(hoist, kin, model, traj, energy) -> tuple[float, float] | None:
@@ -361,11 +369,11 @@ def energy_error(hoist, kin, model, traj, energy) -> tuple[float, float] | None:
     if traj.error is not None and traj.error_dot is not None:
         coarse = Trajectory(traj.state - traj.error, traj.state_dot - traj.error_dot,
                             traj.state_ddot, traj.beta, traj.gamma)
-        E_coarse = energy_history(hoist, kin, model.energy_terms(coarse)).energy
+        E_coarse = energy_history(hoist, kin, model.energy_terms(coarse), energy.breaks).energy
         in_time = part(E - E_coarse)
     if traj.truncation_terms is not None and traj.truncation_sizes is not None:
         n, m = traj.truncation_sizes
-        smaller = energy_history(hoist, kin, traj.truncation_terms).energy
+        smaller = energy_history(hoist, kin, traj.truncation_terms, energy.breaks).energy
         ref = E_coarse if traj.truncation_of_coarse and E_coarse is not None else E
         in_size = part((ref - smaller) / ((n / m) ** traj.truncation_rate - 1.0))
     return in_time, in_size

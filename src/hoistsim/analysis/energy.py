@@ -25,7 +25,7 @@ head sheave); :func:`energy_history` combines them, once, inside the solve.
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -63,7 +63,13 @@ class EnergyHistory:
     corner_jump : [J]
         Where the acceleration jumps (the corners of a trapezoidal profile) the jerk is a
         Dirac impulse and E jumps by ``−(Δa/2) ∫ [m1 + ρ1(l − x)] y_x² dx``; the jump is
-        stored at the first sample after the corner (zero elsewhere).
+        stored at the first sample after the corner (zero elsewhere), evaluated at the
+        corner itself (the strain energy just after it, extrapolated from the samples
+        after it).
+    breaks : (k,) ndarray
+        The corners of the motion [s] (where its acceleration or jerk jumps, so that dE/dt
+        jumps): the balance integrates dE/dt on each side of them, not across (empty:
+        none known; the one array not on the time grid).
     """
 
     time: np.ndarray
@@ -80,6 +86,7 @@ class EnergyHistory:
     energy_rate_paper: np.ndarray
     corner_jump: np.ndarray
     load_term: np.ndarray | None = None
+    breaks: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def __post_init__(self) -> None:
         if self.load_term is None:
@@ -95,7 +102,7 @@ class EnergyHistory:
         """
         scale = np.max(np.abs(self.energy)) or 1.0
         return _residual(self.time, self.energy, self.energy_rate,
-                         np.cumsum(self.corner_jump), scale)
+                         np.cumsum(self.corner_jump), scale, self.breaks)
 
     @property
     def quadrature_error(self) -> np.ndarray:
@@ -113,7 +120,7 @@ class EnergyHistory:
         scale = np.max(np.abs(self.energy)) or 1.0
         cum = np.cumsum(self.corner_jump)
         coarse = _residual(self.time[::2], self.energy[::2], self.energy_rate[::2], cum[::2],
-                           scale)
+                           scale, self.breaks)
         est = np.abs(self.balance_residual[::2] - coarse) / 15.0
         out = np.repeat(est, 2)[:n]
         out[1:-1:2] = np.maximum(est[:-1], est[1:])[: out[1:-1:2].size]
@@ -148,7 +155,8 @@ class EnergyHistory:
         }
 
 
-def energy_history(hoist: Hoist, kin: Kinematics, terms: EnergyTerms) -> EnergyHistory:
+def energy_history(hoist: Hoist, kin: Kinematics, terms: EnergyTerms,
+                   breaks=()) -> EnergyHistory:
     """Energy, its parts, and its rate (corrected, numerical, printed) of a solution.
 
     Parameters
@@ -158,6 +166,10 @@ def energy_history(hoist: Hoist, kin: Kinematics, terms: EnergyTerms) -> EnergyH
         The run's prescribed motion and excitation, ``(n_t,)`` arrays.
     terms : EnergyTerms
         What the solver computed of its own field (:meth:`Model.energy_terms`).
+    breaks : sequence of float
+        The motion's corners [s] (``motion.breakpoints()``): the balance integrates dE/dt
+        on each side of them and the jump of E is evaluated at them, so that a corner
+        between two samples costs no order of the check (without them: first order there).
     """
     h, f = hoist, terms
     l, v, a, jerk = kin.l, kin.v, kin.a, kin.jerk
@@ -179,35 +191,110 @@ def energy_history(hoist: Hoist, kin: Kinematics, terms: EnergyTerms) -> EnergyH
     # inside the integral, i.e. −(ȧ/2) ∫ T1 y_x² dx = −ȧ · strain_rope
     paper = top + v * Tl * f.slope_at_mass**2 - jerk * f.strain_rope
     numeric = _derivative(E, kin.time)
-    # corners: a jumps by more than the jerk explains; E jumps with the strain energy
+    # corners: a jumps by more than the jerk on either side explains (at a corner of an
+    # S-curve the jerk itself jumps, a does not); E jumps with the strain energy
     da = np.diff(a)
-    corner = np.abs(da) > 1e-9 + 1.5 * np.abs(jerk[1:]) * np.diff(kin.time)
+    slope = np.maximum(np.abs(jerk[1:]), np.abs(jerk[:-1]))
+    corner = np.abs(da) > 1e-9 + 1.5 * slope * np.diff(kin.time)
     jump = np.zeros_like(E)
-    # T1 ∝ (g − a): ΔE = ½ ∫ ΔT1 y_x² = −Δa · strain / (g − a) with the state after the jump
+    t = kin.time
+    breaks = np.asarray(breaks, dtype=float)
+    breaks = breaks[(breaks > t[0]) & (breaks <= t[-1])]
+    at = dict(_cuts(t, breaks))
+    # T1 ∝ (g − a): ΔE = ½ ∫ ΔT1 y_x² = −Δa · strain / (g − a) with the state after the
+    # jump, at the corner itself (extrapolated from the samples after it) where it is known
+    strain_after = f.strain_rope[1:].copy()
+    for k in np.flatnonzero(corner):
+        if k in at:
+            strain_after[k] = _one_side(t, f.strain_rope, k, at[k], list(at), after=True)
     jump[1:][corner] = (da[corner] * h.tension_sensitivity(a[1:][corner])
-                        * f.strain_rope[1:][corner])
-    return EnergyHistory(kin.time, E, f.kinetic_rope, f.strain_rope, kinetic_mass, guide_spring,
-                         rate, top, jerk_term, guide_term, numeric, paper, jump, load_term)
+                        * strain_after[corner])
+    return EnergyHistory(t, E, f.kinetic_rope, f.strain_rope, kinetic_mass, guide_spring,
+                         rate, top, jerk_term, guide_term, numeric, paper, jump, load_term,
+                         breaks)
 
 
-def _residual(t, E, r, jumps, scale) -> np.ndarray:
+def _residual(t, E, r, jumps, scale, breaks=()) -> np.ndarray:
     """``(E − E(0) − ∫ r dt − jumps) / scale``: on each interval the trapezoidal rule with
     its Euler–Maclaurin correction ``−h²/12 (r'(t+h) − r'(t))`` (the two-point Hermite rule,
-    fourth order on any grid: the output grid is uniform but for a shorter last interval);
-    ``jumps`` cumulative [J]."""
+    fourth order on any grid: the output grid is uniform but for a shorter last interval),
+    r' differenced on each side of the corners ``breaks`` [s] alone; an interval that holds
+    a corner is integrated on each side of it, the cubic through the four samples of that
+    side by Gauss–Legendre.  ``jumps`` cumulative [J]."""
     h = np.diff(t)
+    cuts = _cuts(t, np.asarray(breaks, dtype=float))
+    ks = [k for k, _ in cuts]
     step = 0.5 * h * (r[1:] + r[:-1])
     if r.size >= 5:
-        dr = _derivative(r, t)
-        step -= h**2 / 12.0 * np.diff(dr)
+        correction = h**2 / 12.0 * np.diff(_derivative(r, t, ks))
+        correction[ks] = 0.0
+        step -= correction
+    for k, tc in cuts:
+        step[k] = (_one_side(t, r, k, tc, ks, after=False, integral=True)
+                   + _one_side(t, r, k, tc, ks, after=True, integral=True))
     integral = np.concatenate([[0.0], np.cumsum(step)])
     return (E - (E[0] + integral + jumps)) / scale
 
 
-def _derivative(y: np.ndarray, t: np.ndarray) -> np.ndarray:
+def _cuts(t: np.ndarray, breaks: np.ndarray) -> list[tuple[int, float]]:
+    """``(k, t_c)`` for each corner ``t_c`` [s] inside the grid ``t``: ``t_k < t_c ≤ t_{k+1}``."""
+    if breaks.size == 0:
+        return []
+    k = np.searchsorted(t, breaks, side="left") - 1
+    keep = (k >= 0) & (k < t.size - 1)
+    return sorted({int(i): float(b) for i, b in zip(k[keep], breaks[keep], strict=True)}.items())
+
+
+#: 3-point Gauss–Legendre on [0, 1]: exact for the cubic of :func:`_one_side`
+_GL_X = 0.5 + 0.5 * np.array([-np.sqrt(0.6), 0.0, np.sqrt(0.6)])
+_GL_W = np.array([5.0, 8.0, 5.0]) / 18.0
+
+
+def _one_side(t, y, k, tc, ks, *, after: bool, integral: bool = False) -> float:
+    """``y`` on one side of the corner ``tc`` in ``(t_k, t_{k+1}]``, from the cubic through
+    the (up to) four samples of that side (not beyond the next corner of ``ks``): its value
+    at ``tc``, or (``integral``) its integral over ``[t_k, tc]`` (before) or ``[tc, t_{k+1}]``
+    (after)."""
+    if after:
+        stop = min([j for j in ks if j > k] + [t.size - 1])
+        idx = np.arange(k + 1, min(k + 5, stop + 1))
+        a, b = tc, t[k + 1]
+    else:
+        start = max([j + 1 for j in ks if j < k] + [0])
+        idx = np.arange(max(k - 3, start), k + 1)
+        a, b = t[k], tc
+    if not integral:
+        return float(_lagrange(t[idx], y[idx], np.array([tc]))[0])
+    if b <= a:
+        return 0.0
+    x = a + (b - a) * _GL_X
+    return float((b - a) * np.dot(_GL_W, _lagrange(t[idx], y[idx], x)))
+
+
+def _lagrange(xs: np.ndarray, ys: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """The polynomial through ``(xs, ys)`` at ``x``."""
+    out = np.zeros_like(x, dtype=float)
+    for j in range(xs.size):
+        w = np.ones_like(x, dtype=float)
+        for i in range(xs.size):
+            if i != j:
+                w *= (x - xs[i]) / (xs[j] - xs[i])
+        out += ys[j] * w
+    return out
+
+
+def _derivative(y: np.ndarray, t: np.ndarray, cuts=()) -> np.ndarray:
     """dy/dt of samples ``y (n,)`` at times ``t (n,)`` [s]: fourth-order central differences
     where five neighbouring samples are equally spaced, else the derivative of the quartic
-    through the five nearest samples (fourth order too: the ends, a shorter last interval)."""
+    through the five nearest samples (fourth order too: the ends, a shorter last interval);
+    with ``cuts`` (indices k of corners between samples k and k + 1), on each side alone."""
+    if len(cuts):
+        d = np.zeros_like(y, dtype=float)
+        edges = [0] + [k + 1 for k in sorted(cuts)] + [y.size]
+        for a, b in zip(edges[:-1], edges[1:], strict=True):
+            if b - a >= 2:
+                d[a:b] = _derivative(y[a:b], t[a:b])
+        return d
     n = y.size
     if n < 5:
         return np.gradient(y, t)
@@ -257,5 +344,5 @@ def add_energies(a: EnergyHistory | None, b: EnergyHistory | None) -> EnergyHist
     if a is None or b is None:
         return None
     parts = {f.name: getattr(a, f.name) + getattr(b, f.name)
-             for f in dataclasses.fields(EnergyHistory) if f.name != "time"}
-    return EnergyHistory(time=a.time, **parts)
+             for f in dataclasses.fields(EnergyHistory) if f.name not in ("time", "breaks")}
+    return EnergyHistory(time=a.time, breaks=a.breaks, **parts)

@@ -345,6 +345,18 @@ def energy_checks(quick: bool = False) -> list[Check]:
                   exact="E(t) − E(0) = ∫ dE/dt dt, theory.md §9, loads.md (4.1) (§8.3)",
                   quantity=f"max |balance residual| / max E over {T:g} s", unit="-",
                   expected=0.0, computed=res, error=res, tolerance=10.0 * rtol)]
+    if not quick:  # the same on a moving hoist: a trapezoid's corners fall between samples
+        from ..model.profiles import trapezoidal
+
+        moving = case.derive(motion=trapezoidal(50.0, 100.0, 4.0, 0.75),
+                             loads=(SmoothRamp(force_value=50.0, rope_value=0.5, ramp=5.0),))
+        r = simulate(moving, method="direct", elements=16, rtol=rtol, progress=False)
+        res = float(np.max(np.abs(r.energy.balance_residual)))
+        rows.append(Check(case="energy.balance.direct.moving",
+                          exact="E(t) − E(0) = ∫ dE/dt dt + corner jumps, theory.md §9 (§8.3)",
+                          quantity="max |balance residual| / max E, trapezoid 50 → 100 m",
+                          unit="-", expected=0.0, computed=res, error=res,
+                          tolerance=100.0 * rtol))
     r, load, st = _mms_run(0.05, method="modal", basis="amm", rtol=1e-10)
     want = load.energy(st)
     err = _rel(want, r.energy.energy)
