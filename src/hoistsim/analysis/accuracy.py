@@ -87,6 +87,10 @@ class Accuracy:
     energy_error : float or None
         Estimated ``max|ΔE| / max E`` from the time integration and the truncation (None:
         no energy, or no estimate).
+    scale : float or None
+        [m] What the sway's errors are relative to: ``max(max|Y|, atol/rtol)`` over the
+        judged samples (NetCDF attribute ``error_scale``), so that ``time_error × scale``
+        is an error in metres.
     """
 
     rtol: float
@@ -97,6 +101,7 @@ class Accuracy:
     energy_quadrature: float | None = None
     estimated: bool = True
     energy_error: float | None = None
+    scale: float | None = None
 
     @property
     def reliable(self) -> bool:
@@ -110,6 +115,7 @@ class Accuracy:
                 "truncation_error": (np.nan if self.truncation_error is None
                                      else self.truncation_error),
                 "energy_error": np.nan if self.energy_error is None else self.energy_error,
+                "error_scale": np.nan if self.scale is None else self.scale,
                 "energy_balance_error": (np.nan if self.energy_balance is None
                                          else self.energy_balance),
                 "energy_balance_quadrature_error": (np.nan if self.energy_quadrature is None
@@ -243,7 +249,8 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
                           + "; ".join(what or ["its result is not finite"])
                           + "; no result is given")
     return Accuracy(rtol, time_error, truncation, balance, tuple(what), quad,
-                    unestimated is None, None if energy_parts is None else sum(energy_parts))
+                    unestimated is None, None if energy_parts is None else sum(energy_parts),
+                    max(ymax, floor))
 
 
 def _span(time, length, hoist, Y, error, floor: float, rtol: float) -> str:
@@ -309,7 +316,8 @@ def merge_accuracy(x: Accuracy, y: Accuracy) -> Accuracy:
                     worse(x.energy_balance, y.energy_balance),
                     x.warnings + tuple(f"on axis y, {w}" for w in y.warnings),
                     worse(x.energy_quadrature, y.energy_quadrature),
-                    x.estimated and y.estimated, worse(x.energy_error, y.energy_error))
+                    x.estimated and y.estimated, worse(x.energy_error, y.energy_error),
+                    worse(x.scale, y.scale))
 
 
 def axis_answer(case, settings, kin, model, traj, modes_note="", name="modal",
