@@ -192,3 +192,30 @@ def test_the_hand_over_is_predicted_only_where_the_guides_pin_the_conveyance(tmp
 
     soft = dataclasses.replace(h, series_compliance=1e-6)
     assert not handover_predicted(soft, to_anchor, 1e-4)
+
+
+@pytest.mark.slow
+def test_estimates_that_rise_with_the_elements_are_stated_three_times(tmp_path):
+    """A 4.4 kg conveyance lowered at 14 m/s to the anchors of a 2,150 m shaft, excited at
+    11 rad/s (25 wavelengths on the rope): 16 → 24 → 36 elements estimate 8.4e-4, 2.4e-3,
+    1.1e-3 — not the fall their rate assumes — against true errors of 2.2e-3, 1.6e-3,
+    1.7e-3 (48/64 graded elements at rtol 1e-8).  The sequence is stated x 3 (Roache's
+    factor for two meshes), so that the answer's claim (2.5e-3) bounds its error."""
+    from hoistsim.analysis.auto_method import SAFETY
+
+    case = tmp_path / "light.toml"
+    case.write_text(
+        "[system]\nrho1 = 0.138\nm1 = 4.364\nL = 2150.0\nguide_stiffness = \"exact\"\n"
+        "[guides]\ncount = 4\nT0 = 2338.0\nrho2 = 0.1727\n"
+        "[motion]\nprofile = \"trapezoidal\"\nl_start = 1733.02\nl_end = 2150.0\n"
+        "v_max = 14.1\na_max = 0.46\n"
+        "[excitation]\nkind = \"sine\"\namplitude = 0.0278\nfrequency = 10.96\n")
+    c = hs.load_case(case)
+    auto = hs.simulate(c, progress=False)
+    assert "the estimates do not fall with the elements: each stated x 3" in \
+        auto.settings["method_choice"]
+    plain = hs.simulate(c, method="direct", elements=auto.settings["elements"],
+                        progress=False)
+    assert auto.accuracy.truncation_error == pytest.approx(
+        SAFETY * plain.accuracy.truncation_error, rel=1e-9)
+    assert auto.accuracy.truncation_error > 2.2e-3 / 1.5 and not auto.accuracy.reliable

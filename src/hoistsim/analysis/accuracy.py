@@ -383,5 +383,6 @@ def energy_error(hoist, kin, model, traj, energy) -> tuple[float, float] | None:
         n, m = traj.truncation_sizes
         smaller = energy_history(hoist, kin, traj.truncation_terms, energy.breaks).energy
         ref = E_coarse if traj.truncation_of_coarse and E_coarse is not None else E
-        in_size = part((ref - smaller) / ((n / m) ** traj.truncation_rate - 1.0))
+        in_size = part(traj.truncation_safety * (ref - smaller)
+                       / ((n / m) ** traj.truncation_rate - 1.0))
     return in_time, in_size

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -45,6 +45,12 @@ __all__ = ["choose_method", "direct_runs", "DirectRuns", "direct_settings", "mod
 
 #: the most elements ``method = "auto"`` grows the direct solver to (16 → 24 → 36)
 MAX_AUTO_ELEMENTS = 36
+#: the factor of safety on the discretisation estimates of a sequence of direct runs whose
+#: estimates do not fall with the elements (pre-asymptotic: the rate they assume does not
+#: hold yet): Roache's factor for a study on two meshes.  Measured on a 4.4 kg conveyance
+#: lowered to the anchors of a 2,150 m shaft at 14 m/s under 11 rad/s (16 → 24 → 36
+#: elements: 8.4e-4, 2.4e-3, 1.1e-3 stated against 2.2e-3, 1.6e-3, 1.7e-3 true)
+SAFETY = 3.0
 #: the loosest ``rtol`` at which a motion to a guide anchor goes to the direct solver
 #: without a modal run first (50 modes at n^-1.5 from 1.25e-3 on 60: about 1.6e-3)
 PINNED_RTOL = 1e-3
@@ -84,8 +90,19 @@ def _against(previous, axes, e: int, m: int):
         kin, model, traj = a
         Y = model.mass_displacement(traj)
         Y_m = b[1].mass_displacement(b[2])
-        out.append((kin, model, discretisation_estimate(traj, Y, Y_m, e, m)))
+        est = replace(discretisation_estimate(traj, Y, Y_m, e, m),
+                      truncation_terms=b[1].energy_terms(b[2]), truncation_of_coarse=False)
+        out.append((kin, model, est))
     return tuple(out)
+
+
+def _inflated(axes, factor: float):
+    """``axes`` with their discretisation estimates (of the sway and of the energy) times
+    ``factor``."""
+    return tuple(None if a is None else
+                 (a[0], a[1], replace(a[2], truncation=factor * a[2].truncation,
+                                      truncation_safety=factor))
+                 for a in axes)
 
 
 def _own(name: str) -> tuple[str, ...]:
@@ -190,7 +207,7 @@ def direct_runs(hoist, settings, solve: Callable, asked) -> DirectRuns:
     axes = solve("direct", s, True)
     est = _estimate(hoist, axes)
     story = [f"direct on {e} elements: {_said(est)}"]
-    best, tried = (axes, s, est), [e]
+    runs, tried = [(axes, s, est)], [e]
     while (not fixed and est is not None and est > settings.rtol
            and math.ceil(1.5 * e) <= MAX_AUTO_ELEMENTS):
         m, e = e, math.ceil(1.5 * e)
@@ -199,6 +216,12 @@ def direct_runs(hoist, settings, solve: Callable, asked) -> DirectRuns:
         axes, s, est = nxt, s_next, _estimate(hoist, nxt)
         story.append(f"{e}: {_said(est)}")
         tried.append(e)
-        if best[2] is None or (est is not None and est < best[2]):
-            best = (axes, s, est)
+        runs.append((axes, s, est))
+    said = [r[2] for r in runs]
+    rose = None not in said and any(b > a for a, b in zip(said, said[1:], strict=False))
+    if rose:
+        # the estimates rose with the elements: the rate they assume does not hold yet
+        runs = [(_inflated(a, SAFETY), s, SAFETY * est) for a, s, est in runs]
+        story.append(f"the estimates do not fall with the elements: each stated x {SAFETY:g}")
+    best = min(runs, key=lambda r: math.inf if r[2] is None else r[2])
     return DirectRuns(best, tuple(tried), tuple(story))

@@ -60,6 +60,9 @@ class Trajectory:
     truncation_terms : EnergyTerms or None
         The energy terms of the smaller run that ``truncation`` compares with (None: no
         such run): the truncation estimate of the energy.
+    truncation_safety : float
+        The factor the truncation estimates carry (1; more where the sizes compared are not
+        yet in the range where the rate they assume holds): the energy's estimate takes it too.
     truncation_of_coarse : bool
         True when the smaller run replayed the coarse steps of the time estimate and is
         compared with that coarser run (the state less ``error``), not with the answer:
@@ -89,6 +92,7 @@ class Trajectory:
     error_dot: np.ndarray | None = None
     truncation_terms: EnergyTerms | None = None
     truncation_of_coarse: bool = False
+    truncation_safety: float = 1.0
 
 
 @dataclass(frozen=True)
