@@ -179,7 +179,7 @@ def test_newmark_parameters_with_the_adaptive_integrator_are_refused(name, value
 def test_a_case_files_beta_runs_with_integrator_newmark_from_the_command_line(tmp_path):
     """The case file's beta is read when --integrator newmark is given (the check runs on
     the settings after the options); the reverse names --integrator."""
-    text = (ROOT / "examples" / "paper.toml").read_text().replace(
+    text = (ROOT / "examples" / "paper_20_modes.toml").read_text().replace(
         "dt = 0.01       # [s]", "dt = 0.05\nbeta = 0.3\ngamma = 0.6\nt_end = 5.0")
     (tmp_path / "c.toml").write_text(text)
     out = str(tmp_path / "r.nc")
