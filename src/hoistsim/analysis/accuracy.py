@@ -53,10 +53,13 @@ END_WINDOW = 0.1
 #: the energy balance (beyond its quadrature's error) is judged against this multiple of
 #: ``solver.rtol``
 ENERGY_FACTOR = 10.0
-#: the estimated energy error warns beyond this multiple of ``solver.rtol``: no alarm
-#: where the true error is within rtol and none missed beyond 10 rtol while the estimate
-#: is within a factor 3 of the truth (docs/verification.md §9)
-ENERGY_WARN = 3.0
+#: the estimated energy error warns beyond this multiple of ``solver.rtol``.  The estimate
+#: is conservative: its time part is the coarser run's error, whose dense output between
+#: steps is 30-100 times worse in the rate (so in E) than the answer's (study family,
+#: docs/verification.md §9: claims 14-110 times the true error where that part leads);
+#: at 10 x rtol it raises no alarm where the true error is within rtol while a claim is
+#: at most 10 times the truth, and misses none beyond 10 rtol while it is at least the truth
+ENERGY_WARN = 10.0
 #: an estimated error beyond this (relative) is a blow-up, not an answer
 BLOW_UP = 1.0
 
