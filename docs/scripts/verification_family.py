@@ -119,11 +119,11 @@ def _draw(rng, i: int) -> tuple[tuple[str, ...], dict, str | None]:
             l0 = rng.uniform(0.01, 0.02) * L
             tags.append("short-rope")
         motion = {"profile": "stationary", "l_start": _round(l0), "duration":
-                  _round(rng.uniform(20.0, 40.0), 3)}
+                  _round(rng.uniform(20.0, 30.0), 3)}
         v = 0.0
     else:
         a_max = _round(rng.uniform(0.3, 1.2), 3)
-        wind = rng.uniform(15.0, 60.0)  # [s] of travel at v
+        wind = rng.uniform(10.0, 40.0)  # [s] of travel at v
         if motion_class == "anchors":
             travel = min(v * wind, 0.99 * L)
             l_start, l_end = L - travel, L
@@ -516,6 +516,18 @@ def write_csv(rows, path: Path) -> None:
             w.writerow([_fmt(getattr(r, c)) for c in COLUMNS])
 
 
+def read_csv(path: Path) -> list[Row]:
+    """The rows of a table :func:`write_csv` wrote (to redraw the plot and the markdown)."""
+    types = {f.name: f.type for f in dataclasses.fields(Row) if f.name != "extra"}
+    rows = []
+    with path.open() as fh:
+        for d in csv.DictReader(fh):
+            rows.append(Row(**{k: (float(v) if types[k] == "float" else
+                                   int(float(v)) if types[k] == "int" else v)
+                               for k, v in d.items()}))
+    return rows
+
+
 def _fmt(x):
     if isinstance(x, float):
         return f"{x:.4g}"
@@ -552,7 +564,7 @@ def plot(rows, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.6), constrained_layout=True)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 5.2), constrained_layout=True)
     for ax, what in zip(axes, ("sway", "energy")):
         pts = [(getattr(r, f"{what}_true"), getattr(r, f"{what}_claimed"), r) for r in rows
                if math.isfinite(getattr(r, f"{what}_true"))]
@@ -569,8 +581,16 @@ def plot(rows, path: Path) -> None:
         ax.plot(g, g, "k:", lw=0.8, label="claimed = true")
         ax.axvline(rtol, color="tab:red", lw=0.8, ls="--", label="rtol")
         ok = np.array([bound(p[1], p[0], rtol) == "ok" for p in pts])
-        ax.loglog(x[ok], y[ok], "o", color="tab:blue", ms=5, label="within the bounds")
-        ax.loglog(x[~ok], y[~ok], "s", color="tab:red", ms=6, label="outside")
+        rel_ = np.array([p[2].reliable == 1 for p in pts])
+        for sel, style, label in (
+                (ok & rel_, dict(color="tab:blue"), "within the bounds"),
+                (ok & ~rel_, dict(mfc="none", color="tab:blue"), "within, reliable = 0"),
+                (~ok & rel_, dict(color="tab:red", marker="s"), "outside the bounds"),
+                (~ok & ~rel_, dict(mfc="none", color="tab:red", marker="s"),
+                 "outside, reliable = 0")):
+            if sel.any():
+                ax.loglog(x[sel], y[sel], ls="none", ms=5, **({"marker": "o"} | style),
+                          label=label)
         for xi, yi, p in zip(x, y, pts):
             ax.annotate(str(p[2].id), (xi, yi), fontsize=6, xytext=(2, 2),
                         textcoords="offset points")
@@ -581,7 +601,12 @@ def plot(rows, path: Path) -> None:
         ax.set_title({"sway": "sway: error_estimate + truncation_error",
                       "energy": "energy: energy_error (else energy_balance_error)"}[what],
                      fontsize=9)
-        ax.legend(fontsize=7, loc="upper left")
+    handles = {}
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(lab, h)
+    fig.legend(handles.values(), handles.keys(), loc="outside lower center", ncol=4,
+               fontsize=7, frameon=False)
     fig.savefig(path, dpi=130)
     plt.close(fig)
 
@@ -595,7 +620,14 @@ def main(argv=None) -> int:
     p.add_argument("--csv", default=str(FIGURES / "verification_family.csv"))
     p.add_argument("--png", default=str(FIGURES / "verification_family.png"))
     p.add_argument("--list", action="store_true", help="print the drawn family and stop")
+    p.add_argument("--from-csv", action="store_true",
+                   help="redraw the plot and the markdown table from --csv, running nothing")
     args = p.parse_args(argv)
+    if args.from_csv:
+        rows = read_csv(Path(args.csv))
+        print(markdown(rows))
+        plot(rows, Path(args.png))
+        return 0
     specs, refused = family(args.n)
     print(f"{len(specs)} cases drawn (seed {SEED}); {refused} draws refused by the "
           "validation and redrawn", flush=True)
