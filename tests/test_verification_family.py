@@ -32,10 +32,20 @@ def _family_module():
 vf = _family_module()
 
 
-@pytest.fixture
-def family_cache(tmp_path, monkeypatch):
-    monkeypatch.setattr(vf, "CACHE", tmp_path)
-    return tmp_path
+_ROWS: dict = {}
+
+
+@pytest.fixture(scope="module")
+def rows(tmp_path_factory):
+    """Each QUICK case run once (its references in a fresh folder), on first use."""
+    vf.CACHE = tmp_path_factory.mktemp("family_cache")
+
+    def row(spec):
+        if spec.id not in _ROWS:
+            _ROWS[spec.id] = vf.run_case(spec, ladder=vf.QUICK_LADDER)
+        return _ROWS[spec.id]
+
+    return row
 
 
 @pytest.mark.slow
@@ -56,8 +66,8 @@ def test_family_is_seeded_and_covers_the_classes():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("spec", vf.QUICK, ids=lambda s: "-".join(s.tags[:3]))
-def test_claims_bound_the_truth(spec, family_cache):
-    row = vf.run_case(spec, ladder=vf.QUICK_LADDER)
+def test_sway_claims_bound_the_truth(spec, rows):
+    row = rows(spec)
     assert not row.error, row.error
     assert row.ref_status.startswith("converged"), (
         f"reference not converged: {row.ref_sway_error:.2e} between the last two rungs")
@@ -65,5 +75,17 @@ def test_claims_bound_the_truth(spec, family_cache):
         f"the default answer is {row.sway_true:.2e} off, over rtol, and reliable = 1")
     assert row.sway_bound == "ok", (
         f"sway claimed {row.sway_claimed:.2e} for a true {row.sway_true:.2e}")
+
+
+ENERGY_XFAIL = pytest.mark.xfail(
+    strict=True, reason="issue 24: energy_balance_error is no estimate of E's error "
+    "(docs/verification_family.md); remove when `energy_error` lands")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("spec", vf.QUICK, ids=lambda s: "-".join(s.tags[:3]))
+def test_energy_claims_bound_the_truth(spec, rows):
+    row = rows(spec)
+    assert row.ref_status.startswith("converged")
     assert row.energy_bound == "ok", (
         f"energy claimed {row.energy_claimed:.2e} for a true {row.energy_true:.2e}")

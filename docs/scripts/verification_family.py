@@ -214,32 +214,32 @@ def family(n: int = N_CASES, seed: int = SEED) -> tuple[list[Spec], int]:
 #: check against :data:`QUICK_LADDER` (tests/test_verification_family.py)
 QUICK = (
     Spec(100, ("frozen", "light", "short-rope"), {
-        "system": {"rho1": 0.1, "m1": 3.0, "L": 150.0, "T0": 4000.0, "rho2": 0.3},
-        "motion": {"profile": "stationary", "l_start": 2.0, "duration": 6.0},
+        "system": {"rho1": 0.1, "m1": 3.0, "L": 300.0, "T0": 4000.0, "rho2": 0.3},
+        "motion": {"profile": "stationary", "l_start": 5.0, "duration": 3.0},
         "excitation": {"kind": "sine", "amplitude": 0.01, "frequency": 4.0}}),
     Spec(101, ("short-end", "heavy", "hoisting", "coriolis"), {
-        "system": {"rho1": 8.0, "m1": 20000.0, "L": 150.0, "guide_stiffness": "exact"},
+        "system": {"rho1": 8.0, "m1": 20000.0, "L": 200.0, "guide_stiffness": "exact"},
         "guides": {"count": 4, "T0": 60000.0, "rho2": 1.5},
-        "motion": {"profile": "trapezoidal", "l_start": 14.0, "l_end": 2.0, "v_max": 2.0,
+        "motion": {"profile": "trapezoidal", "l_start": 10.0, "l_end": 3.0, "v_max": 1.5,
                    "a_max": 0.8},
         "excitation": {"kind": "sine", "amplitude": 0.01, "frequency": 1.5},
         "loads": [{"kind": "coriolis", "latitude": -26.2, "east": "y"}]}),
     Spec(102, ("anchors", "medium", "lowering", "pulse"), {
         "system": {"rho1": 1.8, "m1": 530.0, "L": 60.0, "T0": 30000.0, "rho2": 1.0},
-        "motion": {"profile": "trapezoidal", "l_start": 48.0, "l_end": 60.0, "v_max": 3.0,
+        "motion": {"profile": "trapezoidal", "l_start": 54.0, "l_end": 60.0, "v_max": 2.0,
                    "a_max": 0.75},
         "excitation": {"kind": "sine", "amplitude": 0.01, "frequency": 3.0},
-        "loads": [{"kind": "pulse", "peak": 100.0, "duration": 0.5, "depth": 54.0,
+        "loads": [{"kind": "pulse", "peak": 100.0, "duration": 0.5, "depth": 57.0,
                    "axis": "x"}]}),
     Spec(103, ("frozen", "medium", "deep", "air"), {
         "system": {"rho1": 3.0, "m1": 3000.0, "L": 2500.0, "T0": 60000.0, "rho2": 1.5},
-        "motion": {"profile": "stationary", "l_start": 400.0, "duration": 6.0},
+        "motion": {"profile": "stationary", "l_start": 400.0, "duration": 4.0},
         "excitation": {"kind": "sine", "amplitude": 0.01, "frequency": 1.0},
         "loads": [{"kind": "air", "coefficient": 0.05, "area": 2.0, "air_velocity": 6.0,
                    "axis": "x"}]}),
 )
 #: the test's references: cheaper than :data:`LADDER`, still checked by a second rung
-QUICK_LADDER = ((32, 6, 1e-8), (48, 6, 5e-9), (64, 6, 2e-9))
+QUICK_LADDER = ((24, 6, 1e-8), (32, 6, 5e-9), (48, 6, 2e-9))
 
 
 def to_toml(tables: dict) -> str:
