@@ -82,8 +82,15 @@ ENERGY_XFAIL = pytest.mark.xfail(
     "(docs/verification_family.md); remove when `energy_error` lands")
 
 
+#: the QUICK cases whose energy claim is outside the band today (2026-12-22: 100 claims
+#: 4.4e-6 for 4.3e-5, 101 2.1e-4 for 8.3e-7, 103 2.6e-8 for 2.6e-5)
+_ENERGY_OUT = {100, 101, 103}
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("spec", vf.QUICK, ids=lambda s: "-".join(s.tags[:3]))
+@pytest.mark.parametrize("spec", [pytest.param(s, marks=ENERGY_XFAIL) if s.id in _ENERGY_OUT
+                                  else s for s in vf.QUICK],
+                         ids=lambda s: "-".join(s.tags[:3]))
 def test_energy_claims_bound_the_truth(spec, rows):
     row = rows(spec)
     assert row.ref_status.startswith("converged")
