@@ -175,7 +175,7 @@ def _draw(rng, i: int) -> tuple[tuple[str, ...], dict, str | None]:
         t = np.round(np.arange(0.0, 0.8 * t_end, 0.1), 6)
         t1, width = rng.uniform(0.1, 0.5) * t_end, rng.uniform(1.0, 5.0)
         F = m1 * _logu(rng, 0.01, 0.1) * np.sin(np.pi * np.clip((t - t1) / width, 0, 1)) ** 2
-        table_load = "t,F\n" + "".join(f"{a:.6g},{b:.6g}\n" for a, b in zip(t, F))
+        table_load = "t,F\n" + "".join(f"{a:.6g},{b:.6g}\n" for a, b in zip(t, F, strict=True))
         loads.append({"kind": "table", "file": "TABLE", "axis": str(rng.choice(["x", "y"]))})
     if loads:
         tables["loads"] = loads
@@ -406,7 +406,8 @@ class Row:
 
 
 def bound(claimed: float, true: float, rtol: float) -> str:
-    """``"ok"``, ``"under"`` (claimed < true/1.5) or ``"over"`` (claimed > max(10 true, rtol/10))."""
+    """``"ok"``, ``"under"`` (claimed < true/1.5) or ``"over"`` (claimed > max(10 true,
+    rtol/10))."""
     if not (math.isfinite(claimed) and math.isfinite(true)):
         return "n/a"
     if claimed < true / LOW:
@@ -551,7 +552,8 @@ def markdown(rows) -> str:
         flag = lambda b: "" if b in ("ok", "n/a", "") else f" **{b}**"  # noqa: E731
         lines.append(
             f"| {r.id} | {r.tags} | {r.L:.4g} | {r.l_start:.4g} → {r.l_end:.4g} | {r.m1:.3g} "
-            f"| {r.v:.3g} | {r.loads} | {r.method}{' ' + str(r.elements) if r.method == 'direct' else ''} "
+            f"| {r.v:.3g} | {r.loads} | {r.method}"
+            f"{' ' + str(r.elements) if r.method == 'direct' else ''} "
             f"| {_e(r.sway_claimed)} | {_e(r.sway_true)} | {_e(r.sway_ratio)}{flag(r.sway_bound)} "
             f"| {_e(r.energy_claimed)} | {_e(r.energy_true)} | {_e(r.energy_ratio)}"
             f"{flag(r.energy_bound)} | {r.reliable} | {r.wall:.1f} |")
@@ -565,7 +567,7 @@ def plot(rows, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 5.2), constrained_layout=True)
-    for ax, what in zip(axes, ("sway", "energy")):
+    for ax, what in zip(axes, ("sway", "energy"), strict=True):
         pts = [(getattr(r, f"{what}_true"), getattr(r, f"{what}_claimed"), r) for r in rows
                if math.isfinite(getattr(r, f"{what}_true"))]
         if not pts:
@@ -591,7 +593,7 @@ def plot(rows, path: Path) -> None:
             if sel.any():
                 ax.loglog(x[sel], y[sel], ls="none", ms=5, **({"marker": "o"} | style),
                           label=label)
-        for xi, yi, p in zip(x, y, pts):
+        for xi, yi, p in zip(x, y, pts, strict=True):
             ax.annotate(str(p[2].id), (xi, yi), fontsize=6, xytext=(2, 2),
                         textcoords="offset points")
         ax.set_xlim(lo, hi)
@@ -603,7 +605,7 @@ def plot(rows, path: Path) -> None:
                      fontsize=9)
     handles = {}
     for ax in axes:
-        for h, lab in zip(*ax.get_legend_handles_labels()):
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
             handles.setdefault(lab, h)
     fig.legend(handles.values(), handles.keys(), loc="outside lower center", ncol=4,
                fontsize=7, frameon=False)
@@ -646,7 +648,8 @@ def main(argv=None) -> int:
         print(f"case {s.id:2d} [{row.tags}] {row.method} true {_e(row.sway_true)} claimed "
               f"{_e(row.sway_claimed)} ({row.sway_bound}) | E true {_e(row.energy_true)} "
               f"claimed {_e(row.energy_claimed)} ({row.energy_bound}) | rel {row.reliable} "
-              f"| ref {row.ref_status} Y {_e(row.ref_sway_error)} E {_e(row.ref_energy_error)} {row.ref_wall:.0f} s | default {row.wall:.1f} s, "
+              f"| ref {row.ref_status} Y {_e(row.ref_sway_error)} E "
+              f"{_e(row.ref_energy_error)} {row.ref_wall:.0f} s | default {row.wall:.1f} s, "
               f"case {time.perf_counter() - t0:.0f} s {row.error}", flush=True)
         write_csv(rows, Path(args.csv))
     print(markdown(rows))
