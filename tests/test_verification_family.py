@@ -78,13 +78,13 @@ def test_sway_claims_bound_the_truth(spec, rows):
 
 
 ENERGY_XFAIL = pytest.mark.xfail(
-    strict=True, reason="issue 24: energy_balance_error is no estimate of E's error "
-    "(docs/verification_family.md); remove when `energy_error` lands")
+    strict=True, reason="issue 24: the energy's claim runs over max(10 x true, rtol/10) where "
+    "its time part leads (the coarser run's dense output, docs/verification.md §9)")
 
 
-#: the QUICK cases whose energy claim is outside the band today (2026-12-22: 100 claims
-#: 4.4e-6 for 4.3e-5, 101 2.1e-4 for 8.3e-7, 103 2.6e-8 for 2.6e-5)
-_ENERGY_OUT = {100, 101, 103}
+#: the QUICK cases whose energy claim is outside the band today (2026-12-22, with
+#: energy_error: 102 claims 1.1e-4 for 2.5e-6; 100, 101, 103 are within it)
+_ENERGY_OUT = {102}
 
 
 @pytest.mark.slow

@@ -350,10 +350,12 @@ def reference(spec: Spec, case, step: int, ladder=LADDER) -> dict:
     return out
 
 
-def rel(a, b, keep) -> float:
-    """``max|a − b| / max|b|`` over the samples ``keep``."""
+def rel(a, b, keep, scale: float = math.nan) -> float:
+    """``max|a − b| / max(max|b|, scale)`` over the samples ``keep`` (``scale``: the run's
+    ``error_scale`` [m], what its sway claims are relative to; NaN: none)."""
     a, b = np.asarray(a)[keep], np.asarray(b)[keep]
-    return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+    top = float(np.max(np.abs(b)))
+    return float(np.max(np.abs(a - b)) / (max(top, scale) if math.isfinite(scale) else top))
 
 
 def _nz(x) -> float:
@@ -455,6 +457,9 @@ def run_case(spec: Spec, defaults_only: bool = False, ladder=LADDER) -> Row:
     from hoistsim.analysis.accuracy import judged
 
     keep = judged(res.time, res.kin.l, case.hoist.L)
+    # the sway's claims are relative to error_scale = max(max|Y|, atol/rtol) [m], not to
+    # max|Y| alone: the truth is measured against the same scale
+    scale = float(attrs.get("error_scale", math.nan))
     refs, ref_walls = [], []
     for step in range(len(ladder)):
         if step >= 2:
@@ -474,10 +479,10 @@ def run_case(spec: Spec, defaults_only: bool = False, ladder=LADDER) -> Row:
         refs.append(ref)
         ref_walls.append(float(ref["wall"]))
         if len(refs) >= 2:
-            row.ref_sway_error = rel(refs[-2]["Y"], refs[-1]["Y"], keep)
+            row.ref_sway_error = rel(refs[-2]["Y"], refs[-1]["Y"], keep, scale)
             row.ref_energy_error = rel(refs[-2]["E"], refs[-1]["E"], keep)
         best = refs[-1]
-        row.sway_true = rel(res.mass_displacement, best["Y"], keep)
+        row.sway_true = rel(res.mass_displacement, best["Y"], keep, scale)
         row.energy_true = rel(res.energy.energy, best["E"], keep)
     if refs:
         for what, a, b in (("sway", res.mass_displacement, refs[-1]["Y"]),
