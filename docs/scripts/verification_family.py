@@ -12,7 +12,7 @@ error). Every run is on the same output grid (``solver.dt``, ``t_end``), so no
 interpolation enters.
 
 Run from the repository root, one process (the references take about an hour on one core
-the first time; they are cached under ``/work/family_cache``, or ``$HOISTSIM_FAMILY_CACHE``,
+the first time; they are cached under ``~/.cache/hoistsim-family``, or ``$HOISTSIM_FAMILY_CACHE``,
 keyed by a hash of the case's TOML text and the reference's settings)::
 
     OPENBLAS_NUM_THREADS=1 PYTHONPATH=src python docs/scripts/verification_family.py
@@ -20,7 +20,7 @@ keyed by a hash of the case's TOML text and the reference's settings)::
     ... --cases 0,5,9        # a subset (ids)
 
 It writes docs/figures/verification_family.csv and docs/figures/verification_family.png
-and prints the table (markdown) that docs/verification_family.md shows.
+and prints the table (markdown) that docs/verification.md §9 shows.
 
 The bounds of the issue: ``true/1.5 <= claimed <= max(10 true, rtol/10)`` for the sway and
 for the energy, and every default answer within ``rtol`` or flagged ``reliable = 0`` with a
@@ -44,7 +44,8 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
-CACHE = Path(os.environ.get("HOISTSIM_FAMILY_CACHE", "/work/family_cache"))
+CACHE = Path(os.environ.get("HOISTSIM_FAMILY_CACHE",
+                           Path.home() / ".cache" / "hoistsim-family"))
 FIGURES = ROOT / "docs" / "figures"
 SEED = 2026
 N_CASES = 44
