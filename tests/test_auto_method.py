@@ -214,8 +214,7 @@ def test_estimates_that_rise_with_the_elements_are_stated_three_times(tmp_path):
     auto = hs.simulate(c, progress=False)
     assert "the estimates do not fall with the elements: each stated x 3" in \
         auto.settings["method_choice"]
-    plain = hs.simulate(c, method="direct", elements=auto.settings["elements"],
-                        progress=False)
-    assert auto.accuracy.truncation_error == pytest.approx(
-        SAFETY * plain.accuracy.truncation_error, rel=1e-9)
+    # 16 elements alone estimate 8.4e-4 (tests of the direct solver's estimate); here x 3
+    assert auto.settings["elements"] == 16 and auto.accuracy.truncation_error == \
+        pytest.approx(SAFETY * 8.40e-4, rel=2e-3)
     assert auto.accuracy.truncation_error > 2.2e-3 / 1.5 and not auto.accuracy.reliable

@@ -221,7 +221,7 @@ QUICK = (
     Spec(101, ("short-end", "heavy", "hoisting", "coriolis"), {
         "system": {"rho1": 8.0, "m1": 20000.0, "L": 200.0, "guide_stiffness": "exact"},
         "guides": {"count": 4, "T0": 60000.0, "rho2": 1.5},
-        "motion": {"profile": "trapezoidal", "l_start": 10.0, "l_end": 3.0, "v_max": 1.5,
+        "motion": {"profile": "trapezoidal", "l_start": 6.0, "l_end": 3.0, "v_max": 1.5,
                    "a_max": 0.8},
         "excitation": {"kind": "sine", "amplitude": 0.01, "frequency": 1.5},
         "loads": [{"kind": "coriolis", "latitude": -26.2, "east": "y"}]}),
