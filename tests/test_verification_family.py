@@ -64,9 +64,16 @@ def test_family_is_seeded_and_covers_the_classes():
     assert min(L) < 100 and max(L) > 2000 and min(m1) < 10 and max(m1) > 1e4
 
 
+#: the QUICK cases whose energy claim is over the band today (2026-12-22, with energy_error:
+#: 102 claims 1.1e-4 for 2.5e-6, its time part: docs/verification.md §9); 100, 101, 103 are
+#: within it.  Asserted as it is, so that a fix shows here.
+_ENERGY_OVER = {102}
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("spec", vf.QUICK, ids=lambda s: "-".join(s.tags[:3]))
-def test_sway_claims_bound_the_truth(spec, rows):
+def test_claims_bound_the_truth(spec, rows):
+    """Each quick case run once (its sway and energy claims, one reference ladder)."""
     row = rows(spec)
     assert not row.error, row.error
     assert row.ref_status.startswith("converged"), (
@@ -75,24 +82,6 @@ def test_sway_claims_bound_the_truth(spec, rows):
         f"the default answer is {row.sway_true:.2e} off, over rtol, and reliable = 1")
     assert row.sway_bound == "ok", (
         f"sway claimed {row.sway_claimed:.2e} for a true {row.sway_true:.2e}")
-
-
-ENERGY_XFAIL = pytest.mark.xfail(
-    strict=True, reason="issue 24: the energy's claim runs over max(10 x true, rtol/10) where "
-    "its time part leads (the coarser run's dense output, docs/verification.md §9)")
-
-
-#: the QUICK cases whose energy claim is outside the band today (2026-12-22, with
-#: energy_error: 102 claims 1.1e-4 for 2.5e-6; 100, 101, 103 are within it)
-_ENERGY_OUT = {102}
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("spec", [pytest.param(s, marks=ENERGY_XFAIL) if s.id in _ENERGY_OUT
-                                  else s for s in vf.QUICK],
-                         ids=lambda s: "-".join(s.tags[:3]))
-def test_energy_claims_bound_the_truth(spec, rows):
-    row = rows(spec)
-    assert row.ref_status.startswith("converged")
-    assert row.energy_bound == "ok", (
+    want = "over" if spec.id in _ENERGY_OVER else "ok"
+    assert row.energy_bound == want, (
         f"energy claimed {row.energy_claimed:.2e} for a true {row.energy_true:.2e}")
