@@ -13,27 +13,11 @@ from hoistsim.analysis.energy import EnergyHistory, _derivative
 from hoistsim.app.cli import main
 from hoistsim.model.motion import grid_spacing, time_grid
 
-CASE = """
-[system]
-rho1 = 1.8
-rho2 = 1.0
-m1 = 530.0
-L = 395.0
-T0 = 3.0e4
-[motion]
-profile = "trapezoidal"
-l_start = 5.0
-l_end = 395.0
-v_max = 6.0
-a_max = 0.75
-[excitation]
-kind = "sine"
-amplitude = 0.02
-frequency = 3.141592653589793
-[solver]
-modes = 4
-t_end = {t_end}
-"""
+from .conftest import PAPER_TOML
+
+#: the paper's case on 4 modes, its end at ``t_end`` [s] (the 20-mode example, edited)
+CASE = PAPER_TOML.read_text().replace("modes = 20      # the paper's",
+                                      "modes = 4\nt_end = {t_end}")
 
 
 @pytest.mark.parametrize("t_end, dt, n_uniform", [(85.8335, 0.01, 8583), (73.0, 0.01, 7300),

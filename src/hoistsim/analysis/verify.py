@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.load_protocol import Load
+from ..model.loads import Ramp
 from .verify_moving import moving_string_checks, time_reversal_checks
 from .verify_rows import Check
 
@@ -227,33 +228,20 @@ def frequency_checks(quick: bool = False) -> list[Check]:
 # ----------------------------------------------------------------------------
 # 2. static sway under a smoothly ramped load
 # ----------------------------------------------------------------------------
-@dataclass(frozen=True, kw_only=True)
-class SmoothRamp(Load):
-    """A verification load (Python only, not a case-file kind): constant ``F`` [N] on the
-    conveyance and ``f`` [N/m] on the rope, switched on over ``ramp`` [s] by
+class SmoothRamp(Ramp):
+    """A verification load (Python only, not a case-file kind): :class:`~hoistsim.model.
+    loads.Ramp` (constant ``F`` [N] on the conveyance and ``f`` [N/m] on the rope, its checks
+    and breakpoint) switched on over ``ramp`` [s] by the smoother
     ``S(s) = s − (2/(3π)) sin 2πs + (1/(12π)) sin 4πs`` (its rate ∝ sin⁴ πs), which leaves
     a frozen mode of frequency ω a free oscillation of at most
     ``8 (2π)⁴/(ω ramp)⁵`` of its static share (docs/verification.md §8.2)."""
 
-    force_value: float = 0.0
-    rope_value: float = 0.0
-    ramp: float = 1.0
-    axis: str = "x"
     kind = "smooth ramp"
 
     def shape(self, t) -> np.ndarray:
         s = np.clip(np.asarray(t, dtype=float) / self.ramp, 0.0, 1.0)
         return (s - 2.0 / (3.0 * np.pi) * np.sin(2.0 * np.pi * s)
                 + np.sin(4.0 * np.pi * s) / (12.0 * np.pi))
-
-    def force(self, st) -> np.ndarray:
-        return self.force_value * self.shape(st.time)
-
-    def rope_load(self, st) -> np.ndarray:
-        return self.rope_value * self.shape(st.time)
-
-    def breakpoints(self) -> tuple[float, ...]:
-        return (self.ramp,)
 
 
 def ramp_residual(omega_ramp: float) -> float:
