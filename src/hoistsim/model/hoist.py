@@ -46,6 +46,8 @@ GUIDE_STIFFNESS = {"paper": "Eq. (8), default", "exact": "heavy guide rope"}
 
 #: [m] the shortest hoisting rope a motion may have (a millimetre)
 MIN_LENGTH = 1e-3
+#: [m] taller than any conveyance (a multi-deck cage is 15 to 25 m)
+MAX_HEIGHT = 100.0
 
 @dataclass(frozen=True, kw_only=True)
 class Hoist:
@@ -86,6 +88,9 @@ class Hoist:
         solution of docs/theory.md §13.
     T1 : float or None, optional
         The uniform tension [N] (``tension_law = "uniform"`` needs it, ``"gravity"`` refuses it).
+    height : float, optional
+        The conveyance's height [m], default 5: with a ``[partner]``, the overlap window
+        and the duration of the passing pulse (docs/pair.md §3).
 
     Attributes
     ----------
@@ -113,6 +118,9 @@ class Hoist:
     T1: float | None = key(None, kind=NUMBER, unit="N",
                            help="uniform tension of the hoisting rope, with tension_law = "
                            "\"uniform\" (a verification setting)")
+    height: float = key(5.0, kind=NUMBER, unit="m",
+                        help="conveyance height: the overlap window and the passing pulse "
+                        "of a [partner]")
 
     def __post_init__(self) -> None:
         for name, spec in keys_of(Hoist).items():
@@ -134,6 +142,10 @@ class Hoist:
                 f"`system.guide_stiffness` = {self.guide_stiffness!r} is not known; use "
                 + " or ".join(f'"{k}" ({d})' for k, d in GUIDE_STIFFNESS.items())
             )
+        if self.height > MAX_HEIGHT:
+            raise ParameterError(f"`system.height` = {self.height:g} m is taller than any "
+                                 f"conveyance (at most {MAX_HEIGHT:g} m); give its height in "
+                                 "metres")
         self._check_tension_law()
         if self.rail_stiffness is not None:
             k = float(self.rail_stiffness)

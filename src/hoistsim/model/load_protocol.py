@@ -11,7 +11,8 @@ import numpy as np
 from .._schema import STRING, Kinds, key
 from ..errors import ParameterError
 
-__all__ = ["AXES", "LOADS", "LOAD_KEYS", "Load", "axis_key", "check_axis"]
+__all__ = ["AXES", "LOADS", "LOAD_KEYS", "Load", "axis_key", "check_axis", "on_key", "check_on",
+           "TARGETS", "CONVEYANCE"]
 
 #: the horizontal axes: "x" the plane of the head sheave (the excitation's), "y" normal to it
 AXES = ("x", "y")
@@ -19,6 +20,28 @@ AXES = ("x", "y")
 LOADS = Kinds("loads", "kind", "a lateral load (one [[loads]] table each)")
 #: the keys of a ``[[loads]]`` table: those of its kinds (in step with :data:`LOADS`)
 LOAD_KEYS = LOADS.schema
+
+
+#: what ``loads.on`` may name: both conveyances of a pair (default), the first, the partner
+TARGETS = ("both", "1", "partner")
+#: the case-file type of ``loads.on``: the whole number 1 or the text "partner" (or "both")
+CONVEYANCE = 'conveyance: 1, "partner" or "both"'
+
+
+def on_key():
+    """The ``on`` key of a load: which conveyance of a ``[partner]`` pair it acts on."""
+    return key("both", kind=CONVEYANCE, help="with a [partner]: the conveyance it acts on, 1 "
+               "or \"partner\" (default both, each with its own velocity)")
+
+
+def check_on(name: str, on) -> str:
+    """``on`` as one of :data:`TARGETS` (the whole number 1 is "1"), or a refusal."""
+    if on == 1 and not isinstance(on, bool) or on == "1":
+        return "1"
+    if on in ("both", "partner"):
+        return on
+    raise ParameterError(f"`{name}` = {on!r} must be 1 (the first conveyance), \"partner\" or "
+                         "\"both\" (the default)")
 
 
 def check_axis(name: str, axis) -> None:
@@ -38,6 +61,8 @@ class Load:
 
     kind = "load"
     axis: str = "x"
+    #: the conveyance of a pair it acts on (a kind without an ``on`` key: both)
+    on: str = "both"
 
     @classmethod
     def from_case(cls, keys: dict, base=None) -> Load:

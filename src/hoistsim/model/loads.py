@@ -26,13 +26,23 @@ from .. import _validate as val
 from .._schema import NUMBER, STRING, key
 from .._tables import read_two_columns
 from ..errors import ParameterError
-from .load_protocol import AXES, LOAD_KEYS, LOADS, Load, axis_key, check_axis
+from .load_protocol import (
+    AXES,
+    LOAD_KEYS,
+    LOADS,
+    Load,
+    axis_key,
+    check_axis,
+    check_on,
+    on_key,
+)
 from .passages import PASSING_BAND, passages  # noqa: F401 - passages is this module's too
 from .sampling import FORCE_RESOLUTION, advice, interpolation_loss
 
 __all__ = [
-    "Load", "Coriolis", "AirLoad", "Pulse", "TableLoad", "Ramp", "OMEGA_EARTH", "AXES", "LOADS",
-    "LOAD_KEYS", "MAX_AIR_VELOCITY", "build_loads", "prepare_loads", "axis_loads",
+    "Load", "Coriolis", "AirLoad", "Pulse", "Passing", "TableLoad", "Ramp", "OMEGA_EARTH",
+    "AXES", "LOADS", "LOAD_KEYS", "MAX_AIR_VELOCITY", "PASSING_DIRECTIONS", "build_loads",
+    "prepare_loads", "axis_loads",
 ]
 
 #: the Earth's rate of rotation [rad/s]
@@ -61,11 +71,13 @@ class Coriolis(Load):
 
     latitude: float = key(kind=NUMBER, unit="deg", help="latitude of the shaft")
     east: str = key(kind=STRING, help="the lateral axis that points east", choices=AXES)
+    on: str = on_key()
     m1: float | None = None
     rho1: float | None = None
     kind = "coriolis"
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "on", check_on("loads.on", self.on))
         val.finite("loads.latitude", self.latitude, "deg")
         if abs(self.latitude) > 90.0:
             raise ParameterError(f"`loads.latitude` = {self.latitude:g} deg must lie in "
@@ -123,9 +135,11 @@ class AirLoad(Load):
                               help="ventilation velocity, positive downward")
     rho_air: float = key(1.2, kind=NUMBER, unit="kg/m^3", help="air density")
     axis: str = axis_key()
+    on: str = on_key()
     kind = "air"
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "on", check_on("loads.on", self.on))
         val.finite("loads.coefficient", self.coefficient)
         val.positive("loads.area", self.area, "m^2")
         val.finite("loads.air_velocity", self.air_velocity, "m/s")
@@ -170,9 +184,11 @@ class Pulse(Load):
                               help="centred whenever l(t) = depth")
     times: tuple[float, ...] = ()
     axis: str = axis_key()
+    on: str = on_key()
     kind = "pulse"
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "on", check_on("loads.on", self.on))
         val.finite("loads.peak", self.peak, "N")
         val.positive("loads.duration", self.duration, "s")
         if self.depth is None and not self.times:
@@ -188,6 +204,11 @@ class Pulse(Load):
         if self.depth > hoist.L:
             raise ParameterError(f"`loads.depth` = {self.depth:g} m lies below the guide anchors "
                                  f"(L = {hoist.L:g} m)")
+        if self.duration > float(motion.duration):
+            raise ParameterError(
+                f"`loads.duration` = {self.duration:g} s is longer than the whole motion "
+                f"({float(motion.duration):.4g} s): a passing conveyance's pulse lasts while "
+                "the two overlap (a second or so); give the duration of the pass")
         times = passages(motion, self.depth, self.duration)
         if not times:
             ls = motion(np.linspace(0.0, float(motion.duration), 2001)).length
@@ -236,6 +257,112 @@ class Pulse(Load):
                 "include it")
 
 
+#: ``loads.direction`` of a passing pulse: the sign of its force on each conveyance
+PASSING_DIRECTIONS = {"apart": "pushes the two conveyances away from each other",
+                      "together": "pulls them towards each other"}
+#: [N s] a passing impulse beyond this is no air pulse (a 30 t skip would leave at 3 m/s)
+MAX_PASSING_IMPULSE = 1e5
+
+
+@LOADS.register
+@dataclass(frozen=True, kw_only=True)
+class Passing(Load):
+    """The pulse of two conveyances passing each other (docs/pair.md §3): a half-sine in
+    time, centred at each instant where ``l1 = l2``, on both conveyances of a ``[partner]``
+    pair, in opposite directions along the line joining them (``shaft.between_axis``).
+
+    Give either ``impulse`` I [N·s] (peak ``π I / (2 d)``), or the pressure model
+    ``coefficient`` C, ``area`` A [m²] and ``air_density`` ρ [kg/m³] (peak
+    ``C · ½ ρ (v1 − v2)² · A``).  The duration d defaults to ``(h1 + h2)/|v1 − v2|`` at
+    the pass (the time the two overlap).  The pair's reader turns it into one
+    :class:`Pulse` per pass and conveyance (:func:`hoistsim.analysis.pair.split`).
+
+    Parameters
+    ----------
+    direction : {"apart", "together"}
+        Required: the evidence does not settle the sign for every layout.
+    impulse, duration, coefficient, area, air_density : float or None
+    """
+
+    direction: str = key(kind=STRING, help="passing: push the conveyances apart or pull them "
+                         "together", choices=tuple(PASSING_DIRECTIONS))
+    impulse: float | None = key(None, kind=NUMBER, unit="N s",
+                                help="passing: its impulse, the integral of the force")
+    duration: float | None = key(None, kind=NUMBER, unit="s", help="its duration")
+    coefficient: float | None = key(None, kind=NUMBER,
+                                    help="lateral force coefficient C (sign: side)")
+    area: float | None = key(None, kind=NUMBER, unit="m^2", help="reference area A")
+    air_density: float | None = key(None, kind=NUMBER, unit="kg/m^3",
+                                    help="passing: air density of the pressure model "
+                                         "(default 1.2)")
+    kind = "passing"
+
+    def __post_init__(self) -> None:
+        if self.direction not in PASSING_DIRECTIONS:
+            raise ParameterError(
+                f"`loads.direction` = {self.direction!r} is not known; use "
+                + " or ".join(f'"{k}" ({d})' for k, d in PASSING_DIRECTIONS.items()))
+        pressure = {n: getattr(self, n) for n in ("coefficient", "area", "air_density")}
+        if self.impulse is not None:
+            given = [n for n, v in pressure.items() if v is not None]
+            if given:
+                raise ParameterError(
+                    f"`loads.impulse` and `loads.{given[0]}` are both given; a passing pulse "
+                    "is an impulse or the pressure model (coefficient, area, air_density), "
+                    "not both")
+            i = val.positive("loads.impulse", self.impulse, "N s",
+                             why="its side is set by `loads.direction`")
+            if i > MAX_PASSING_IMPULSE:
+                raise ParameterError(
+                    f"`loads.impulse` = {i:g} N s is beyond any passing pulse (at most "
+                    f"{MAX_PASSING_IMPULSE:g} N s, which would throw a 30 t skip sideways at "
+                    "3 m/s); give the impulse in N s (typically 100 to 2000)")
+        else:
+            for n in ("coefficient", "area"):
+                if pressure[n] is None:
+                    raise ParameterError(
+                        f"`loads.{n}` is missing; a passing pulse needs `loads.impulse` [N s] "
+                        "or the pressure model `loads.coefficient`, `loads.area` [m^2] (and "
+                        "`loads.air_density` [kg/m^3], default 1.2)")
+            val.positive("loads.coefficient", self.coefficient,
+                         why="its side is set by `loads.direction`")
+            val.positive("loads.area", self.area, "m^2")
+            rho = 1.2 if self.air_density is None else val.positive(
+                "loads.air_density", self.air_density, "kg/m^3")
+            if rho > 10.0:
+                raise ParameterError(f"`loads.air_density` = {rho:g} kg/m^3 is no air (1.2 at "
+                                     "the surface, 1.5 at 4 km depth); give it in kg/m^3")
+            object.__setattr__(self, "air_density", rho)
+        if self.duration is not None:
+            val.positive("loads.duration", self.duration, "s")
+
+    def peak_and_duration(self, relative_speed: float, heights: float) -> tuple[float, float]:
+        """``(peak [N], duration [s])`` of the pass at relative speed ``|v1 − v2|`` [m/s] of
+        conveyances of heights ``h1 + h2`` [m] (docs/pair.md (3.2)–(3.4))."""
+        u = abs(float(relative_speed))
+        if self.duration is not None:
+            d = float(self.duration)
+        elif u > 0.0:
+            d = heights / u
+        else:
+            raise ParameterError(
+                "`loads.duration` is missing and the conveyances pass at no relative speed "
+                "(they stand side by side), so the pass has no duration of its own; give "
+                "`loads.duration` [s]")
+        if self.impulse is not None:
+            return np.pi * self.impulse / (2.0 * d), d
+        return self.coefficient * 0.5 * self.air_density * u * u * self.area, d
+
+    def prepare(self, hoist, motion) -> Passing:
+        raise ParameterError(
+            "`loads.kind` = \"passing\" is the pulse of two conveyances passing each other, "
+            "and the case has one conveyance; add a [partner] table (the second conveyance "
+            "of a balanced winder) or use a `pulse` load at the passing depth")
+
+    size = property(lambda self: ("impulse", self.impulse) if self.impulse is not None
+                    else ("coefficient", self.coefficient))
+
+
 @LOADS.register
 @dataclass(frozen=True, kw_only=True)
 class TableLoad(Load):
@@ -255,9 +382,11 @@ class TableLoad(Load):
     file: str | None = key(None, kind=STRING, need=True,
                            help="CSV of t [s], F [N] on the conveyance (0 outside)")
     axis: str = axis_key()
+    on: str = on_key()
     kind = "table"
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "on", check_on("loads.on", self.on))
         t, F = val.time_table("loads.file", self.t, self.F, "F [N]")
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "F", F)

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import _validate as v
-from .._schema import BOOLEAN, NUMBER, TABLE, key
+from .._schema import BOOLEAN, NUMBER, STRING, TABLE, key
 from .._tables import read_two_columns
 from ..errors import ParameterError
 
@@ -43,6 +43,11 @@ class Shaft:
         The sway may use ``clearance / safety_factor`` (default 1.0) [-].
     both_directions : bool
         Check the case's motion and its reverse (default True).
+    clearance_between : float or None
+        With a ``[partner]``: the gap [m] between the two conveyances at rest, along
+        ``between_axis`` (docs/pair.md §4).
+    between_axis : {"x", "y"}
+        The axis of the line from conveyance 1 towards the partner (its positive sense).
     base : Path or None
         The folder CSV names are relative to.
     """
@@ -56,13 +61,30 @@ class Shaft:
                                help="the sway may use clearance / safety_factor")
     both_directions: bool = key(True, kind=BOOLEAN, help="check the motion and its reverse "
                                 "(lowering and hoisting)")
+    clearance_between: float | None = key(
+        None, kind=NUMBER, unit="m", help="with a [partner]: the gap from conveyance to "
+        "conveyance at rest, along between_axis")
+    between_axis: str = key("x", kind=STRING, help="with a [partner]: the axis of the line "
+                            "joining them, from conveyance 1 towards the partner",
+                            choices=AXES)
     base: Path | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
-        if self.clearance_x is None and self.clearance_y is None:
+        if (self.clearance_x is None and self.clearance_y is None
+                and self.clearance_between is None):
             raise ParameterError("[shaft] gives no clearance; add `shaft.clearance_x` and/or "
                                  "`shaft.clearance_y` [m] (a number or a CSV of depth, "
                                  "clearance)")
+        if self.between_axis not in AXES:
+            raise ParameterError(f"`shaft.between_axis` = {self.between_axis!r} must be \"x\" "
+                                 "or \"y\" (the axis of the line joining the conveyances)")
+        if self.clearance_between is not None:
+            c = v.positive("shaft.clearance_between", self.clearance_between, "m")
+            if c > MAX_CLEARANCE:
+                raise ParameterError(
+                    f"`shaft.clearance_between` = {c:g} m is wider than any shaft (at most "
+                    f"{MAX_CLEARANCE:g} m); give the gap in metres (e.g. 0.3)")
+            object.__setattr__(self, "clearance_between", c)
         sf = v.positive("shaft.safety_factor", self.safety_factor)
         if sf < 1.0:
             raise ParameterError(f"`shaft.safety_factor` = {sf:g} is below 1, which would let "
