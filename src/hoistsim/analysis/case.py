@@ -19,6 +19,7 @@ from ..model.hoist import Hoist
 from ..model.initial import InitialState
 from ..model.loads import Load
 from ..model.motion import time_grid
+from ..model.pair import Partner, check_rope_holds
 from ..model.shaft import Shaft
 from ..solvers.settings import SolverSettings
 
@@ -139,6 +140,9 @@ class Case:
         The lateral loads (:mod:`hoistsim.model.loads`), each along axis "x" or "y".
     shaft : Shaft or None
         The clearances the conveyance must keep (:mod:`hoistsim.model.shaft`).
+    partner : Partner or None
+        The second conveyance of a balanced winder (``[partner]``, docs/pair.md); None: one
+        conveyance.  Each load acts on both unless its ``on`` names one.
     source : dict
         The parsed case file, as read (for provenance in output files).
     path : Path or None
@@ -156,6 +160,7 @@ class Case:
     initial: InitialState = dataclasses.field(default_factory=InitialState)
     loads: tuple = ()
     shaft: Shaft | None = None
+    partner: Partner | None = None
     source: dict = dataclasses.field(default_factory=dict, compare=False)
     path: Path | None = None
     keys: Callable[..., CaseKey] | None = dataclasses.field(default=None, compare=False,
@@ -171,11 +176,49 @@ class Case:
                 raise ParameterError(f"`loads[{k}]` = {load!r} is not a load of "
                                      "hoistsim.model.loads")
         check_case(self)
+        self._check_pair()
         if self.solver.t_end is None and self.solver.dt > self.motion.duration:
             raise ParameterError(
                 f"`solver.dt` = {self.solver.dt:g} s is longer than the motion "
                 f"({self.motion.duration:g} s); use a shorter dt"
             )
+
+    def _check_pair(self) -> None:
+        """Refuse what needs a [partner] in a case without one, and a pair that cannot run
+        (docs/pair.md §6)."""
+        from ..model.loads import Passing
+
+        if self.partner is None:
+            for k, load in enumerate(self.loads):
+                if isinstance(load, Passing):
+                    raise ParameterError(
+                        f"`loads[{k}].kind` = \"passing\" is the pulse of two conveyances "
+                        "passing each other, and the case has one conveyance; add a [partner] "
+                        "table (the second conveyance of a balanced winder) or use a `pulse` "
+                        "load at the passing depth")
+                if load.on == "partner":
+                    raise ParameterError(
+                        f"`loads[{k}].on` = \"partner\" but the case has no [partner]; add a "
+                        "[partner] table or drop `on`")
+            if self.shaft is not None and self.shaft.clearance_between is not None:
+                raise ParameterError(
+                    f"`shaft.clearance_between` = {self.shaft.clearance_between:g} m is the "
+                    "gap between two conveyances, and the case has one; add a [partner] table "
+                    "(the second conveyance) or drop `shaft.clearance_between`")
+            return
+        if not isinstance(self.partner, Partner):
+            raise ParameterError("`partner` must be a hoistsim.model.pair.Partner")
+        self.partner.check(self.hoist, self.motion)
+        t = np.linspace(0.0, float(self.motion.duration), 2001)
+        check_rope_holds(self.hoist, float(np.max(self.motion(t).length)))
+        from .pair import split
+
+        split(self)  # every load bound to its conveyance, each pass resolved: or refused
+
+    @property
+    def pair(self) -> bool:
+        """True for two conveyances (a ``[partner]``)."""
+        return self.partner is not None
 
     @property
     def t_end(self) -> float:

@@ -227,12 +227,14 @@ class DesignResult:
 
 def measure(case: Case) -> tuple[float, float, str, float, tuple[str, ...]]:
     """One clearance check of ``case``: ``(min_clearance_margin [m], its depth [m], its axis,
-    max_sway [m], the check's warnings)``."""
+    max_sway [m], the check's warnings)``; of a pair, the least of its three checks (the
+    axis names which, docs/pair.md §4) and the larger of the two conveyances' sways."""
     from .clearance import clearance
 
     check = clearance(case, progress=False)
     w = check.worst
-    return w.margin, w.depth, w.axis, float(np.max(check.sway)), check.warnings
+    axis = w.axis if check.partner is None else f"{w.axis} ({w.what})"
+    return w.margin, w.depth, axis, check.max_sway, check.warnings
 
 
 class _Search:

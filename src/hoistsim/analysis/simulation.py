@@ -8,8 +8,10 @@ solver's own energy terms — that converts itself to an ``xarray.Dataset``.
 
 from __future__ import annotations
 
+import contextvars
 import dataclasses
 import math
+import threading
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -239,6 +241,8 @@ class SimulationResult:
     response: Response
     diagnostics: Diagnostics
     run: RunInfo
+    #: the second conveyance of a ``[partner]`` pair, on the same time grid (None: one)
+    partner: SimulationResult | None = None
 
     def __post_init__(self) -> None:
         check_finite(self)  # a non-finite response is an error naming its likely cause
@@ -284,21 +288,30 @@ class SimulationResult:
         )
 
     @property
+    def reliable(self) -> bool:
+        """True when the self-check is within the tolerance (of both conveyances of a pair)."""
+        return self.accuracy.reliable and (self.partner is None or self.partner.reliable)
+
+    @property
     def status(self) -> str:
-        """``"success"``, or ``"unreliable"`` when the self-check is over the tolerance."""
-        return "success" if self.accuracy.reliable else "unreliable"
+        """``"success"``, or ``"unreliable"`` when the self-check is over the tolerance (of
+        either conveyance of a pair)."""
+        return "success" if self.reliable else "unreliable"
 
     @property
     def message(self) -> str:
         """What the self-check found, in words."""
-        if self.accuracy.reliable:
+        if self.reliable:
             return "The run reached t_end within the requested accuracy."
-        return " ".join(w[0].upper() + w[1:] + "." for w in self.accuracy.warnings)
+        return " ".join(w[0].upper() + w[1:] + "." for w in self.warnings)
 
     @property
     def warnings(self) -> tuple[str, ...]:
-        """The self-check's warnings (empty when the run is within its tolerance)."""
-        return self.accuracy.warnings
+        """The self-check's warnings (empty when the run is within its tolerance); a
+        partner's begin "partner: "."""
+        own = self.accuracy.warnings
+        return own if self.partner is None else own + tuple(
+            f"partner: {w}" for w in self.partner.warnings)
 
     @property
     def mode_contribution(self) -> np.ndarray:
@@ -334,7 +347,15 @@ class SimulationResult:
 
     def to_spec(self):
         """The variables of :meth:`to_xarray` before they are a dataset (what
-        :func:`hoistsim.app.io.write_netcdf` writes without xarray)."""
+        :func:`hoistsim.app.io.write_netcdf` writes without xarray); for a pair, every
+        variable on a leading ``conveyance`` dimension (``"1"``, ``"partner"``)."""
+        if self.partner is None:
+            return self._own_spec()
+        from .pair import pair_spec
+
+        return pair_spec(self._own_spec(), self.partner._own_spec(), self)
+
+    def _own_spec(self):
         k = self.kin
         data = {
             "length": k.l, "velocity": k.v, "acceleration": k.a, "jerk": k.jerk,
@@ -446,6 +467,15 @@ def simulate(
         raise TypeError("simulate() takes `settings` or overrides of them, not both")
     case = case.derive(solver=settings)
     (budget or check_api_run)(case, settings)
+    if case.partner is not None:  # two independent hoists on one grid (docs/pair.md §2)
+        from .pair import split
+
+        first, second = split(case)
+        one, two = concurrently(
+            lambda: simulate(first, settings=settings, progress=progress, budget=budget),
+            lambda: simulate(second, settings=settings, progress=False, budget=budget))
+        return dataclasses.replace(one, run=dataclasses.replace(one.run, case=case),
+                                   partner=two)
     auto, asked = settings.auto_modes, settings
     method_auto = settings.method == AUTO_METHOD
     if method_auto:  # the modal run first; the direct options wait for a hand-over
@@ -487,6 +517,47 @@ def simulate(
                    asked=asked.method, tried=tried, extra_warnings=idle)
 
 
+#: set in the second thread of :func:`concurrently`: its run stops at the next step
+_CANCEL: contextvars.ContextVar[threading.Event | None] = contextvars.ContextVar(
+    "hoistsim_cancel", default=None)
+
+
+class Cancelled(Exception):
+    """The run of a second thread stopped because the first failed or was interrupted."""
+
+
+def concurrently(first: Callable[[], Any], second: Callable[[], Any]) -> tuple[Any, Any]:
+    """``(first(), second())`` with ``second`` in a daemon thread (the two hoists of a pair
+    are independent: numpy's kernels release the GIL, so two cores do both in ~0.7 of the
+    time of one after the other, benchmarks/bench_pair.py).  If ``first`` fails or is
+    interrupted (Ctrl-C, SIGTERM), ``second`` is cancelled at its next step and the failure
+    raised; a failure of ``second`` is raised as it was."""
+    cancel = threading.Event()
+    box: dict[str, Any] = {}
+    context = contextvars.copy_context()
+
+    def run() -> None:
+        _CANCEL.set(cancel)
+        try:
+            box["value"] = second()
+        except BaseException as err:  # carried to the calling thread
+            box["error"] = err
+
+    worker = threading.Thread(target=context.run, args=(run,), daemon=True,
+                              name="hoistsim-partner")
+    worker.start()
+    try:
+        one = first()
+        while worker.is_alive():
+            worker.join(0.05)  # short waits: a signal reaches this thread between them
+    except BaseException:
+        cancel.set()
+        raise
+    if "error" in box:
+        raise box["error"]
+    return one, box["value"]
+
+
 def _first_run(case, settings, solver, auto: bool, run_with):
     """The run of ``settings`` (for ``modes = "auto"`` the basis it chooses, docs/theory.md
     §11.2): ``((x, y), settings, modes note)``."""
@@ -522,6 +593,15 @@ def _solve_axis(case, settings, solver, time, prescribed, initial, progress, wha
     case.hoist.check_acceleration("motion acceleration", kin.a)
     model = solver.build(case.hoist, kin, settings, initial, prescribed, estimate)
     update, close = progress_bar(model.n_work, progress, f"hoistsim {solver.name}{what}")
+    cancel = _CANCEL.get()
+    if cancel is not None:  # the second thread of a pair: stop when the first has failed
+        shown = update
+
+        def update(n_done: int) -> None:
+            if cancel.is_set():
+                raise Cancelled("the run of the pair's other conveyance failed")
+            if shown is not None:
+                shown(n_done)
     try:
         traj = model.integrate(progress=update)
     finally:

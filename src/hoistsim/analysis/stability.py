@@ -21,6 +21,7 @@ from ..solvers import option_keys
 from .accuracy import ENERGY_FACTOR, judged
 from .case import Case
 from .energy import EnergyHistory
+from .pair import alone
 from .simulation import SimulationResult, simulate
 from .variables import ENERGY_VARIABLES, dataset
 
@@ -228,9 +229,10 @@ def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
     if np.ptp(st.length) > 0.0:  # a stationary hoist's reverse is itself: one run
         motions.append((case.motion.reversed(), True))
     for motion, reverse in motions:
-        # free vibration: no excitation and no lateral loads (their work is not the hoist's)
-        c = case.replace(motion=motion, excitation=NoExcitation(), loads=(),
-                         initial=InitialState(kind="sine", amplitude=amplitude))
+        # free vibration: no excitation and no lateral loads (their work is not the hoist's);
+        # of a pair, the first conveyance (the partner's is its own run in the reverse)
+        c = alone(case).replace(motion=motion, excitation=NoExcitation(), loads=(),
+                                initial=InitialState(kind="sine", amplitude=amplitude))
         r = simulate(c, method=method, progress=progress, **solver)
         E = r.energy
         if E is None:

@@ -44,7 +44,9 @@ from ..model.excitation import EXCITATIONS, check_sines
 from ..model.guides import GuideLayout
 from ..model.hoist import Hoist
 from ..model.initial import InitialState
+from ..model.load_protocol import CONVEYANCE
 from ..model.loads import LOADS, build_loads
+from ..model.pair import Partner, PartnerKeys
 from ..model.profiles import PROFILES
 from ..model.shaft import Shaft, build_shaft
 from ..solvers.settings import SolverSettings
@@ -62,11 +64,14 @@ _TABLES = {
     "initial": keys_of(InitialState),
     "loads": LOADS.schema,
     "shaft": keys_of(Shaft),
+    "partner": keys_of(PartnerKeys),
 }
 #: table -> key -> its declaration; the case file's whole vocabulary (a table given as
 #: a function is read at each use: ``[solver]``, the keys of every solver registered by then)
 SCHEMA: Mapping[str, dict[str, KeySpec]] = Live(
     lambda: _TABLES, lambda t: _TABLES[t]() if callable(_TABLES[t]) else _TABLES[t])
+#: the type of ``partner.guides``: a sub-table of the keys of ``[guides]``
+_GUIDES_TABLE = "table of [guides] keys"
 #: the tables a case file writes as an array of tables, ``[[name]]``
 _ARRAYS = ("loads",)
 _MAX_LOADS = 64
@@ -147,13 +152,53 @@ def case_from_dict(data: dict, *, base: Path | None = None, path: Path | None = 
         initial = InitialState(**data.get("initial", {}))
         loads = build_loads(data.get("loads", ()), base)
         shaft = build_shaft(data.get("shaft"), base)
+        partner = _partner(data, hoist, motion)
         return Case(hoist=hoist, motion=motion, excitation=excitation, solver=settings,
-                    output=output, initial=initial, loads=loads, shaft=shaft, source=data,
+                    output=output, initial=initial, loads=loads, shaft=shaft,
+                    partner=partner, source=data,
                     path=path, keys=functools.partial(_case_key, data, base, path, solver))
     except CaseFileError:
         raise
     except ParameterError as err:
         raise CaseFileError(str(err)) from None
+
+
+def _partner(data: dict, hoist: Hoist, motion) -> Partner | None:
+    """The ``[partner]`` table as a :class:`~hoistsim.model.pair.Partner`: every key it does
+    not give is the first conveyance's (its ``[partner.guides]`` over ``[guides]``)."""
+    body = data.get("partner")
+    if body is None:
+        return None
+    system = dict(data["system"])
+    for name in ("m1", "rho1"):
+        if body.get(name) is not None:
+            system[name] = body[name]
+    own = dict(body.get("guides") or {})
+    guides = dict(data.get("guides") or {})
+    for name in ("T0", "rho2"):
+        if name in own:
+            system.pop(name, None)
+    guides.update(own)
+    try:
+        partner_hoist = Hoist(**system,
+                              guides=GuideLayout(**_tuples(guides)) if guides else None)
+    except ParameterError as err:
+        text = str(err)
+        for name in ("m1", "rho1"):
+            if body.get(name) is not None:
+                text = text.replace(f"`system.{name}`", f"`partner.{name}`")
+        if own:
+            text = text.replace("`guides.", "`partner.guides.")
+        raise ParameterError(text) from None
+    S = body.get("travel_sum")
+    if S is None:  # the ends as the case file gives them (a profile's l_end is computed)
+        m = data["motion"]
+        ends = (m.get("l_start"), m.get("l_end"))
+        S = (float(ends[0] + ends[1]) if all(isinstance(e, int | float) for e in ends)
+             else float(motion.l_start + motion.l_end))
+    return Partner(hoist=partner_hoist, travel_sum=S,
+                   height=hoist.height if body.get("height") is None else body["height"],
+                   kind=body.get("kind", "conveyance"), excited=body.get("excited", False))
 
 
 # ----------------------------------------------------------------------------
@@ -298,18 +343,20 @@ def _check_array(table: str, body) -> None:
         _check_table(f"{table}[{k}]", item, f"[[{table}]] number {k}", SCHEMA[table])
 
 
-def _check_table(table: str, body: dict, where: str, schema=None) -> None:
+def _check_table(table: str, body: dict, where: str, schema=None,
+                 prefix: str | None = None) -> None:
     schema = SCHEMA[table] if schema is None else schema
+    prefix = table if prefix is None else prefix
     for name, value in body.items():
         if name not in schema:
             raise CaseFileError(
-                f"unknown key `{table}.{name}` = {_toml(value)}; known keys of {where} are "
+                f"unknown key `{prefix}.{name}` = {_toml(value)}; known keys of {where} are "
                 + ", ".join(schema)
             )
-        check_type(f"{table}.{name}", value, schema[name])
+        check_type(f"{prefix}.{name}", value, schema[name])
     for name, spec in schema.items():
         if spec.required and name not in body:
-            raise CaseFileError(f"`{table}.{name}` is missing; add it to {where}")
+            raise CaseFileError(f"`{prefix}.{name}` is missing; add it to {where}")
 
 
 def check_type(name: str, value, spec: KeySpec) -> None:
@@ -334,6 +381,15 @@ def check_type(name: str, value, spec: KeySpec) -> None:
                 _check_number(f"{name}[{k}]", item, u)
         else:
             _check_number(name, value, u)
+    elif spec.kind == CONVEYANCE:
+        if value not in (1, "1", "partner", "both") or isinstance(value, bool | float):
+            raise CaseFileError(f"`{name}` = {_toml(value)} must be 1 (the first conveyance), "
+                                "\"partner\" or \"both\" (the default)")
+    elif spec.kind == _GUIDES_TABLE:
+        if not isinstance(value, dict):
+            raise CaseFileError(f"`{name}` must be a table, [partner.guides], of the keys of "
+                                "[guides]")
+        _check_table("guides", value, "[partner.guides]", prefix=name)
     elif spec.kind == BOOLEAN:
         if not isinstance(value, bool):
             raise CaseFileError(f"`{name}` = {value!r} must be true or false")

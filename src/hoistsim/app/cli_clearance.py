@@ -12,6 +12,26 @@ from .shell import _guarded, _key_help, main, output_options, warn
 from .solver_flags import method_option
 
 
+def pair_lines(check) -> list[str]:
+    """A pair's least margin of each check, a line each [mm, m, s]."""
+    import numpy as np
+
+    lines = []
+    for name, part in (("conveyance 1 to the wall", check), ("partner to the wall",
+                                                            check.partner)):
+        w = part.worst
+        if part.margin.size and np.isfinite(w.margin):
+            lines.append(f"least margin, {name}: {1e3 * w.margin:.4g} mm on axis {w.axis} at "
+                         f"depth {w.depth:g} m, t = {w.time:.2f} s while {w.direction}")
+    if check.between:
+        b = min(check.between, key=lambda b: b.margin)
+        lines.append(f"least margin, conveyance to conveyance: {1e3 * b.margin:.4g} mm at the "
+                     f"pass at depth {b.depth:g} m (t = {b.time:.2f} s), approach "
+                     f"{1e3 * b.approach:.4g} mm at t = {b.time_of_least:.2f} s, conveyance 1 "
+                     f"{b.direction}")
+    return lines
+
+
 def run_options(fn):
     """The options of a command whose every run is a clearance check (``clearance``,
     ``design``): the solver, ``--modes``, ``--dt``, the accuracy options."""
@@ -71,12 +91,13 @@ def clearance_cmd(case, out, plot, method, modes, dt, integrator, rtol, progress
     Exit status: 0 when every margin is >= 0; 1 when a clearance is violated (the outputs
     are still written) or a solver fails; 2 on bad input.
     """
-    from ..analysis.clearance import CSV_HEADER, clearance
-    from .outputs import Outputs, write_csv, write_netcdf
+    from ..analysis.clearance import CSV_HEADER, PAIR_CSV_HEADER, clearance
+    from .outputs import Outputs, write_netcdf, write_table
 
     kind = table_kind(out)
     with Outputs("clearance") as plan:
-        plan.file("--out", out, kind, header=CSV_HEADER if kind == "csv" else None)
+        plan.file("--out", out, kind, header=(lambda line: line in (
+            CSV_HEADER, PAIR_CSV_HEADER)) if kind == "csv" else None)
         if plot is not None:
             plan.file("--plot", plot, "plot")
         c, _ = load_checked(case, plan, method=method, modes=modes, dt=dt,
@@ -89,11 +110,15 @@ def clearance_cmd(case, out, plot, method, modes, dt, integrator, rtol, progress
         if kind == "nc":
             write_netcdf(check.to_dataset(), plan["--out"])
         else:
-            cols = check.columns()
-            write_csv(plan["--out"], list(cols), list(cols.values()))
+            write_table(plan["--out"], *check.table())
     warn(check.warnings)
-    click.echo(f"wrote {out}: {check.depth.size} depths, {', '.join(check.directions)}",
-               err=True)
+    passes = "" if not check.between else f", {len(check.between)} passes"
+    who = "" if check.partner is None else " of each conveyance"
+    click.echo(f"wrote {out}: {check.depth.size} depths{who}{passes}, "
+               f"{', '.join(check.directions)}", err=True)
+    if check.partner is not None:
+        for line in pair_lines(check):
+            click.echo(line)
     click.echo(check.verdict)
     if not check.passed:
         sys.exit(1)

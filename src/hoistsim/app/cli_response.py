@@ -105,6 +105,13 @@ def simulate_cmd(case, out, method, modes, dt, integrator, rtol, plot_dir, csv, 
     if res.mass_displacement_y is not None:
         click.echo(f"max |Y| on axis y = {summary.max_mass_displacement_y:.6g} m at t = "
                    f"{summary.time_of_max_y:.2f} s, l = {summary.length_at_max_y:.2f} m")
+    if res.partner is not None:
+        two = res.partner.summary()
+        click.echo(f"partner: max |Y| = {two.max_mass_displacement:.6g} m at t = "
+                   f"{two.time_of_max:.2f} s, l = {two.length_at_max:.2f} m")
+        if res.partner.mass_displacement_y is not None:
+            click.echo(f"partner: max |Y| on axis y = {two.max_mass_displacement_y:.6g} m at "
+                       f"t = {two.time_of_max_y:.2f} s, l = {two.length_at_max_y:.2f} m")
 
 
 def _off_rope(res) -> None:
@@ -129,14 +136,19 @@ CSV_HEADER = "time,length,velocity,acceleration,excitation,mass_displacement"
 
 def _simulate_header(line: str) -> bool:
     """``simulate --csv``'s header: :data:`CSV_HEADER`, then one
-    ``displacement_above_mass_<d>`` per rope point above the conveyance."""
+    ``displacement_above_mass_<d>`` per rope point above the conveyance (and of a pair,
+    the partner's columns, each name ending ``_partner``)."""
     import re
 
     cols, lead = line.split(","), CSV_HEADER.split(",")
-    rest = cols[len(lead):]
+    own = [c for c in cols if not c.endswith("_partner")]
+    theirs = [c.removesuffix("_partner") for c in cols[len(own):]]
+    if cols[:len(own)] != own or (theirs and theirs != own[1:]):
+        return False
+    rest = own[len(lead):]
     if rest and rest[-1] == "mass_displacement_y":
         rest = rest[:-1]
-    return cols[:len(lead)] == lead and all(
+    return own[:len(lead)] == lead and all(
         re.fullmatch(r"displacement_(above_mass|at_depth)_[0-9.e+-]+", c) for c in rest)
 
 
@@ -160,7 +172,22 @@ def _plots(res, folder) -> None:
 
 def _csv(res, path, write_csv) -> None:
     """``simulate --csv``: :data:`CSV_HEADER`, the rope points above the conveyance, then (when
-    the run has them) the fixed depths and the sway on axis y [m]."""
+    the run has them) the fixed depths and the sway on axis y [m]; of a pair, the partner's
+    columns after them, each name with the suffix ``_partner`` (docs/pair.md §5)."""
+    y = res.mass_displacement_y is not None or (
+        res.partner is not None and res.partner.mass_displacement_y is not None)
+    header, cols = _csv_columns(res, y)
+    if res.partner is not None:
+        h2, c2 = _csv_columns(res.partner, y)
+        header += [f"{h}_partner" for h in h2[1:]]
+        cols += c2[1:]
+    write_csv(path, header, cols)
+
+
+def _csv_columns(res, y: bool) -> tuple[list[str], list]:
+    """The CSV columns of one conveyance (``y``: with ``mass_displacement_y``, 0 if none)."""
+    import numpy as np
+
     from ..analysis.case import point_name
 
     k = res.kin
@@ -172,10 +199,11 @@ def _csv(res, path, write_csv) -> None:
     for j, d in enumerate(res.depths):
         header.append(f"displacement_at_depth_{point_name(d)}")
         cols.append(res.displacement_at_depth[:, j])
-    if res.mass_displacement_y is not None:
+    if y:
         header.append("mass_displacement_y")
-        cols.append(res.mass_displacement_y)
-    write_csv(path, header, cols)
+        cols.append(np.zeros_like(res.time) if res.mass_displacement_y is None
+                    else res.mass_displacement_y)
+    return header, cols
 
 
 # ----------------------------------------------------------------------------

@@ -332,7 +332,9 @@ def clearance_drawing(check, path=None, *, ax=None):
                       ("sway_x", "sway_y", "clearance_x", "clearance_y")}
     for a, axis in zip(np.ravel(axes), ("x", "y"), strict=True):
         sway, clear = check_rows[f"sway_{axis}"], check_rows[f"clearance_{axis}"]
-        a.fill_betweenx(d, -sway, sway, color="C0", alpha=0.35, lw=0, label="sway envelope")
+        a.fill_betweenx(d, -sway, sway, color="C0", alpha=0.35, lw=0,
+                        label="sway envelope" if check.partner is None else
+                        "conveyance 1's sway envelope")
         a.plot(sway, d, color="C0", lw=0.8)
         a.plot(-sway, d, color="C0", lw=0.8)
         if np.isfinite(clear).any():
@@ -346,6 +348,18 @@ def clearance_drawing(check, path=None, *, ax=None):
             bad = np.isfinite(clear) & (sway > clear / check.safety_factor)
         if bad.any():
             a.plot(sway[bad], d[bad], "r.", ms=3, label="violated")
+        partner = check.partner
+        if partner is not None and partner.depth.size > 1:  # a pair: the partner's envelope
+            ps = getattr(partner, f"sway_{axis}")
+            a.plot(ps, partner.depth, color="C1", lw=0.8, label="partner's sway envelope")
+            a.plot(-ps, partner.depth, color="C1", lw=0.8)
+        if check.between and axis == check.worst_axis_between:
+            cb = check.clearance_between / check.safety_factor
+            for k, b in enumerate(check.between):
+                a.plot([b.approach], [b.depth], "D", color="C3" if b.margin < 0 else "C2",
+                       ms=5, label=f"approach at a pass (gap/{check.safety_factor:g} = "
+                       f"{cb:.3g} m)" if k == 0 else None)
+            a.axvline(cb, color="C2", ls="-.", lw=0.9)
         w = check.worst
         if w.axis == axis:
             a.axhline(w.depth, color="r", ls=":", lw=0.8)

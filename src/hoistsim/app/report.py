@@ -353,7 +353,6 @@ def _table(rows) -> str:
 
 def _clearance_section(case, res, out: Path, progress, summary: dict, rows: list):
     """The clearance check (docs/loads.md §14): its drawing, its CSV and its verdict."""
-    from ..analysis.clearance import CSV_HEADER as CLEARANCE_HEADER
     from ..analysis.clearance import clearance
 
     # the first run's method as asked: "auto" lets the reverse direction choose its own
@@ -361,8 +360,8 @@ def _clearance_section(case, res, out: Path, progress, summary: dict, rows: list
     asked = res.settings.get("method_asked") or res.case.solver.method
     used = case.replace(solver=case.solver.replace(method=asked))
     check = clearance(used, progress=progress, first=res)
-    cols = check.columns()
-    write_csv(out / "clearance.csv", list(cols), list(cols.values()))
+    header, rows = check.table()
+    write_table(out / "clearance.csv", header, rows)
     _figure("clearance", out, lambda p: plots.clearance_drawing(check, p))
     summary["min_clearance_margin"] = check.worst.margin
     summary["clearance_passed"] = check.passed
@@ -372,7 +371,7 @@ def _clearance_section(case, res, out: Path, progress, summary: dict, rows: list
     rows.insert(1, ("clearances (safety factor "
                     f"{case.shaft.safety_factor:g})", check.verdict))
     text = (f"<p>{html.escape(check.verdict)}.</p><p>Per metre of depth in clearance.csv "
-            f"({html.escape(CLEARANCE_HEADER)}, all in m); directions: "
+            f"({html.escape(','.join(header))}, all in m and s); directions: "
             f"{html.escape(', '.join(check.directions))}.</p>")
     return ("Clearances: sway envelopes against depth [m]", text + _img(out / "clearance.png"))
 
