@@ -1,11 +1,17 @@
 """Shared fixtures: the paper's hoist and a very different, deep and heavy one."""
 
 import contextlib
+import os
+import tempfile
 from pathlib import Path
 
 import pytest
 
 from hoistsim import Hoist
+
+# the ledger of what hoistsim wrote (docs/reliability.md §1.1): the suite's own, never the
+# user's (each xdist worker and the CLI children it starts share this process's)
+os.environ.setdefault("HOISTSIM_STATE_DIR", tempfile.mkdtemp(prefix="hoistsim-state-"))
 
 ROOT = Path(__file__).resolve().parents[1]
 # the paper's case at its own 20 modes (what most tests were measured on; the shipped

@@ -157,10 +157,15 @@ def test_stability_cli_table(tmp_path):
         cells = dict(zip(header, row.split(","), strict=True))
         assert cells["method"] in ("modal", "direct")
         assert 0.0 <= float(cells["error_estimate"]) < 1.0
-    # a table from before those columns existed is still recognised as ours and replaced
+    # a table that merely looks like an earlier version of ours is no proof that hoistsim
+    # wrote it (docs/reliability.md §1.1): kept, unless --overwrite
     old = ",".join(header[:-2]) + "\nlowering,0.5,1,1,stable,1,0,0,0,0.5,1\n"
     out.write_text(old)
     again = CliRunner().invoke(main, ["stability", str(case), "--out", str(out)])
+    assert again.exit_code == 2 and "--overwrite" in again.output, again.output
+    assert out.read_text() == old
+    again = CliRunner().invoke(main, ["stability", str(case), "--out", str(out),
+                                      "--overwrite"])
     assert again.exit_code == 0, again.output
     assert out.read_text().splitlines()[0] == lines[0]
     ds = xr.open_dataset(tmp_path / "s.nc")

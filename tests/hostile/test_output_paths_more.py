@@ -173,32 +173,30 @@ def test_user_csv_that_begins_like_ours_is_kept(cli_main, tmp_path, name):
 
 OURS = {
     "frequencies --lengths, other modes": (FREQ_L[:4] + ["--modes", "3", "--out", "f.csv"],
-                                           "length,omega_1,omega_2"),
-    "frequencies motion, derivatives": (FREQ_T, "time,length,omega_1,omega_2,omega_3,"
-                                        "omega_dot_1,omega_dot_2,omega_dot_3,omega_ddot_1,"
-                                        "omega_ddot_2,omega_ddot_3"),
-    "profile": (PROFILE, "time,length,velocity,acceleration"),
-    "stability of an earlier version": (
-        STABILITY, "direction,fraction_energy_rate_negative,energy_start,energy_end,verdict,"
-                   "energy_max,work_top_flux,work_jerk,work_guide,"
-                   "fraction_energy_rate_paper_negative,reliable"),
-    "simulate --csv with points above the mass": (
-        SIMULATE + ["--csv"], "time,length,velocity,acceleration,excitation,"
-                              "mass_displacement,displacement_above_mass_2.5"),
-    "frequencies --crossings": (FREQ_T[:-1] + ["g.csv", "--crossings", "f.csv"],
-                                "mode,frequency,time,length,rising"),
+                                           "f.csv"),
+    "frequencies motion, derivatives": (FREQ_T, "f.csv"),
+    "profile": (PROFILE, "p.csv"),
+    "stability": (STABILITY, "s.csv"),
+    "simulate --csv with points above the mass": (SIMULATE + ["--csv"], "r.csv"),
+    "frequencies --crossings": (FREQ_T[:-1] + ["g.csv", "--crossings", "f.csv"], "f.csv"),
 }
 
 
 @pytest.mark.parametrize("name", list(OURS))
-def test_our_own_csv_is_replaced(cli_main, tmp_path, name):
-    args, header = OURS[name]
+def test_our_own_csv_is_replaced_and_an_edited_one_kept(cli_main, tmp_path, name):
+    """What the ledger proves this command wrote, unchanged, is replaced without
+    --overwrite (docs/reliability.md §1.1); the same file edited by hand is not."""
+    args, target = OURS[name]
     write_case(tmp_path / "case.toml", TINY)
-    target = "f.csv" if args[0] == "frequencies" else args[3].replace(".nc", ".csv")
-    (tmp_path / target).write_text(f"{header}\n1,2\n")
+    clean(invoke(cli_main, args, tmp_path, timeout=40), (0,))
+    first = os.stat(tmp_path / target).st_ino
+    clean(invoke(cli_main, args, tmp_path, timeout=40), (0,))
+    assert os.stat(tmp_path / target).st_ino != first  # replaced, not left alone
+    with open(tmp_path / target, "a") as fh:
+        fh.write("1,2,my own row\n")
+    before = snapshot(tmp_path)
     out = invoke(cli_main, args, tmp_path, timeout=40)
-    clean(out, (0,))
-    assert (tmp_path / target).read_text() != f"{header}\n1,2\n"
+    user_error(out, "--overwrite", before=before, after=snapshot(tmp_path))
 
 
 # ----------------------------------------------------------------------------
@@ -258,12 +256,17 @@ def test_fifo_in_an_output_folder_is_refused(cli_main, tmp_path):
 
 
 def test_fifo_as_the_folder_marker_does_not_hang(cli_main, tmp_path):
+    """A FIFO named like the old folder marker is neither opened nor replaced: the marker
+    proves nothing (the ledger does), so the figures are written beside it."""
+    import stat
+
     write_case(tmp_path / "case.toml", TINY)
     (tmp_path / "figs").mkdir()
     os.mkfifo(tmp_path / "figs" / ".hoistsim")
-    before = snapshot(tmp_path)
     out = invoke(cli_main, SIMULATE + ["--plot", "figs"], tmp_path, timeout=15)
-    user_error(out, "--plot", before=before, after=snapshot(tmp_path))
+    clean(out, (0,))
+    assert stat.S_ISFIFO(os.lstat(tmp_path / "figs" / ".hoistsim").st_mode)
+    assert (tmp_path / "figs" / "fig5.png").is_file()
 
 
 # ----------------------------------------------------------------------------

@@ -27,7 +27,6 @@ a command, a transaction makes a context of its own that installs no signal hand
 from __future__ import annotations
 
 import contextlib
-import json
 import os
 import re
 import secrets
@@ -36,14 +35,16 @@ import signal
 import stat
 from pathlib import Path
 
-from ...errors import ParameterError
+from ...errors import EnvironmentFault, HoistsimError, ParameterError, fault_text
 from ..context import HELD, CommandContext, current
-from .existing import check_place, file_type, is_ours, lmode, nonempty, normal, read_marker
+from . import ledger
+from .existing import check_place, file_type, lmode, nonempty, normal
 from .targets import MARKER, SUFFIXES, Target, creator_of
 
 __all__ = ["Outputs"]
 
-_STAGING_MARK = ".hoistsim-staging"
+#: the names staging folders are given (a candidate for the clean-up only: a stale one is
+#: removed only when the ledger recorded it, :func:`_remove_stale`)
 _STAGING_RE = re.compile(r"^\.hs-(\d+)-[0-9a-f]{4}\.tmp$")
 
 
@@ -145,15 +146,14 @@ class Outputs:
             raise ParameterError(
                 f"`{t.option}` = {t.given!r} exists and is not a regular file "
                 f"({file_type(mode)}); hoistsim writes only regular files: choose a new name")
-        if not (self._overwrite() or is_ours(p, t, self.command)):
-            raise ParameterError(
-                f"`{t.option}` = {t.given!r} exists and is not a result of `hoistsim "
-                f"{self.command}`; use --overwrite to replace it, or a new name")
+        if not (self._overwrite() or ledger.proves(p, self.command)):
+            raise ParameterError(_not_ours(t, self.command))
 
     def _check_existing_folder(self, t: Target) -> None:
-        """An existing folder: a store (replaced whole) only if hoistsim made it (its marker)
-        or it is empty; a folder of files keeps everything but the files it names, each
-        replaced only if hoistsim wrote it (or with --overwrite) and a regular file."""
+        """An existing folder: a store (replaced whole) only if the ledger recorded it at
+        this path (or it is empty); a folder of files keeps everything but the files it
+        names, each replaced only if the ledger proves this command wrote it unchanged (or
+        with --overwrite) and a regular file."""
         p = t.path
         try:
             entries = sorted(os.listdir(p))
@@ -161,44 +161,40 @@ class Outputs:
             raise ParameterError(
                 f"`{t.option}` = {t.given!r} cannot be read: {err.strerror or err}; choose "
                 "a new name") from None
-        mode = lmode(t, p / MARKER)
-        if mode is not None and not stat.S_ISREG(mode):  # hoistsim would replace it
-            raise ParameterError(
-                f"`{t.option}` = {t.given!r}: {MARKER} exists and is not a regular file "
-                f"({file_type(mode)}); hoistsim keeps its list of the files it wrote there: "
-                "choose a new name")
-        marker = read_marker(p)
-        ours = marker.get(self.command) if isinstance(marker, dict) else None
-        ours = list(ours) if isinstance(ours, list) else None
         if t.kind == "zarr":
-            if entries and marker is None:  # replacing it would delete what is in it
+            made = ledger.recorded(p)
+            fp = ledger.fingerprint(p, content=False)
+            ours = made is not None and fp is not None and (made.get("ino"), made.get(
+                "dev")) == (fp["ino"], fp["dev"])
+            if entries and not ours:  # replacing it would delete what is in it
                 shown = ", ".join(entries[:3]) + (", …" if len(entries) > 3 else "")
                 new = os.path.join(os.path.dirname(t.given), "new-" + p.name)
                 raise ParameterError(
                     f"`{t.option}` = {t.given!r} is the existing folder {str(p)!r} (holding "
                     f"{shown}), which hoistsim did not create; it is not replaced, even "
                     f"with --overwrite: give a new name, e.g. {t.option} {new}")
-            if entries and ours is None and not self._overwrite():
+            if entries and not ledger.proves(p, self.command) and not self._overwrite():
                 raise ParameterError(
-                    f"`{t.option}` = {t.given!r} already holds a store not written by "
-                    f"`hoistsim {self.command}`; use --overwrite to replace it, or a new name")
+                    f"`{t.option}` = {t.given!r} already holds a store that `hoistsim "
+                    f"{self.command}` cannot prove it wrote unchanged; use --overwrite to "
+                    "replace it, or a new name")
             t.replace_ok = True
             return
         names = t.names or [n for n in entries if n != MARKER]
-        # the files that will be replaced (a folder of unnamed files: those it wrote before)
-        for n in t.names or [n for n in names if ours is not None and n in ours]:
+        for n in names:
             mode = lmode(t, p / n)
             if mode is not None and not stat.S_ISREG(mode):
                 raise ParameterError(
                     f"`{t.option}` = {t.given!r}: {n} exists and is not a regular file "
                     f"({file_type(mode)}); hoistsim replaces only regular files: choose a new "
                     "name")
-        clash = [n for n in names if os.path.lexists(p / n) and (ours is None or n not in ours)]
+        clash = [n for n in names if os.path.lexists(p / n)
+                 and not ledger.proves(p / n, self.command)]
         if clash and not self._overwrite():
             raise ParameterError(
-                f"`{t.option}` = {t.given!r} already holds {', '.join(clash[:4])}, not "
-                f"written by `hoistsim {self.command}`; use --overwrite to replace "
-                "them, or a new name")
+                f"`{t.option}` = {t.given!r} already holds {', '.join(clash[:4])}, which "
+                f"`hoistsim {self.command}` cannot prove it wrote (and left unchanged); use "
+                "--overwrite to replace them, or a new name")
         t.replace_ok = True
 
     def _stage_dir(self, t: Target) -> Path:
@@ -225,7 +221,7 @@ class Outputs:
             tmp = parent / f".hs-{os.getpid()}-{secrets.token_hex(2)}.tmp"
             tmp.mkdir()
             self._staging[key] = tmp
-            (tmp / _STAGING_MARK).write_text(f"{os.getpid()}\n")
+            ledger.record_staging(tmp)  # what lets a later run remove it if we die
         except OSError as err:
             raise ParameterError(
                 f"`{t.option}` = {t.given!r} cannot be written: {err.strerror or err}; "
@@ -265,6 +261,13 @@ class Outputs:
         try:
             if ok and self._staging:
                 self._commit()
+            elif isinstance(exc, OSError) and not isinstance(exc, HoistsimError):
+                raise EnvironmentFault(self._fault(exc)) from exc  # the machine's, named
+        except OSError as err:
+            ok = False
+            if isinstance(err, HoistsimError):
+                raise
+            raise EnvironmentFault(self._fault(err)) from err
         except BaseException:  # the commit failed, or raised an interrupt that was pending
             ok = False
             raise
@@ -276,6 +279,29 @@ class Outputs:
                 if own is not None:
                     own.__exit__(exc_type, exc, tb)
 
+    def _fault(self, err: OSError) -> str:
+        """The machine's refusal while writing, naming the output it hit (the staging
+        path of ``err`` is shown as the target the user gave) and what is left."""
+        name = str(err.filename) if err.filename else ""
+        where = None
+        for t in self.targets.values():
+            stage = self._staging.get(t.home)
+            staged = str((stage or Path("/nonexistent")) / t.path.name)
+            if name and (name == staged or name.startswith(staged + os.sep)
+                         or name == str(t.path) or name.startswith(str(t.path) + os.sep)):
+                where = t.given
+        if where is None and name:  # a writer's temporary in a staging folder: its target
+            homes = [t for t in self.targets.values() if self._staging.get(t.home) is not None
+                     and os.path.dirname(name) == str(self._staging[t.home])]
+            if homes:
+                where = ", ".join(t.given for t in homes)
+        if where is None:
+            where = name or ", ".join(t.given for t in self.targets.values())
+        state = self._state or current()
+        done = ("the outputs were complete and are kept" if state is not None and
+                state.committed else "nothing was written")
+        return fault_text(err, f"writing {where}") + f"; {done}"
+
     def _commit(self) -> None:
         for t in self.targets.values():
             staged = self[t.option] if t.kind != "zarr" else \
@@ -286,20 +312,53 @@ class Outputs:
         old = signal.pthread_sigmask(signal.SIG_BLOCK, HELD)
         try:
             self._state.raise_pending()  # an interrupt that Python swallowed
-            for t in self.targets.values():
-                self._commit_one(t)
-            self._state.committed = True
+            with ledger.locked():  # no other command replaces these paths meanwhile
+                for t in self.targets.values():
+                    self._check_again(t)
+                for t in self.targets.values():
+                    self._commit_one(t)
+                self._state.committed = True
+                for t in self.targets.values():
+                    self._record(t)
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+    def _check_again(self, t: Target) -> None:
+        """Under the ledger's lock, just before the renames: what appeared or changed at a
+        target since :meth:`ready` (another program, another command) is not replaced
+        unless the ledger proves it ours or ``--overwrite`` was given."""
+        if self._overwrite():
+            return
+        if t.kind == "folder":
+            staged = self._staging[t.home] / t.path.name
+            files = ([t.path / n for n in os.listdir(staged) if n != MARKER]
+                     if t.path.is_dir() else [])
+        else:
+            files = [t.path]
+        for f in files:
+            if t.kind == "zarr" and f.is_dir() and not f.is_symlink() and not os.listdir(f):
+                continue  # an empty folder: nothing in it to lose
+            if os.path.lexists(f) and not ledger.proves(f, self.command):
+                raise ParameterError(
+                    f"`{t.option}` = {t.given!r}: {str(f)!r} was created or changed by "
+                    "another program while this command ran; it is kept, and nothing was "
+                    "written: run again, with --overwrite to replace it, or give a new name")
+
+    def _record(self, t: Target) -> None:
+        """The ledger's record of what this commit wrote at ``t``."""
+        if t.kind == "folder":  # each file it wrote (into a new folder: all of them)
+            for n in t.written or [n for n in os.listdir(t.path) if n != MARKER]:
+                ledger.record(t.path / n, self.command)
+            return
+        ledger.record(t.path, self.command)
 
     def _commit_one(self, t: Target) -> None:
         stage = self._staging[t.home]
         staged = stage / t.path.name
         if t.kind == "folder" and t.path.is_dir():
-            for name in os.listdir(staged):
-                if name != MARKER:
-                    os.replace(staged / name, t.path / name)
-            _merge_marker(t.path, staged)
+            t.written = [n for n in os.listdir(staged) if n != MARKER]
+            for name in t.written:
+                os.replace(staged / name, t.path / name)
             return
         if t.kind in ("folder", "zarr") and t.path.is_dir():
             os.rename(t.path, stage / ".old")
@@ -308,6 +367,7 @@ class Outputs:
     def _cleanup(self, ok: bool) -> None:
         for tmp in self._staging.values():
             shutil.rmtree(tmp, ignore_errors=True)
+            ledger.forget(tmp, "staging")
         self._staging.clear()
         if not ok:
             for m in reversed(self._made_parents):
@@ -315,30 +375,26 @@ class Outputs:
                     m.rmdir()
 
 
+def _not_ours(t: Target, command: str) -> str:
+    return (f"`{t.option}` = {t.given!r} exists, and `hoistsim {command}` cannot prove it "
+            "wrote it (hoistsim keeps a record of each output it writes: this one has none, "
+            "or it changed since); use --overwrite to replace it, or a new name")
+
+
 def _mark(staged: Path, t: Target, command: str) -> None:
+    """What the output says of itself (a NetCDF file's ``hoistsim_command``): for the
+    reader, never trusted as proof of authorship (the ledger is)."""
     if t.kind == "nc":
         import netCDF4
 
         with netCDF4.Dataset(staged, "a") as ds:
             ds.setncattr("hoistsim_command", command)
-    elif t.kind in ("folder", "zarr"):
-        names = sorted(n for n in os.listdir(staged) if n != MARKER)
-        (staged / MARKER).write_text(json.dumps({command: names}) + "\n")
-
-
-def _merge_marker(folder: Path, staged: Path) -> None:
-    old = read_marker(folder) or {}
-    new = read_marker(staged) or {}
-    for k, v in new.items():
-        prev = old.get(k)
-        old[k] = sorted(set(prev if isinstance(prev, list) else []) | set(v))
-    tmp = staged / (MARKER + ".new")
-    tmp.write_text(json.dumps(old) + "\n")
-    os.replace(tmp, folder / MARKER)
 
 
 def _remove_stale(parent: Path) -> None:
-    """Remove staging folders of processes that no longer run (SIGKILL, power cut)."""
+    """Remove staging folders of processes that no longer run (SIGKILL, power cut): only
+    those the ledger recorded when they were made, still the same folder; a folder that is
+    merely named like one is never touched."""
     try:
         entries = list(os.scandir(parent))
     except OSError:
@@ -347,11 +403,12 @@ def _remove_stale(parent: Path) -> None:
         m = _STAGING_RE.match(e.name)
         if not m or not e.is_dir(follow_symlinks=False):
             continue
-        pid = int(m.group(1))
-        if pid == os.getpid() or _alive(pid):
+        path = Path(os.path.realpath(parent)) / e.name
+        pid = ledger.staging_recorded(path)
+        if pid is None or pid == os.getpid() or _alive(pid):
             continue
-        if os.path.exists(os.path.join(e.path, _STAGING_MARK)):
-            shutil.rmtree(e.path, ignore_errors=True)
+        shutil.rmtree(path, ignore_errors=True)
+        ledger.forget(path, "staging")
 
 
 def _alive(pid: int) -> bool:

@@ -12,7 +12,8 @@ from pathlib import Path
 
 __all__ = ["MARKER", "PLOT_SUFFIXES", "SUFFIXES", "Target", "creator_of"]
 
-#: the marker file of a folder hoistsim wrote: a JSON object, command -> the files it wrote
+#: the marker file of a store hoistsim wrote (informative only: authorship is proven by the
+#: ledger, :mod:`.ledger`, never by a file's content)
 MARKER = ".hoistsim"
 #: plot formats (matplotlib writes them and records ``Creator`` metadata in each); a static
 #: tuple so that the CLI checks suffixes without importing matplotlib
@@ -36,6 +37,7 @@ class Target:
     replace_ok: bool = False
     given: str = ""  # the path as the user wrote it (for the messages)
     home: Path | None = None  # the folder its staging folder is in (set by _stage_dir)
+    written: list[str] = field(default_factory=list)  # folder: the files a commit replaced
 
     def shown(self, name: str | None = None) -> str:
         return self.given if name is None else os.path.join(self.given, name)

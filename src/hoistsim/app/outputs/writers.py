@@ -63,12 +63,35 @@ def write_netcdf(dataset, path: str | Path) -> None:
     tests/test_cli.py), so that a CLI command that only writes its result imports neither
     xarray nor the dask that xarray imports with it (0.7 s of a 2 s command)."""
     with atomic_path(path) as tmp:
-        if hasattr(dataset, "to_netcdf"):
-            dataset.to_netcdf(tmp, engine="netcdf4")
-        elif _plain(dataset):
-            _write_plain(dataset, tmp)
-        else:
-            dataset.to_xarray().to_netcdf(tmp, engine="netcdf4")
+        try:
+            if hasattr(dataset, "to_netcdf"):
+                dataset.to_netcdf(tmp, engine="netcdf4")
+            elif _plain(dataset):
+                _write_plain(dataset, tmp)
+            else:
+                dataset.to_xarray().to_netcdf(tmp, engine="netcdf4")
+        except RuntimeError as err:  # the NetCDF library's words for the machine's refusal
+            raise _netcdf_fault(err, Path(path), dataset) from None
+
+
+def _netcdf_fault(err: RuntimeError, path: Path, dataset) -> OSError:
+    """The OSError a NetCDF library error stands for: a full disk (what HDF5 says as "HDF
+    error") when the folder has less room than the data, an I/O error otherwise."""
+    import errno
+
+    try:
+        st = os.statvfs(path.parent)
+        room = st.f_bavail * st.f_frsize
+    except OSError:
+        room = None
+    variables = getattr(dataset, "data_vars", None) or getattr(dataset, "data", {})
+    need = 0
+    for v in variables.values():
+        array = v[1] if isinstance(v, tuple) else v
+        need += int(getattr(array, "nbytes", 0))
+    if room is not None and room < need + (1 << 20):
+        return OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
+    return OSError(errno.EIO, f"the NetCDF library could not write it ({err})", str(path))
 
 
 def _plain(spec) -> bool:
@@ -144,8 +167,11 @@ def write_zarr(dataset, path: str | Path) -> None:
         dataset.to_zarr(tmp, zarr_format=2, consolidated=True)
         (tmp / MARKER).write_text('{"zarr": []}\n')
         if os.path.lexists(path):
-            if not (path / MARKER).exists():  # never remove what hoistsim did not write
-                raise FileExistsError(f"{path} exists and is not a store written by hoistsim")
+            from .ledger import recorded
+
+            if recorded(Path(os.path.realpath(path))) is None:  # never remove what
+                raise FileExistsError(f"{path} exists and is not a store written by "
+                                      "hoistsim")  # hoistsim has no record of writing
             os.rename(path, old)
         tmp.rename(path)
     finally:
