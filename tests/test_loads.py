@@ -298,11 +298,11 @@ def _loaded(*loads, motion=None):
 
 
 @pytest.mark.parametrize("load, match", [
-    (dict(kind="pulse", peak=1e15, duration=0.5, depth=105.0, axis="x"),
-     r"`loads\[0\]\.peak` = 1e\+15 \(pulse load on axis x\) would sway the conveyance by "
-     r"about 1\.\de\+12 m"),
-    (dict(kind="air", coefficient=1e12, area=6.0, air_velocity=8.0, axis="y"),
-     r"`loads\[0\]\.coefficient` = 1e\+12 \(air load on axis y\) would sway"),
+    (dict(kind="pulse", peak=1e8, duration=0.5, depth=105.0, axis="x"),
+     r"`loads\[0\]\.peak` = 1e\+08 \(pulse load on axis x\) would sway the conveyance by "
+     r"about 1\.\de\+05 m"),
+    (dict(kind="air", coefficient=100.0, area=1e4, air_velocity=8.0, axis="y"),
+     r"`loads\[0\]\.coefficient` = 100 \(air load on axis y\) would sway"),
 ])
 def test_a_load_beyond_any_shaft_is_refused(load, match):
     """Its quasi-static sway beyond L is no small sway (a 1e15 N pulse gave 3.5e11 m,
@@ -358,8 +358,8 @@ def test_a_table_motion_resting_at_the_depth_is_one_passage():
 def test_the_refusal_names_the_load_by_its_place_in_the_case_file():
     loads = [dict(kind="coriolis", latitude=-26.2, east="y"),
              dict(kind="air", coefficient=0.05, area=6.0, air_velocity=-8.0, axis="x"),
-             dict(kind="pulse", peak=1e15, duration=0.6, depth=105.0, axis="x")]
-    with pytest.raises(ParameterError, match=r"^`loads\[2\]\.peak` = 1e\+15 \(pulse load"):
+             dict(kind="pulse", peak=1e8, duration=0.6, depth=105.0, axis="x")]
+    with pytest.raises(ParameterError, match=r"^`loads\[2\]\.peak` = 1e\+08 \(pulse load"):
         hs.simulate(_loaded(*loads), progress=False)
 
 

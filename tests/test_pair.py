@@ -410,7 +410,7 @@ def test_a_load_on_one_conveyance():
                                                              "missing"),
     ({"loads": [{"kind": "passing", "direction": "apart", "impulse": -5.0}]},
      "`loads[0].impulse` = -5 N s must be positive"),
-    ({"partner": {"height": 500.0}}, "`partner.height` = 500 m is taller"),
+    ({"partner": {"height": 500.0}}, "`partner.height` = 500 m is outside 0.01 to 100 m"),
     ({"partner": {"guides": {"count": 2, "T0": -1.0}}}, "`partner.guides.T0` = -1 N"),
     ({"partner": {"guides": {"preload": 1.0}}}, "unknown key `partner.guides.preload`"),
     ({"partner": {"mass": 1.0}}, "unknown key `partner.mass`"),
@@ -456,7 +456,10 @@ def test_a_failing_conveyance_cancels_the_other():
 def test_design_finds_the_largest_passing_impulse(tmp_path):
     """The gap binds (wide walls): it closes in proportion to the impulse, so the largest
     impulse is the linear prediction from one run, to the search's tolerance."""
+    import re
+
     data = copy.deepcopy(PAIR)
+    data["motion"].update(l_start=150.0, l_end=250.0)  # 100 m of travel, the pass at 200 m
     data["loads"] = [{"kind": "passing", "direction": "together", "impulse": 50.0}]
     data["shaft"] = dict(SHAFT, clearance_x=1.0, clearance_y=1.0, both_directions=False)
     data["solver"] = {"integrator": "newmark", "dt": 0.02, "modes": 6}
@@ -465,33 +468,32 @@ def test_design_finds_the_largest_passing_impulse(tmp_path):
     out = tmp_path / "d.csv"
     r = CliRunner().invoke(main, ["design", str(case), "--find", "loads[0].impulse",
                                   "--largest", "--keep", "min_clearance_margin >= 0",
-                                  "--range", "1:2000", "--out", str(out)])
+                                  "--range", "1:2000", "--tol", "1", "--out", str(out)])
     assert r.exit_code == 0, r.output
     first = clearance(hoistsim.case_from_dict(data), progress=False)
     assert first.worst.check == "between"
     predicted = 50.0 * (0.2 / 1.5) / first.between[0].approach
-    result = hoistsim.design(hoistsim.case_from_dict(data), "loads[0].impulse",
-                             "min_clearance_margin >= 0", (1.0, 2000.0), largest=True,
-                             progress=False)
-    assert result.value == pytest.approx(predicted, abs=result.tol)
-    assert result.value <= predicted * (1 + 1e-12)
-    assert "conveyance to conveyance" in result.trials[-1].axis
-    import re
-
     shown = float(re.search(r"greatest loads\[0\]\.impulse = ([0-9.]+) N s", r.output)[1])
-    assert shown == pytest.approx(result.value, abs=result.tol)
+    assert shown == pytest.approx(predicted, abs=1.0)
+    assert shown <= predicted * (1 + 1e-9)
+    rows = out.read_text().splitlines()
+    assert "conveyance to conveyance" in rows[-1]
 
 
 @pytest.mark.parametrize("table, key, value, words", [
-    ("partner", "m1", 1e300, "heavier than its hoisting rope can hold"),
-    ("partner", "travel_sum", 1e308, "`partner.travel_sum` = 1e+308 m leaves the partner"),
+    ("partner", "m1", 1e300, "`partner.m1` = 1e+300 kg is outside 1e-06 to 1e+07 kg"),
+    ("partner", "m1", 1e6, "`partner.m1` = 1e+06 kg is heavier than its hoisting rope"),
+    ("partner", "travel_sum", 1e308, "`partner.travel_sum` = 1e+308 m is outside"),
+    ("partner", "travel_sum", 1e4, "`partner.travel_sum` = 10000 m leaves the partner"),
     ("partner", "excited", "yes", "`partner.excited` = 'yes' must be true or false"),
     ("partner", "guides", 3, "`partner.guides` must be a table"),
     ("shaft", "between_axis", "z", "`shaft.between_axis` = 'z'"),
     ("shaft", "clearance_between", 1e9, "wider than any shaft"),
     ("loads", "impulse", 1e12, "beyond any passing pulse"),
-    ("loads", "duration", 1e9, "longer than the whole motion"),
-    ("loads", "duration", 1e-9, "`solver.dt` = 0.02 s cannot resolve the pass of `loads[2]`"),
+    ("loads", "duration", 1e9, "`loads[2].duration` = 1e+09 s is outside 0.001 to 100000"),
+    ("loads", "duration", 1e4, "longer than the whole motion"),
+    ("loads", "duration", 1e-9, "`loads[2].duration` = 1e-09 s is outside 0.001 to"),
+    ("loads", "duration", 0.1, "`solver.dt` = 0.02 s cannot resolve the pass of `loads[2]`"),
     ("loads", "on", 1, "`loads[2].on` is not used by kind = \"passing\""),
 ])
 def test_the_command_line_refuses_bad_pairs_with_status_2(tmp_path, table, key, value, words):

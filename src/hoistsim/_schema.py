@@ -15,7 +15,7 @@ from collections.abc import Mapping
 from dataclasses import MISSING, dataclass
 from typing import Any
 
-from .errors import ParameterError
+from .errors import HoistsimError, ParameterError
 
 
 class _Required:
@@ -28,8 +28,9 @@ class _Required:
 REQUIRED = _Required()
 
 __all__ = [
-    "Kinds", "Live", "REQUIRED", "KeySpec", "key", "keys_of", "NUMBER", "INTEGER", "STRING",
-    "NUMBERS", "TABLE", "INTEGER_OR_AUTO", "NUMBER_OR_LIST", "BOOLEAN",
+    "Kinds", "Live", "REQUIRED", "KeySpec", "key", "keys_of", "out_of_range", "check_ranges",
+    "NUMBER", "INTEGER", "STRING", "NUMBERS", "TABLE", "INTEGER_OR_AUTO", "NUMBER_OR_LIST",
+    "BOOLEAN",
 ]
 
 NUMBER = "number"
@@ -60,6 +61,12 @@ class KeySpec:
         The default (``REQUIRED`` when the key has none).
     choices : tuple of str
         The values a string key may take (empty: any).
+    bounds : (float, float) or None
+        The physical range of a numeric key (:func:`out_of_range`): with ``lo > 0``, the
+        positive values it may take (zero and below are left to the key's own "must be
+        positive"); with ``lo <= 0``, every value it may take.
+    why : str
+        What the range is (the refusal says it: "any hoist's rope, 1e-3 to 1e3 kg/m").
     """
 
     name: str
@@ -68,6 +75,8 @@ class KeySpec:
     help: str = ""
     default: Any = REQUIRED
     choices: tuple[str, ...] = ()
+    bounds: tuple[float, float] | None = None
+    why: str = ""
 
     @property
     def required(self) -> bool:
@@ -78,6 +87,10 @@ class KeySpec:
         unit = f" [{self.unit}]" if self.unit else ""
         if self.choices:
             unit += " (" + " or ".join(f'"{c}"' for c in self.choices) + ")"
+        if self.bounds is not None:
+            lo, hi = self.bounds
+            unit += f" (at most {hi:g})" if lo <= 0 and lo == -hi else \
+                f" ({lo:g} to {hi:g})"
         if self.default is REQUIRED:
             return f"{self.help}{unit}; required"
         if self.default is None:
@@ -97,11 +110,13 @@ def toml_value(value) -> str:
 
 
 def key(default: Any = MISSING, *, kind: str, unit: str = "", help: str = "",
-        choices: tuple[str, ...] = (), case: bool = True, need: bool = False) -> Any:
+        choices: tuple[str, ...] = (), case: bool = True, need: bool = False,
+        bounds: tuple[float, float] | None = None, why: str = "") -> Any:
     """A dataclass field that is also a case-file key (``case=False``: Python only;
-    ``need=True``: a case file must give it, though Python has a default)."""
+    ``need=True``: a case file must give it, though Python has a default; ``bounds`` and
+    ``why``: its physical range, :class:`KeySpec`)."""
     meta = {"kind": kind, "unit": unit, "help": help, "choices": choices, "case": case,
-            "need": need}
+            "need": need, "bounds": bounds, "why": why}
     if isinstance(default, list | dict | set):
         raise TypeError("use a tuple for a sequence default")
     return dataclasses.field(default=default, metadata=meta)
@@ -116,8 +131,45 @@ def keys_of(cls) -> dict[str, KeySpec]:
             continue
         default = REQUIRED if f.default is MISSING or meta.get("need") else f.default
         out[f.name] = KeySpec(f.name, meta["kind"], meta["unit"], meta["help"], default,
-                              tuple(meta["choices"]))
+                              tuple(meta["choices"]), meta.get("bounds"), meta.get("why", ""))
     return out
+
+
+def out_of_range(name: str, value, spec: KeySpec) -> str | None:
+    """The refusal of a number ``value`` of the key ``name`` outside ``spec.bounds``, or
+    None (a list is checked item by item: ``name[k]``)."""
+    if spec.bounds is None or value is None or isinstance(value, str | bool):
+        return None
+    if isinstance(value, list | tuple):
+        for k, item in enumerate(value):
+            refusal = out_of_range(f"{name}[{k}]", item, spec)
+            if refusal:
+                return refusal
+        return None
+    try:
+        x = float(value)
+    except (TypeError, ValueError, OverflowError):
+        return None
+    lo, hi = spec.bounds
+    if x != x:  # NaN: the key's own "must be a finite number" says it
+        return None
+    if (lo > 0 and 0 < x < lo) or (lo <= 0 and x < lo) or x > hi:
+        u = f" {spec.unit}" if spec.unit else ""
+        shown = f"{x:g}"
+        span = f"-{hi:g} to {hi:g}" if lo == -hi else f"{lo:g} to {hi:g}"
+        why = f", {spec.why}" if spec.why else ""
+        return (f"`{name}` = {shown}{u} is outside {span}{u}{why}; check the value and its "
+                "units")
+    return None
+
+
+def check_ranges(obj, table: str) -> None:
+    """Refuse any key of the dataclass ``obj`` outside its declared range, named
+    ``table.key`` (the same message as the case file's)."""
+    for name, spec in keys_of(type(obj)).items():
+        refusal = out_of_range(f"{table}.{name}", getattr(obj, name, None), spec)
+        if refusal:
+            raise ParameterError(refusal)
 
 
 class Live(Mapping):
@@ -225,7 +277,7 @@ class Kinds(dict):
         try:
             return cls.from_case({k: v for k, v in body.items() if k != self.selector},
                                  *context)
-        except ParameterError as err:
-            if name == self.table:
+        except HoistsimError as err:  # a refusal, or a fault of the machine reading a file
+            if name == self.table or not isinstance(err, ParameterError | OSError):
                 raise
-            raise ParameterError(str(err).replace(f"`{self.table}.", f"`{name}.")) from None
+            raise type(err)(str(err).replace(f"`{self.table}.", f"`{name}.")) from None

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _validate as val
-from .errors import ParameterError
+from .errors import EnvironmentFault, ParameterError, fault_text
 
 __all__ = ["read_two_columns"]
 
@@ -24,7 +24,14 @@ def read_two_columns(base: Path | None, name: str, file: str,
     if "\0" in file:
         raise ParameterError(f"`{name}` = {file!r} contains a NUL character; give the path "
                              "of a CSV file")
-    p = ((base or Path(".")) / file).resolve()
+    try:
+        p = ((base or Path(".")) / file).resolve()
+    except RuntimeError:  # Python 3.11's resolve() on a loop of symbolic links
+        import errno
+
+        raise EnvironmentFault(fault_text(OSError(errno.ELOOP, "A loop of symbolic links"),
+                                          f"reading `{name}` = {file!r}")
+                               + "; nothing was run: fix the link") from None
     try:
         st = p.stat()
         if not stat.S_ISREG(st.st_mode):
@@ -36,8 +43,11 @@ def read_two_columns(base: Path | None, name: str, file: str,
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ParameterError(f"`{name}` = {file!r}: no such file ({p})") from None
-    except (OSError, UnicodeDecodeError) as err:
+    except UnicodeDecodeError as err:
         raise ParameterError(f"`{name}` = {file!r} cannot be read: {err}") from None
+    except OSError as err:  # the machine's: a permission, a loop of links, an I/O error
+        raise EnvironmentFault(fault_text(err, f"reading `{name}` = {file!r}")
+                               + "; nothing was run") from None
     lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
     if lines and not _numeric(lines[0]):
         lines = lines[1:]  # a header

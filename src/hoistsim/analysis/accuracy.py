@@ -244,6 +244,12 @@ def assess(time, length, hoist, Y, Y_error, Y_truncation, energy, settings,
                     f"{truncation:.3g} of {of}, over `solver.rtol` = {rtol:g}"
                     f"{_span(time, length, hoist, Y, Y_truncation, floor, rtol)}; {refine}")
     what += _energy_warnings(energy_parts, balance, quad, rtol, kind, step, refine)
+    if settings.atol is not None and ymax > 0.0 and settings.atol > rtol * ymax:
+        what.append(f"`solver.atol` = {settings.atol:g} m is more than rtol times the largest "
+                    f"sway ({rtol:g} x {ymax:.3g} m = {rtol * ymax:.3g} m): the integrator "
+                    "accepted errors up to atol, so the sway is known only to "
+                    f"{settings.atol / ymax:.3g} of itself; give atol <= {rtol * ymax:.3g} m, "
+                    "or leave it out (default: rtol/10 of the amplitude)")
     # a blow-up is the integration's (or a non-finite answer): a truncation error, however
     # large, is a question of the model's size, which the warning answers
     worst = max([e for e in (time_error, balance) if e is not None], default=0.0)

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from .. import _validate as val
-from .._schema import INTEGER, NUMBERS, key
+from .._schema import INTEGER, NUMBERS, check_ranges, key
 from ..errors import ParameterError
 from ..model.excitation import Excitation, NoExcitation
 from ..model.hoist import Hoist
@@ -26,6 +26,9 @@ from ..solvers.settings import SolverSettings
 __all__ = ["Case", "CaseKey", "OutputSettings"]
 
 
+#: the largest slope A π/l(0) of an initial sine: the model is the small-sway theory
+#: (|y_x| ≪ 1; at 0.1 the neglected geometric terms are 0.5 % of the tension's)
+MAX_SLOPE = 0.1
 #: significant digits of a rope point's distance in its CSV column's name
 NAME_DIGITS = 12
 
@@ -49,13 +52,17 @@ class OutputSettings:
         If > 0, store the field y(x, t) on this many points ξ = x/l.
     """
 
-    above_mass: tuple[float, ...] = key((30.0,), kind=NUMBERS, unit="m",
+    above_mass: tuple[float, ...] = key((30.0,), kind=NUMBERS, bounds=(-2e4, 2e4),
+            why="a point on any rope", unit="m",
                                         help="rope points this far above the conveyance")
-    depths: tuple[float, ...] = key((), kind=NUMBERS, unit="m", help="fixed depths to follow")
-    field_points: int = key(0, kind=INTEGER,
+    depths: tuple[float, ...] = key((), kind=NUMBERS, bounds=(-2e4, 2e4),
+            why="a depth in any shaft", unit="m", help="fixed depths to follow")
+    field_points: int = key(0, kind=INTEGER, bounds=(0, 100000),
+            why="the points of a stored field",
                             help="number of points xi = x/l of the stored field y(x, t)")
 
     def __post_init__(self) -> None:
+        check_ranges(self, "output")
         above = tuple(val.finite(f"output.above_mass[{k}]", d, "m")
                       for k, d in enumerate(self.above_mass))
         for k, d in enumerate(above):
@@ -175,13 +182,40 @@ class Case:
             if not isinstance(load, Load):
                 raise ParameterError(f"`loads[{k}]` = {load!r} is not a load of "
                                      "hoistsim.model.loads")
+            if dataclasses.is_dataclass(load):
+                check_ranges(load, f"loads[{k}]")
+        if dataclasses.is_dataclass(self.excitation):
+            check_ranges(self.excitation, "excitation")
         check_case(self)
+        self._check_initial()
         self._check_pair()
         if self.solver.t_end is None and self.solver.dt > self.motion.duration:
             raise ParameterError(
                 f"`solver.dt` = {self.solver.dt:g} s is longer than the motion "
                 f"({self.motion.duration:g} s); use a shorter dt"
             )
+
+    def _check_initial(self) -> None:
+        """Refuse an initial sine beyond the small-sway theory (a slope A π/l(0) over
+        :data:`MAX_SLOPE`) or wider than the shaft's clearance on axis x at l(0)."""
+        a = self.initial.amplitude if self.initial.kind == "sine" else None
+        if not a:
+            return
+        l0 = float(self.motion(np.array([0.0])).length[0])
+        slope = abs(a) * np.pi / l0
+        if slope > MAX_SLOPE:
+            raise ParameterError(
+                f"`initial.amplitude` = {a:g} m on the rope of l(0) = {l0:g} m is a slope of "
+                f"{slope:.3g} (A pi/l): beyond the small-sway theory the model rests on "
+                f"(slopes up to {MAX_SLOPE:g}); give an amplitude of at most "
+                f"{MAX_SLOPE * l0 / np.pi:.3g} m")
+        if self.shaft is not None and "x" in self.shaft.axes:
+            c = float(self.shaft.clearance("x", np.array([l0]))[0])
+            if abs(a) > c:
+                raise ParameterError(
+                    f"`initial.amplitude` = {a:g} m is wider than the shaft's clearance on "
+                    f"axis x at l(0) = {l0:g} m ({c:g} m): the rope would start in the wall; "
+                    f"give an amplitude below {c:g} m")
 
     def _check_pair(self) -> None:
         """Refuse what needs a [partner] in a case without one, and a pair that cannot run

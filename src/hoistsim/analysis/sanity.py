@@ -133,8 +133,11 @@ def checked(result):
 def check_pulses(loads, settings) -> None:
     """Refuse an output interval that cannot carry a load (a pulse needs ``dt <=
     duration/10``: docs/loads.md §8)."""
-    for load in loads:
-        load.check_step(settings.dt)
+    for k, load in enumerate(loads):
+        try:
+            load.check_step(settings.dt)
+        except ParameterError as err:
+            raise ParameterError(str(err).replace("`loads.", f"`loads[{k}].")) from None
 
 
 def check_resolution(case, loads, settings) -> None:

@@ -37,9 +37,10 @@ from .._schema import (
     KeySpec,
     Live,
     keys_of,
+    out_of_range,
 )
 from ..analysis.case import Case, CaseKey, OutputSettings
-from ..errors import CaseFileError, ParameterError
+from ..errors import CaseFileError, EnvironmentFault, ParameterError, fault_text
 from ..model.excitation import EXCITATIONS, check_sines
 from ..model.guides import GuideLayout
 from ..model.hoist import Hoist
@@ -114,7 +115,8 @@ def _read_text(path: Path) -> str:
     except FileNotFoundError:
         raise CaseFileError(f"case file {str(path)!r} does not exist") from None
     except OSError as err:
-        raise CaseFileError(f"case file {str(path)!r} cannot be read: {err.strerror}") from None
+        raise EnvironmentFault(fault_text(err, f"reading the case file {str(path)!r}")
+                               + "; nothing was run") from None
     if not stat.S_ISREG(st.st_mode):
         raise CaseFileError(f"case file {str(path)!r} is not a regular file; give the path of "
                             "a .toml file")
@@ -127,7 +129,8 @@ def _read_text(path: Path) -> str:
         raise CaseFileError(f"case file {str(path)!r} is not UTF-8 text; save it as UTF-8 "
                             "TOML") from None
     except OSError as err:
-        raise CaseFileError(f"case file {str(path)!r} cannot be read: {err.strerror}") from None
+        raise EnvironmentFault(fault_text(err, f"reading the case file {str(path)!r}")
+                               + "; nothing was run") from None
 
 
 def case_from_dict(data: dict, *, base: Path | None = None, path: Path | None = None,
@@ -360,7 +363,15 @@ def _check_table(table: str, body: dict, where: str, schema=None,
 
 
 def check_type(name: str, value, spec: KeySpec) -> None:
-    """Raise unless ``value`` has the type the case file promises for ``spec``."""
+    """Raise unless ``value`` has the type the case file promises for ``spec``, and lies in
+    its physical range (the ``bounds`` declared beside the key)."""
+    _check_kind(name, value, spec)
+    refusal = out_of_range(name, value, spec)
+    if refusal:
+        raise CaseFileError(refusal)
+
+
+def _check_kind(name: str, value, spec: KeySpec) -> None:
     u = f" [{spec.unit}]" if spec.unit else ""
     if spec.kind == STRING:
         if not isinstance(value, str):

@@ -4,6 +4,7 @@ from the settings' declarations."""
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import sys
 
@@ -48,14 +49,13 @@ def _on_signal(signum, frame) -> None:
 
 
 def _user_path_error(err: OSError) -> str | None:
-    """The message of an OSError on a path the user gave (None: not a user path)."""
+    """The message of an OSError of the machine on a path (None: no errno, not one)."""
     if err.filename is None and err.errno is None:
         return None
-    import os
+    from ..errors import fault_text
 
-    where = f" {str(err.filename)!r}" if err.filename else ""
-    return (f"cannot write{where}: {err.strerror or os.strerror(err.errno or 0)}; choose "
-            "another place or free some space")
+    where = f"at {str(err.filename)!r}" if err.filename else "reading or writing a file"
+    return fault_text(err, where) + "; free some space, or choose another place"
 
 
 def _interrupted(state: CommandContext, err: KeyboardInterrupt) -> None:
@@ -74,6 +74,44 @@ def _command_context() -> CommandContext:
                           owns_process=bool((ctx.find_root().obj or {}).get("owns_process")))
 
 
+@contextlib.contextmanager
+def _floating_point_faults(debug: bool):
+    """No raw numpy RuntimeWarning reaches stderr: what the arithmetic reported (an
+    overflow, a division by zero, an invalid value) is said once, in one line, as the
+    condition it is; a run it spoiled fails its finiteness check and says so itself."""
+    import warnings
+
+    caught: list = []
+    try:
+        with warnings.catch_warnings(record=True) as record:
+            warnings.simplefilter("always", RuntimeWarning)
+            try:
+                yield
+            finally:
+                caught = list(record)
+    finally:
+        _say_faults(caught, debug)
+
+
+def _say_faults(caught: list, debug: bool) -> None:
+    import warnings
+
+    faults = [w for w in caught if issubclass(w.category, RuntimeWarning)]
+    for w in caught:  # any other warning as Python would show it
+        if not issubclass(w.category, RuntimeWarning):
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    if not faults:
+        return
+    words = sorted({str(w.message) for w in faults})
+    where = ", ".join(words[:3]) + (", ..." if len(words) > 3 else "")
+    trace = ("; at " + ", ".join(f"{w.filename}:{w.lineno}" for w in faults[:3])
+             if debug else "")
+    click.echo("hoistsim: warning: the floating-point arithmetic reported "
+               f"{where} during the computation: an input far outside the scale of a hoist "
+               "(a mass, a tension, a frequency) is the usual cause; the results were "
+               f"checked for finite values{trace}", err=True)
+
+
 def _guarded(fn):
     """Run the command in its context; turn every failure into one message and an exit
     status: 2 for what the user can fix, 1 for a solver failure or a bug of ours (its
@@ -82,7 +120,7 @@ def _guarded(fn):
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         debug = bool((click.get_current_context().find_root().obj or {}).get("debug"))
-        with _command_context() as state:
+        with _command_context() as state, _floating_point_faults(debug):
             try:
                 out = fn(*args, **kwargs)
                 state.raise_pending()
@@ -109,9 +147,9 @@ def _report(err: Exception, debug: bool) -> None:
         _fail("out of memory; reduce the problem size (see --max-memory) or free memory", 2)
     if debug:
         raise err
-    if isinstance(err, OSError):
+    if isinstance(err, OSError):  # the machine's fault, named as such (exit 1)
         msg = _user_path_error(err)
-        _fail(msg or f"internal error: {err}; rerun with --debug", 2 if msg else 1)
+        _fail(msg or f"internal error: {err}; rerun with --debug", 1)
     # a bug of ours
     _fail(f"internal error ({type(err).__name__}: {err}); this is a bug, rerun with "
           "--debug for the traceback", 1)

@@ -101,9 +101,14 @@ class Sine:
     """The ``sine`` table: one harmonic, built as :func:`sine` (its keys' declaration)."""
 
     kind: ClassVar[str] = "sine"
-    amplitude: float = key(kind=NUMBER, unit="m", help="amplitude")
-    frequency: float = key(kind=NUMBER, unit="rad/s", help="angular frequency")
-    phase: float = key(0.0, kind=NUMBER, unit="rad", help="phase")
+    amplitude: float = key(kind=NUMBER, bounds=(-10.0, 10.0),
+            why="a head-sheave displacement", unit="m", help="amplitude")
+    frequency: float = key(kind=NUMBER, bounds=(-1e7, 1e7),
+            why="an excitation frequency (a winder's run up to 16 kHz)",
+            unit="rad/s", help="angular frequency")
+    phase: float = key(0.0, kind=NUMBER, bounds=(-1e4, 1e4),
+            why="an angle whose value keeps its digits (reduce it to one turn)",
+            unit="rad", help="phase")
 
     @classmethod
     def from_case(cls, keys: dict, base=None) -> Sines:
@@ -132,10 +137,13 @@ class Sines(Excitation):
         φ_k [rad] (None: zeros).
     """
 
-    amplitudes: tuple[float, ...] = key(kind=NUMBERS, unit="m", help="amplitudes")
-    frequencies: tuple[float, ...] = key(kind=NUMBERS, unit="rad/s",
+    amplitudes: tuple[float, ...] = key(kind=NUMBERS, bounds=(-10.0, 10.0),
+            why="a head-sheave displacement", unit="m", help="amplitudes")
+    frequencies: tuple[float, ...] = key(kind=NUMBERS, bounds=(-1e7, 1e7),
+            why="an excitation frequency", unit="rad/s",
                                          help="angular frequencies")
-    phases: tuple[float, ...] | None = key(None, kind=NUMBERS, unit="rad",
+    phases: tuple[float, ...] | None = key(None, kind=NUMBERS, bounds=(-1e4, 1e4),
+            why="an angle whose value keeps its digits (reduce it to one turn)", unit="rad",
                                            help="phases (default zeros)")
     kind: str = "sines"
 

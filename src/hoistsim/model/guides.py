@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate as v
-from .._schema import INTEGER, NUMBER_OR_LIST, key
+from .._schema import INTEGER, NUMBER_OR_LIST, check_ranges, key
 from ..errors import ParameterError
 from .jet import Jet
 
@@ -47,11 +47,14 @@ class GuideLayout:
 
     count: int = key(2, kind=INTEGER, help="number of guide ropes")
     T0: float | tuple[float, ...] | None = key(
-        None, kind=NUMBER_OR_LIST, unit="N",
+        None, kind=NUMBER_OR_LIST, bounds=(1e-3, 1e9),
+            why="any rope tension (a 60 mm rope breaks near 3 MN)", unit="N",
         help="preload of each guide rope at its bottom anchor, one number or one per rope "
              "(default: system.T0)")
     rho2: float | tuple[float, ...] | None = key(
-        None, kind=NUMBER_OR_LIST, unit="kg/m",
+        None, kind=NUMBER_OR_LIST, bounds=(1e-9, 1e4),
+            why="any rope, a thread's to the heaviest mine rope's (50 kg/m)",
+            unit="kg/m",
         help="linear density of each guide rope, one number or one per rope "
              "(default: system.rho2)")
 
@@ -70,6 +73,7 @@ class GuideLayout:
             value = getattr(self, name)
             if isinstance(value, list):
                 object.__setattr__(self, name, tuple(value))
+        check_ranges(self, "guides")
 
 
 def per_rope(name: str, system_value, layout: GuideLayout | None, unit: str,

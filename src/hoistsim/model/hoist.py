@@ -23,7 +23,7 @@ from typing import Literal
 import numpy as np
 
 from .. import _validate as v
-from .._schema import NUMBER, STRING, key, keys_of
+from .._schema import NUMBER, STRING, check_ranges, key, keys_of
 from ..errors import ParameterError
 from .guides import GuideLayout, exact_compliance, paper_compliance, per_rope
 from .jet import Jet, as_jet
@@ -98,14 +98,24 @@ class Hoist:
         Preload [N] and density [kg/m] of each guide rope.
     """
 
-    rho1: float = key(kind=NUMBER, unit="kg/m", help="hoisting rope linear density")
-    rho2: float | None = key(None, kind=NUMBER, unit="kg/m",
+    rho1: float = key(kind=NUMBER, bounds=(1e-9, 1e4),
+            why="any rope, a thread's to the heaviest mine rope's (50 kg/m)",
+            unit="kg/m", help="hoisting rope linear density")
+    rho2: float | None = key(None, kind=NUMBER, bounds=(1e-9, 1e4),
+            why="any rope, a thread's to the heaviest mine rope's (50 kg/m)",
+            unit="kg/m",
                              help="guide rope linear density, each of two (or give guides.rho2)")
-    m1: float = key(kind=NUMBER, unit="kg", help="conveyance mass")
-    L: float = key(kind=NUMBER, unit="m", help="guide rope length = depth of the bottom anchor")
-    T0: float | None = key(None, kind=NUMBER, unit="N",
+    m1: float = key(kind=NUMBER, bounds=(1e-6, 1e7),
+            why="any conveyance (an elevator car of 500 kg to a 50 t skip)",
+            unit="kg", help="conveyance mass")
+    L: float = key(kind=NUMBER, bounds=(1e-2, 2e4),
+            why="any shaft (the deepest is 4 km)",
+            unit="m", help="guide rope length = depth of the bottom anchor")
+    T0: float | None = key(None, kind=NUMBER, bounds=(1e-3, 1e9),
+            why="any rope tension (a 60 mm rope breaks near 3 MN)", unit="N",
                            help="preload of each of two guide ropes (or give guides.T0)")
-    g: float = key(9.81, kind=NUMBER, unit="m/s^2", help="gravity")
+    g: float = key(9.81, kind=NUMBER, bounds=(0.1, 100.0),
+            why="a gravity (9.81 on Earth)", unit="m/s^2", help="gravity")
     guide_stiffness: GuideStiffness = key(
         "paper", kind=STRING, help="lateral stiffness law of the guide ropes",
         choices=("paper", "exact"))
@@ -115,7 +125,8 @@ class Hoist:
     tension_law: TensionLaw = key(
         "gravity", kind=STRING, help="tension law of the hoisting rope: its weight (Eq. (3)) "
         "or, a verification setting, uniform", choices=tuple(TENSION_LAWS))
-    T1: float | None = key(None, kind=NUMBER, unit="N",
+    T1: float | None = key(None, kind=NUMBER, bounds=(1e-3, 1e10),
+            why="any rope tension", unit="N",
                            help="uniform tension of the hoisting rope, with tension_law = "
                            "\"uniform\" (a verification setting)")
     height: float = key(5.0, kind=NUMBER, unit="m",
@@ -123,6 +134,7 @@ class Hoist:
                         "of a [partner]")
 
     def __post_init__(self) -> None:
+        check_ranges(self, "system")
         for name, spec in keys_of(Hoist).items():
             if spec.kind == NUMBER and name not in ("T0", "rho2", "T1"):
                 value = v.positive(f"system.{name}", getattr(self, name), spec.unit)

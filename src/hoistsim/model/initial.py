@@ -8,7 +8,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .. import _validate as val
-from .._schema import NUMBER, STRING, key
+from .._schema import NUMBER, STRING, check_ranges, key
 from ..errors import ParameterError
 
 __all__ = ["InitialState", "InitialField", "INITIAL_KINDS"]
@@ -75,10 +75,12 @@ class InitialState:
 
     kind: str = key("rest", kind=STRING, help="initial lateral state",
                     choices=tuple(INITIAL_KINDS))
-    amplitude: float | None = key(None, kind=NUMBER, unit="m", help="sine: amplitude A")
+    amplitude: float | None = key(None, kind=NUMBER, bounds=(-10.0, 10.0),
+            why="a sway that the small-sway theory describes", unit="m", help="sine: amplitude A")
     field: InitialField | None = key(None, kind="field", case=False)
 
     def __post_init__(self) -> None:
+        check_ranges(self, "initial")
         if self.field is not None or self.kind == "field":
             if not isinstance(self.field, InitialField):
                 raise ParameterError("`initial.kind` = \"field\" needs `field`, an InitialField "

@@ -129,11 +129,14 @@ class AirLoad(Load):
     axis : {"x", "y"}
     """
 
-    coefficient: float = key(kind=NUMBER, help="lateral force coefficient C (sign: side)")
-    area: float = key(kind=NUMBER, unit="m^2", help="reference area A")
+    coefficient: float = key(kind=NUMBER, bounds=(-100.0, 100.0),
+            why="a lateral force coefficient", help="lateral force coefficient C (sign: side)")
+    area: float = key(kind=NUMBER, bounds=(1e-6, 1e4),
+            why="a conveyance's face", unit="m^2", help="reference area A")
     air_velocity: float = key(kind=NUMBER, unit="m/s",
                               help="ventilation velocity, positive downward")
-    rho_air: float = key(1.2, kind=NUMBER, unit="kg/m^3", help="air density")
+    rho_air: float = key(1.2, kind=NUMBER, bounds=(1e-3, 10.0),
+            why="an air density (1.2 at the surface)", unit="kg/m^3", help="air density")
     axis: str = axis_key()
     on: str = on_key()
     kind = "air"
@@ -178,9 +181,13 @@ class Pulse(Load):
     axis : {"x", "y"}
     """
 
-    peak: float = key(kind=NUMBER, unit="N", help="peak of the half-sine force")
-    duration: float = key(kind=NUMBER, unit="s", help="its duration")
-    depth: float | None = key(None, kind=NUMBER, unit="m", need=True,
+    peak: float = key(kind=NUMBER, bounds=(-1e8, 1e8),
+            why="a lateral force on a conveyance", unit="N", help="peak of the half-sine force")
+    duration: float = key(kind=NUMBER, bounds=(1e-3, 1e5),
+            why="a pulse the output grid can carry (a pass lasts 0.5 to 1 s)",
+            unit="s", help="its duration")
+    depth: float | None = key(None, kind=NUMBER, bounds=(0.0, 2e4),
+            why="a depth in any shaft", unit="m", need=True,
                               help="centred whenever l(t) = depth")
     times: tuple[float, ...] = ()
     axis: str = axis_key()
@@ -242,9 +249,9 @@ class Pulse(Load):
         """A pulse needs ``dt <= duration/10`` (docs/loads.md §8)."""
         if self.times and dt > self.duration / 10.0:
             raise ParameterError(
-                f"`solver.dt` = {dt:g} s cannot resolve a pulse of {self.duration:g} s; use "
-                f"dt <= {self.duration / 10.0:g} s (duration/10; duration/40 for 0.05 % of "
-                "its impulse)")
+                f"`solver.dt` = {dt:g} s cannot resolve a pulse of `loads.duration` = "
+                f"{self.duration:g} s; use dt <= {self.duration / 10.0:g} s (duration/10; "
+                "duration/40 for 0.05 % of its impulse), or a longer `loads.duration`")
 
     def idle_message(self, t_end: float, name: str) -> str | None:
         """Its passages all come after the run ends (``solver.t_end`` cuts the motion
@@ -288,10 +295,14 @@ class Passing(Load):
                          "together", choices=tuple(PASSING_DIRECTIONS))
     impulse: float | None = key(None, kind=NUMBER, unit="N s",
                                 help="passing: its impulse, the integral of the force")
-    duration: float | None = key(None, kind=NUMBER, unit="s", help="its duration")
-    coefficient: float | None = key(None, kind=NUMBER,
+    duration: float | None = key(None, kind=NUMBER, bounds=(1e-3, 1e5),
+            why="a pulse the output grid can carry (a pass lasts 0.5 to 1 s)",
+            unit="s", help="its duration")
+    coefficient: float | None = key(None, kind=NUMBER, bounds=(-100.0, 100.0),
+            why="a lateral force coefficient",
                                     help="lateral force coefficient C (sign: side)")
-    area: float | None = key(None, kind=NUMBER, unit="m^2", help="reference area A")
+    area: float | None = key(None, kind=NUMBER, bounds=(1e-6, 1e4),
+            why="a conveyance's face", unit="m^2", help="reference area A")
     air_density: float | None = key(None, kind=NUMBER, unit="kg/m^3",
                                     help="passing: air density of the pressure model "
                                          "(default 1.2)")

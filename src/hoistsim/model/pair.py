@@ -109,13 +109,17 @@ class PartnerKeys:
 
     kind: str = key("conveyance", kind=STRING, help="the second conveyance, or a "
                     "counterweight (the same model)", choices=tuple(PARTNER_KINDS))
-    m1: float | None = key(None, kind=NUMBER, unit="kg",
+    m1: float | None = key(None, kind=NUMBER, bounds=(1e-6, 1e7),
+            why="any conveyance (an elevator car of 500 kg to a 50 t skip)", unit="kg",
                            help="its mass (default: system.m1)")
-    rho1: float | None = key(None, kind=NUMBER, unit="kg/m",
+    rho1: float | None = key(None, kind=NUMBER, bounds=(1e-9, 1e4),
+            why="any hoisting rope", unit="kg/m",
                              help="its hoisting rope's linear density (default: system.rho1)")
-    travel_sum: float | None = key(None, kind=NUMBER, unit="m",
+    travel_sum: float | None = key(None, kind=NUMBER, bounds=(1e-3, 4e4),
+            why="two ropes in any shaft", unit="m",
                                    help="S = l1 + l2 (default: motion.l_start + motion.l_end)")
-    height: float | None = key(None, kind=NUMBER, unit="m",
+    height: float | None = key(None, kind=NUMBER, bounds=(0.01, 100.0),
+            why="any conveyance", unit="m",
                                help="its height, for the overlap window and the passing pulse "
                                     "(default: system.height)")
     excited: bool = key(False, kind=BOOLEAN,

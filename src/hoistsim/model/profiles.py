@@ -16,7 +16,7 @@ from typing import ClassVar
 import numpy as np
 
 from .. import _validate as val
-from .._schema import NUMBER, Kinds, key
+from .._schema import NUMBER, Kinds, check_ranges, key
 from ..errors import ParameterError
 from .motion import MotionState, PiecewiseJerkProfile, TableProfile, _assemble
 
@@ -72,6 +72,7 @@ class Profile:
     def from_case(cls, keys: dict, hoist, base=None) -> PiecewiseJerkProfile:
         """The motion of a ``[motion]`` table's keys, checked against ``hoist``."""
         profile = cls(**keys)
+        check_ranges(profile, "motion")
         profile.check(hoist)
         return profile.motion()
 
@@ -91,11 +92,17 @@ class Trapezoidal(Profile):
 
     kind: ClassVar[str] = "trapezoidal"
     duration_keys: ClassVar[tuple[str, ...]] = ("v_max", "a_max")
-    l_start: float = key(kind=NUMBER, unit="m", help="rope length at the start")
-    l_end: float = key(kind=NUMBER, unit="m",
+    l_start: float = key(kind=NUMBER, bounds=(1e-12, 2e4),
+            why="any rope length", unit="m", help="rope length at the start")
+    l_end: float = key(kind=NUMBER, bounds=(1e-12, 2e4),
+            why="any rope length", unit="m",
                        help="rope length at the end; l_end < l_start hoists")
-    v_max: float = key(kind=NUMBER, unit="m/s", help="largest winding speed")
-    a_max: float = key(kind=NUMBER, unit="m/s^2", help="largest acceleration")
+    v_max: float = key(kind=NUMBER, bounds=(1e-12, 100.0),
+            why="any winding speed (the fastest hoists and elevators run at 20 m/s)",
+            unit="m/s", help="largest winding speed")
+    a_max: float = key(kind=NUMBER, bounds=(1e-12, 100.0),
+            why="any winding acceleration (at most about 1.5 m/s^2)",
+            unit="m/s^2", help="largest acceleration")
 
     def check(self, hoist) -> None:
         _within_guides(hoist, l_start=self.l_start, l_end=self.l_end)
@@ -129,7 +136,8 @@ class SCurve(Trapezoidal):
 
     kind: ClassVar[str] = "s-curve"
     duration_keys: ClassVar[tuple[str, ...]] = ("v_max", "a_max", "j_max")
-    j_max: float = key(kind=NUMBER, unit="m/s^3", help="largest jerk (s-curve)")
+    j_max: float = key(kind=NUMBER, bounds=(1e-12, 1e4),
+            why="any winder's jerk", unit="m/s^3", help="largest jerk (s-curve)")
 
     def motion(self) -> PiecewiseJerkProfile:
         l_start, s, D, V, A = self._stroke()
@@ -170,7 +178,9 @@ class Stationary(Profile):
     kind: ClassVar[str] = "stationary"
     duration_keys: ClassVar[tuple[str, ...]] = ("duration",)
     l_start: float = key(kind=NUMBER, unit="m", help="rope length at the start")
-    duration: float = key(kind=NUMBER, unit="s", help="how long the hoist stands (stationary)")
+    duration: float = key(kind=NUMBER, bounds=(1e-3, 1e7),
+            why="any hoist at rest (a 100-day stand is 8.6e6 s)",
+            unit="s", help="how long the hoist stands (stationary)")
 
     def check(self, hoist) -> None:
         _within_guides(hoist, l_start=self.l_start)

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import _validate as v
-from .._schema import BOOLEAN, NUMBER, STRING, TABLE, key
+from .._schema import BOOLEAN, NUMBER, STRING, TABLE, check_ranges, key
 from .._tables import read_two_columns
 from ..errors import ParameterError
 
@@ -70,6 +70,7 @@ class Shaft:
     base: Path | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
+        check_ranges(self, "shaft")
         if (self.clearance_x is None and self.clearance_y is None
                 and self.clearance_between is None):
             raise ParameterError("[shaft] gives no clearance; add `shaft.clearance_x` and/or "

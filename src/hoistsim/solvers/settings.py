@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .. import _validate as val
-from .._schema import INTEGER_OR_AUTO, NUMBER, STRING, key, keys_of
+from .._schema import INTEGER_OR_AUTO, NUMBER, STRING, check_ranges, key, keys_of
 from ..errors import ParameterError
 from . import AUTO_METHOD, AUTO_SOLVERS, SOLVER_METHODS, SOLVERS, option_keys, options_of, readers
 from .integrators import INTEGRATORS
@@ -69,13 +69,16 @@ class SolverSettings:
         The solvers' own options that were given, sorted by name.
     """
 
-    modes: int | str = key("auto", kind=INTEGER_OR_AUTO,
+    modes: int | str = key("auto", kind=INTEGER_OR_AUTO, bounds=(1, 1000000),
+                           why="a modal basis (20 to 50 by default)",
                            help="number of modes (orders q_i), or \"auto\": chosen from "
                                 f"rtol, {AUTO_MODES} to {MAX_AUTO_MODES}")
-    dt: float = key(0.01, kind=NUMBER, unit="s",
+    dt: float = key(0.01, kind=NUMBER, bounds=(1e-12, 1e5),
+            why="an output interval", unit="s",
                     help="output interval: samples at k·dt and at t_end (the step of "
                          "integrator = \"newmark\")")
-    t_end: float | None = key(None, kind=NUMBER, unit="s",
+    t_end: float | None = key(None, kind=NUMBER, bounds=(1e-6, 1e8),
+            why="a run (three years are 1e8 s)", unit="s",
                               help="end time (default: the end of the motion)")
     method: str = key(AUTO_METHOD, kind=STRING, help="solver; \"auto\": modal, or direct where "
                       "the modal truncation cannot meet rtol", choices=tuple(SOLVER_METHODS))
@@ -84,12 +87,17 @@ class SolverSettings:
     rtol: float = key(1e-4, kind=NUMBER, help="requested accuracy of the sway, relative to "
                       "its largest value, or to atol/rtol if that is larger (the self-check "
                       "warns beyond it); 1e-10 to below 1")
-    atol: float | None = key(None, kind=NUMBER, unit="m",
+    atol: float | None = key(None, kind=NUMBER, bounds=(-1.0, 1.0),
+            why="an absolute tolerance of the sway in metres (a tolerance of a "
+                "metre is none)",
+            unit="m",
                              help="what counts as zero in the sway: an error up to it is "
                                   "accepted (default: rtol/10 times the excitation, initial "
                                   "or load amplitude)")
-    beta: float = key(0.25, kind=NUMBER, help="Newmark beta")
-    gamma: float = key(0.5, kind=NUMBER, help="Newmark gamma")
+    beta: float = key(0.25, kind=NUMBER, bounds=(-1.0, 1.0),
+            why="Newmark's parameter (1/4 by default)", help="Newmark beta")
+    gamma: float = key(0.5, kind=NUMBER, bounds=(-1.0, 1.0),
+            why="Newmark's parameter (1/2 by default)", help="Newmark gamma")
 
     options: tuple[tuple[str, Any], ...] = ()
 
@@ -152,6 +160,7 @@ class SolverSettings:
         object.__setattr__(self, "rtol", rtol)
         if self.atol is not None:
             object.__setattr__(self, "atol", val.positive("solver.atol", self.atol, "m"))
+        check_ranges(self, "solver")  # after the keys' own checks: theirs say more
         self._check_newmark_values()
         for options in solvers:
             if hasattr(options, "check"):

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..._schema import INTEGER, STRING, key
+from ..._schema import INTEGER, STRING, check_ranges, key
 from ..options import MemoryEstimate, choice, whole
 
 __all__ = ["DESCRIPTION", "MESHES", "ELEMENTS", "ORDER", "MESH", "DirectOptions",
@@ -36,9 +36,12 @@ class DirectOptions:
         geometrically (default; docs/theory.md §8.1), or uniform in ξ = x/l.
     """
 
-    elements: int | None = key(None, kind=INTEGER,
+    elements: int | None = key(None, kind=INTEGER, bounds=(1, 1000000),
+            why="a spectral-element mesh (16 by default, 36 at most for method = \"auto\")",
                                help=f"direct: spectral elements (default {ELEMENTS})")
-    order: int | None = key(None, kind=INTEGER,
+    order: int | None = key(None, kind=INTEGER, bounds=(1, 24),
+            why="the polynomial orders of spectral elements (6 by default; above 24 "
+                "the Gauss-Lobatto matrices lose their digits)",
                             help=f"direct: polynomial order of the elements (default {ORDER})")
     mesh: str | None = key(None, kind=STRING, help="direct: element sizes, \"graded\" toward "
                            "the conveyance (default) or \"uniform\"", choices=tuple(MESHES))
@@ -54,6 +57,7 @@ class DirectOptions:
         for name in ("elements", "order"):
             if getattr(self, name) is not None:
                 whole(name, getattr(self, name), 1)
+        check_ranges(self, "solver")
 
 
 def estimate_bytes(case, settings) -> MemoryEstimate:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..._schema import INTEGER, STRING, key
+from ..._schema import INTEGER, STRING, check_ranges, key
 from ...errors import ParameterError
 from ..options import MemoryEstimate, choice, whole
 
@@ -39,7 +39,8 @@ class ModalOptions:
                                   "consistent)", choices=tuple(FORMULATIONS))
     basis: str | None = key(None, kind=STRING, help="modal basis (default true)",
                             choices=tuple(BASES))
-    quadrature: int | None = key(None, kind=INTEGER,
+    quadrature: int | None = key(None, kind=INTEGER, bounds=(1, 1000000),
+            why="a Gauss rule of the modal matrices",
                                  help="modal: Gauss points along the rope (default 2 modes + 12)")
 
     #: the options that ``hoistsim simulate`` also takes as flags
@@ -60,6 +61,7 @@ class ModalOptions:
         if self.quadrature is None:
             return
         whole("quadrature", self.quadrature, 1)
+        check_ranges(self, "solver")
         n = settings.n_modes
         if self.quadrature < n + 2:
             starts = (f' (solver.modes = "auto" starts from {n})' if settings.auto_modes
