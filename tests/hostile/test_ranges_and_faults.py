@@ -227,3 +227,13 @@ def test_a_pulse_too_short_names_its_duration_quickly(cli_main, tmp_path):
     out = invoke(cli_main, SIMULATE, tmp_path)
     user_error(out, "loads[0].duration", "solver.dt")
     assert time.perf_counter() - t0 < 10.0
+
+
+@pytest.mark.parametrize("amplitude, words", [("2", "slope"), ("100", "outside -10 to 10")])
+def test_the_stability_amplitude_is_bounded_by_its_option(cli_main, tmp_path, amplitude,
+                                                          words):
+    write_case(tmp_path / "case.toml", TINY)
+    before = snapshot(tmp_path)
+    out = invoke(cli_main, ["stability", "case.toml", "--out", "s.csv", "--amplitude",
+                            amplitude], tmp_path)
+    user_error(out, "--amplitude", words, before=before, after=snapshot(tmp_path))

@@ -231,8 +231,12 @@ def stability(case: Case, *, amplitude: float = 0.01, method: str | None = None,
     for motion, reverse in motions:
         # free vibration: no excitation and no lateral loads (their work is not the hoist's);
         # of a pair, the first conveyance (the partner's is its own run in the reverse)
-        c = alone(case).replace(motion=motion, excitation=NoExcitation(), loads=(),
-                                initial=InitialState(kind="sine", amplitude=amplitude))
+        try:
+            c = alone(case).replace(motion=motion, excitation=NoExcitation(), loads=(),
+                                    initial=InitialState(kind="sine", amplitude=amplitude))
+        except ParameterError as err:  # the argument of this function, by its name
+            raise ParameterError(str(err).replace("`initial.amplitude`", "`amplitude`")
+                                 ) from None
         r = simulate(c, method=method, progress=progress, **solver)
         E = r.energy
         if E is None:

@@ -256,6 +256,13 @@ def stability(case, out, amplitude, method, modes, dt, integrator, rtol, plot_di
         if abs(amplitude) > c.hoist.L:
             raise ParameterError(f"`--amplitude` = {amplitude:g} m is larger than the shaft "
                                  f"(L = {c.hoist.L:g} m); use a small amplitude, e.g. 0.01")
+        from ..model.initial import InitialState
+
+        try:  # the initial sine's own checks: its range, the small-sway theory, the shaft
+            c.replace(initial=InitialState(kind="sine", amplitude=amplitude))
+        except ParameterError as err:
+            raise ParameterError(str(err).replace("`initial.amplitude`", "`--amplitude`")
+                                 ) from None
         plan.ready()
         check_budget(c, c.solver, names, runs=2)
         res = run(c, amplitude=amplitude, progress=progress)
