@@ -23,7 +23,7 @@ from __future__ import annotations
 import importlib
 
 from ._version import __version__
-from .errors import CaseFileError, HoistsimError, ParameterError, SolverError
+from .errors import CaseFileError, EnvironmentFault, HoistsimError, ParameterError, SolverError
 
 #: public name -> module that defines it
 _PUBLIC = {
@@ -48,10 +48,12 @@ _PUBLIC = {
     "StabilityResult": "analysis.stability", "VARIABLES": "analysis.variables",
     "design": "analysis.design", "DesignResult": "analysis.design", "CaseKey": "analysis.case",
     "verify": "analysis.verify",
+    "Passing": "model.loads", "Partner": "model.pair",
+    "frozen_modes": "model.impulse", "half_sine_shock": "model.impulse",
 }
 
-__all__ = ["__version__", "CaseFileError", "HoistsimError", "ParameterError", "SolverError",
-           *_PUBLIC]
+__all__ = ["__version__", "CaseFileError", "EnvironmentFault", "HoistsimError",
+           "ParameterError", "SolverError", *_PUBLIC]
 
 
 def __getattr__(name: str):
