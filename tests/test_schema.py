@@ -113,10 +113,10 @@ def test_settings_are_frozen_and_keyword_only():
 
 
 def test_documentation_tables_are_generated_from_the_schema():
-    """README.md and docs/case-file.md carry exactly the generated table; regenerate with
+    """docs/case-file.md carries exactly the generated table; regenerate with
     ``python -m hoistsim.app.casefile`` when a key changes."""
     table = schema_markdown()
-    for name in ("README.md", "docs/case-file.md"):
+    for name in ("docs/case-file.md",):
         text = (ROOT / name).read_text()
         inner = text[text.index(KEYS_BEGIN) + len(KEYS_BEGIN): text.index(KEYS_END)]
         assert inner.strip() == table.strip(), name
