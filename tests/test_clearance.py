@@ -174,7 +174,9 @@ def test_the_report_has_a_clearance_section(tmp_path, check):
     assert (out / "clearance.png").stat().st_size > 0 and "least margin" in html
     assert (out / "clearance.csv").read_text().splitlines()[0] == CSV_HEADER
     no_shaft = tmp_path / "rep2"
-    r = CliRunner().invoke(main, ["report", "examples/paper.toml", "--out", str(no_shaft)])
+    bare = tmp_path / "bare.toml"  # the same hoist without its [shaft]
+    bare.write_text(_toml(tmp_path, roomy).read_text().split("[shaft]")[0])
+    r = CliRunner().invoke(main, ["report", str(bare), "--out", str(no_shaft)])
     assert r.exit_code == 0 and not (no_shaft / "clearance.csv").exists()
 
 

@@ -100,7 +100,7 @@ def test_a_smoothing_that_flattens_the_table_is_refused(tmp_path):
 def test_amplitudes_below_a_nanometre_are_refused():
     with pytest.raises(hs.CaseFileError, match=r"`initial\.amplitude` = 1e-300 m is below"):
         _case(initial=dict(kind="sine", amplitude=1e-300))
-    with pytest.raises(ParameterError, match=r"`initial\.amplitude` = 1e-30 m is below"):
+    with pytest.raises(ParameterError, match=r"^`amplitude` = 1e-30 m is below"):  # its name
         hs.stability(_case(), amplitude=1e-30, progress=False)
     with pytest.raises(hs.CaseFileError, match=r"`excitation\.amplitude` = 1e-12 m"):
         _case(excitation=dict(SINE, amplitude=1e-12))

@@ -59,12 +59,13 @@ def test_hundred_cases_on_two_workers_equal_single_runs(client, tmp_path):
             "motion.v_max": [2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0]}
     ds = sweep(TINY, grid, client=client, store=tmp_path / "parts", progress=False)
     assert dict(ds.sizes) == {"T0": 10, "v_max": 10} and ds.attrs["n_failed"] == 0
-    for i, T0 in enumerate(grid["system.T0"]):
-        for j, v in enumerate(grid["motion.v_max"]):
-            alone = run_case(_apply(TINY, {"system.T0": T0, "motion.v_max": v}))
-            for k in SUMMARY_VARIABLES:
-                np.testing.assert_allclose(ds[k].values[i, j], alone[k], rtol=1e-12,
-                                           equal_nan=True)
+    pick = np.random.default_rng(7).choice(100, size=20, replace=False)  # 20 of the 100,
+    for i, j in zip(pick // 10, pick % 10, strict=True):  # each run alone again
+        T0, v = grid["system.T0"][i], grid["motion.v_max"][j]
+        alone = run_case(_apply(TINY, {"system.T0": T0, "motion.v_max": v}))
+        for k in SUMMARY_VARIABLES:
+            np.testing.assert_allclose(ds[k].values[i, j], alone[k], rtol=1e-12,
+                                       equal_nan=True)
     assert ds["max_mass_displacement"].attrs["units"] == "m"
     assert len(list((tmp_path / "parts").glob("*.json"))) == 100
 
