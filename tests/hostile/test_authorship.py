@@ -183,3 +183,26 @@ def _dead_pid() -> int:
     p = subprocess.Popen([sys.executable, "-c", "pass"])
     p.wait()
     return p.pid
+
+
+def test_a_folder_output_records_only_the_files_it_wrote(tmp_path):
+    """Writing into an existing folder makes the ledger prove what the command wrote
+    there, never the user's files beside it (nor anything when it wrote nothing)."""
+    from hoistsim.app.outputs import Outputs, ledger
+
+    figs = tmp_path / "figs"
+    figs.mkdir()
+    (figs / "mine.txt").write_text("my notes\n")
+    real = Path(os.path.realpath(figs))
+    for names, write in ((["a.png"], True), (["b.png"], False)):
+        with Outputs("simulate") as plan:
+            plan.folder("--plot", figs, names)
+            plan.ready()
+            staged = plan["--plot"]
+            if write:
+                for n in names:
+                    (staged / n).write_bytes(b"\x89PNG")
+        assert not ledger.proves(real / "mine.txt", "simulate")
+    assert ledger.proves(real / "a.png", "simulate")
+    assert not (figs / "b.png").exists()
+    assert (figs / "mine.txt").read_text() == "my notes\n"

@@ -347,7 +347,9 @@ class Outputs:
     def _record(self, t: Target) -> None:
         """The ledger's record of what this commit wrote at ``t``."""
         if t.kind == "folder":  # each file it wrote (into a new folder: all of them)
-            for n in t.written or [n for n in os.listdir(t.path) if n != MARKER]:
+            names = t.written if t.written is not None else [
+                n for n in os.listdir(t.path) if n != MARKER]
+            for n in names:
                 ledger.record(t.path / n, self.command)
             return
         ledger.record(t.path, self.command)

@@ -37,7 +37,8 @@ class Target:
     replace_ok: bool = False
     given: str = ""  # the path as the user wrote it (for the messages)
     home: Path | None = None  # the folder its staging folder is in (set by _stage_dir)
-    written: list[str] = field(default_factory=list)  # folder: the files a commit replaced
+    #: an existing folder: the files a commit wrote into it (None: the folder is new)
+    written: list[str] | None = None
 
     def shown(self, name: str | None = None) -> str:
         return self.given if name is None else os.path.join(self.given, name)
