@@ -334,7 +334,13 @@ def axis_answer(case, settings, kin, model, traj, modes_note="", name="modal",
     """Y [m], its time-error estimate [m], the energy and the self-check of one axis
     ``(kin, model, traj)`` of a finished run (``tried``: the element counts of the direct
     runs ``method = "auto"`` tried before keeping the modal answer)."""
-    terms = model.energy_terms(traj)
+    coarse = _coarse(traj)
+    many = getattr(model, "energy_terms_many", None)
+    if coarse is not None and many is not None:  # the modes once for both (a third of a run)
+        both = many([traj, coarse])
+        terms, coarse_terms = both if both is not None else (None, None)
+    else:
+        terms, coarse_terms = model.energy_terms(traj), None
     breaks = _motion_breaks(case.motion)
     energy = energy_history(case.hoist, kin, terms, breaks) if terms is not None else None
     Y = model.mass_displacement(traj)
@@ -353,8 +359,17 @@ def axis_answer(case, settings, kin, model, traj, modes_note="", name="modal",
                       "discretisation" if name == "direct" else "truncation",
                       sway_floor(settings, case.hoist, kin, model.initial),
                       _unestimated(model, traj, name),
-                      energy_error(case.hoist, kin, model, traj, energy))
+                      energy_error(case.hoist, kin, model, traj, energy, coarse_terms))
     return Y, Y_error, energy, accuracy
+
+
+def _coarse(traj: Trajectory) -> Trajectory | None:
+    """The coarser run of the time estimate: the state less its estimated error (None
+    without the estimate)."""
+    if traj.error is None or traj.error_dot is None:
+        return None
+    return Trajectory(traj.state - traj.error, traj.state_dot - traj.error_dot,
+                      traj.state_ddot, traj.beta, traj.gamma)
 
 
 def _motion_breaks(motion) -> np.ndarray:
@@ -364,13 +379,15 @@ def _motion_breaks(motion) -> np.ndarray:
     return np.asarray(get() if get is not None else (), dtype=float)
 
 
-def energy_error(hoist, kin, model, traj, energy) -> tuple[float, float] | None:
+def energy_error(hoist, kin, model, traj, energy,
+                 coarse_terms=None) -> tuple[float, float] | None:
     """The estimated ``max|ΔE| / max E`` of a run's energy [-] over the judged samples
     (:func:`judged`), ``(from the time integration, from the truncation)``: the energy of
     the coarser run of the time estimate (the state less its estimated error,
     ``Trajectory.error`` and ``error_dot``) and of the smaller basis of the truncation
     estimate (``Trajectory.truncation_terms``, divided by ``(n/m)^p − 1`` as the sway's
-    is), each against the answer's; None without an energy or an estimate."""
+    is), each against the answer's; None without an energy or an estimate.
+    ``coarse_terms``: the coarser run's energy terms if the caller has them already."""
     if energy is None or (traj.error_dot is None and traj.truncation_terms is None):
         return None
     E = energy.energy
@@ -383,10 +400,10 @@ def energy_error(hoist, kin, model, traj, energy) -> tuple[float, float] | None:
 
     in_time = in_size = 0.0
     E_coarse = None
-    if traj.error is not None and traj.error_dot is not None:
-        coarse = Trajectory(traj.state - traj.error, traj.state_dot - traj.error_dot,
-                            traj.state_ddot, traj.beta, traj.gamma)
-        E_coarse = energy_history(hoist, kin, model.energy_terms(coarse), energy.breaks).energy
+    coarse = _coarse(traj)
+    if coarse is not None:
+        terms = coarse_terms if coarse_terms is not None else model.energy_terms(coarse)
+        E_coarse = energy_history(hoist, kin, terms, energy.breaks).energy
         in_time = part(E - E_coarse)
     if traj.truncation_terms is not None and traj.truncation_sizes is not None:
         n, m = traj.truncation_sizes

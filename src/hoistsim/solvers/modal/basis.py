@@ -69,9 +69,16 @@ def _sine_field(kappa: Jet, xi: np.ndarray, kin: Kinematics, q, qd, qdd):
     is ``sin`` or ``cos`` times a power of ``lξ`` times a per-mode coefficient, so two
     batched products replace the eleven full-size arrays of :func:`_sine_values`.
     """
+    S, Co = _sin_cos(kappa.f * kin.l[:, None], xi)
+    return _sine_field_from(S, Co, kappa, xi, kin, q, qd, qdd)
+
+
+def _sine_field_from(S, Co, kappa: Jet, xi: np.ndarray, kin: Kinematics, q, qd, qdd):
+    """:func:`_sine_field` on the sines and cosines ``S, Co`` of ``κ l ξ`` already formed
+    (several coordinate sets on one chunk of times share them: the energy of an answer and
+    of its coarser estimate, :meth:`TrueModeBasis.fields`)."""
     k, kd, kdd = kappa.f, kappa.f1, kappa.f2
     v, a, l = kin.v[:, None], kin.a[:, None], kin.l[:, None]
-    S, Co = _sin_cos(k * l, xi)
     on_sin = np.stack([qd, qdd - (v * k) ** 2 * q, v * kd * k * q, kd * kd * q], axis=2)
     on_cos = np.stack([v * k * q, kd * q, k * q, 2 * v * k * qd + (2 * v * kd + a * k) * q,
                        2 * kd * qd + kdd * q], axis=2)
@@ -143,6 +150,15 @@ class TrueModeBasis(_WeakForm):
         """As :meth:`_WeakForm.field`, contracted before the derivatives are formed."""
         phi = theta.sin()
         return (*_sine_field(theta / kin.length_jet(), xi, kin, q, qd, qdd), phi.f, phi.f1)
+
+    def fields(self, kin: Kinematics, xi: np.ndarray, theta: Jet, coordinates):
+        """:meth:`field` of several coordinate sets ``[(q, qd, qdd), ...]`` on one chunk of
+        times, the sines and cosines of the modes formed once for all of them."""
+        phi = theta.sin()
+        kappa = theta / kin.length_jet()
+        S, Co = _sin_cos(kappa.f * kin.l[:, None], xi)
+        return [(*_sine_field_from(S, Co, kappa, xi, kin, q, qd, qdd), phi.f, phi.f1)
+                for q, qd, qdd in coordinates]
 
     def evaluate(self, kin: Kinematics, xi: np.ndarray, theta: Jet) -> BasisValues:
         kappa = theta / kin.length_jet()

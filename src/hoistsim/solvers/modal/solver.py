@@ -320,8 +320,18 @@ class ModalModel:
         has no consistent energy: its field does not satisfy the conveyance equation)."""
         if self.printed:
             return None
+        return self.energy_terms_many([traj])[0]
+
+    def energy_terms_many(self, trajs) -> list[EnergyTerms] | None:
+        """:meth:`energy_terms` of several trajectories of this model (an answer and its
+        coarser estimate), the modes evaluated once for all of them."""
+        if self.printed:
+            return None
         xi, weights = gauss_legendre(energy_quadrature(self.galerkin.n, self.galerkin.xi.size))
-        V, yx, F0, yxl, Y, Ydot = _modal_field(self, traj, xi, weights)
+        return [self._terms(*field, weights, xi)
+                for field in _modal_fields(self, trajs, xi, weights)]
+
+    def _terms(self, V, yx, F0, yxl, Y, Ydot, weights, xi) -> EnergyTerms:
         h, kin = self.hoist, self.kin
         T = h.tension(kin.l[:, None] * xi[None, :], kin.l[:, None], kin.a[:, None])
         W = kin.l[:, None] * weights[None, :]
@@ -333,36 +343,48 @@ class ModalModel:
 
 
 def _modal_field(model: ModalModel, traj: Trajectory, xi: np.ndarray, weights: np.ndarray):
-    """Dy/Dt, y_x at the nodes ``xi`` and at the conveyance, and the consistent pull at the
-    head sheave, from the Galerkin coordinates (and their rates), in chunks of 256 times."""
+    """:func:`_modal_fields` of one trajectory."""
+    return _modal_fields(model, [traj], xi, weights)[0]
+
+
+def _modal_fields(model: ModalModel, trajs, xi: np.ndarray, weights: np.ndarray):
+    """For each trajectory of ``trajs``: Dy/Dt, y_x at the nodes ``xi`` and at the
+    conveyance, and the consistent pull at the head sheave, from the Galerkin coordinates
+    (and their rates), in chunks of 256 times; the modes are evaluated once per chunk for
+    all the trajectories (a basis with :meth:`fields`), each one's field then contracted."""
     g, kin, h = model.galerkin, model.kin, model.hoist
-    q, qd, qdd = traj.state, traj.state_dot, traj.state_ddot
     nodes = np.concatenate([[0.0], xi, [1.0]])  # still symmetric about ½
     nt = kin.time.size
-    V, yx = np.empty((nt, nodes.size)), np.empty((nt, nodes.size))
-    Y, Ydot, F0 = np.empty(nt), np.empty(nt), np.empty(nt)
+    out = [(np.empty((nt, nodes.size)), np.empty((nt, nodes.size)), np.empty(nt),
+            np.empty(nt), np.empty(nt)) for _ in trajs]
     w_all = np.concatenate([[0.0], weights, [0.0]])
     one_m = 1.0 - nodes[None, :]
+    many = getattr(g.basis, "fields", None)
     for s in range(0, nt, 256):
         sl = slice(s, min(s + 256, nt))
         k = kin[sl]
         theta = Jet(g.phases.f[sl], g.phases.f1[sl], g.phases.f2[sl])
-        qs, qds = q[sl], qd[sl]
-        rate, slope, modal_acc, phi, dphi = g.basis.field(k, nodes, theta, qs, qds, qdd[sl])
+        coords = [(t.state[sl], t.state_dot[sl], t.state_ddot[sl]) for t in trajs]
+        fields = (many(k, nodes, theta, coords) if many is not None else
+                  [g.basis.field(k, nodes, theta, *c) for c in coords])
         Dh = one_m * (k.ed - k.e * k.v / k.l)[:, None]  # D h/Dt of the lift
-        V[sl] = Dh + rate
-        yx[sl] = -(k.e / k.l)[:, None] + slope
-        Y[sl] = np.einsum("tn,tn->t", phi, qs)
-        Ydot[sl] = np.einsum("tn,tn->t", phi, qds) + np.einsum("tn,tn->t", dphi, qs)
-        # the weak form tested with φ = 1 − ξ (φ(0) = 1, φ(l) = 0):
-        #   T1(0) y_x(0) = −∫ ρ1 φ D²y/Dt² dx + (1/l) ∫ T1 y_x dx
-        acc = one_m * lift_acceleration(k)[:, None] + modal_acc
         T = h.tension(k.l[:, None] * nodes[None, :], k.l[:, None], k.a[:, None])
         W = k.l[:, None] * w_all[None, :]
-        #   + ∫ f (1 − x/l) dx = f l/2 for the uniform rope load (docs/loads.md §3)
-        F0[sl] = (-h.rho1 * np.sum(W * one_m * acc, axis=1)
-                  + np.sum(W * T * yx[sl], axis=1) / k.l + 0.5 * k.f * k.l)
-    return V[:, 1:-1], yx[:, 1:-1], F0, yx[:, -1], Y, Ydot
+        lift = one_m * lift_acceleration(k)[:, None]
+        for (V, yx, Y, Ydot, F0), (qs, qds, _), field in zip(out, coords, fields,
+                                                              strict=True):
+            rate, slope, modal_acc, phi, dphi = field
+            V[sl] = Dh + rate
+            yx[sl] = -(k.e / k.l)[:, None] + slope
+            Y[sl] = np.einsum("tn,tn->t", phi, qs)
+            Ydot[sl] = np.einsum("tn,tn->t", phi, qds) + np.einsum("tn,tn->t", dphi, qs)
+            # the weak form tested with φ = 1 − ξ (φ(0) = 1, φ(l) = 0):
+            #   T1(0) y_x(0) = −∫ ρ1 φ D²y/Dt² dx + (1/l) ∫ T1 y_x dx
+            acc = lift + modal_acc
+            #   + ∫ f (1 − x/l) dx = f l/2 for the uniform rope load (docs/loads.md §3)
+            F0[sl] = (-h.rho1 * np.sum(W * one_m * acc, axis=1)
+                      + np.sum(W * T * yx[sl], axis=1) / k.l + 0.5 * k.f * k.l)
+    return [(V[:, 1:-1], yx[:, 1:-1], F0, yx[:, -1], Y, Ydot) for V, yx, Y, Ydot, F0 in out]
 
 
 class ModalSolver:
