@@ -529,3 +529,16 @@ def test_the_pair_examples_are_what_their_comments_say():
     first, second = split(cage)
     assert [x.kind for x in first.loads] == ["pulse", "air"]
     assert [x.kind for x in second.loads] == ["pulse"]
+
+
+def test_the_pressure_model_and_the_overlap_duration():
+    """(3.2) and (3.4): a pass at relative speed 2v lasts (h1 + h2)/(2v) and peaks at
+    C ½ρ (2v)² A; a partner of another height changes the duration, not the peak."""
+    loads = [{"kind": "passing", "direction": "together", "coefficient": 0.1, "area": 8.0,
+              "air_density": 1.1}]
+    for h2 in (4.0, 10.0):
+        first, second = split(_pair(loads=loads, partner={"height": h2}))
+        (p1,), (p2,) = first.loads, second.loads
+        assert p1.duration == pytest.approx((4.0 + h2) / 10.0, rel=1e-12)
+        assert p1.peak == pytest.approx(0.1 * 0.5 * 1.1 * 10.0**2 * 8.0, rel=1e-12)
+        assert p2.peak == -p1.peak and p2.times == p1.times

@@ -121,6 +121,14 @@ class ClearanceResult:
     covered : str or None
         The depths checked when ``solver.t_end`` ends the runs before their motion (the
         check is then partial, and its verdict says so); None when every depth is.
+    partner : ClearanceResult or None
+        Of a pair: the partner's envelope against the same wall clearances.
+    between : tuple of PassCheck
+        Of a pair: the gap at each pass (docs/pair.md §4).
+    clearance_between : float or None
+        ``shaft.clearance_between`` [m].
+    time_of_worst : (n_d,) ndarray or None
+        [s] when the worse axis's largest sway at each depth happens.
     """
 
     depth: np.ndarray

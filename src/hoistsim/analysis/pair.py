@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..model.excitation import NoExcitation
 from ..model.initial import InitialState
+from ..model.load_protocol import named
 from ..model.loads import Passing, Pulse
 from ..model.passages import passages
 
@@ -103,16 +104,16 @@ def split(case: Case) -> tuple[Case, Case]:
             if not found:
                 raise ParameterError(_never(case, k))
             for ps in found:
-                peak, d = _named(k, load.peak_and_duration, ps.relative_speed, heights)
+                peak, d = named(k, load.peak_and_duration, ps.relative_speed, heights)
                 _resolved(case, k, load, d, ps)
                 sign = -1.0 if load.direction == "apart" else 1.0  # on 1, along +n
                 ones.append(Pulse(peak=sign * peak, duration=d, times=(ps.time,), axis=axis))
                 twos.append(Pulse(peak=-sign * peak, duration=d, times=(ps.time,), axis=axis))
             continue
         if load.on in ("both", "1"):
-            ones.append(_named(k, load.prepare, case.hoist, case.motion))
+            ones.append(named(k, load.prepare, case.hoist, case.motion))
         if load.on in ("both", "partner"):
-            twos.append(_named(k, load.prepare, p.hoist, motion2))
+            twos.append(named(k, load.prepare, p.hoist, motion2))
     first = case.derive(partner=None, loads=tuple(ones))
     second = case.derive(partner=None, hoist=p.hoist, motion=motion2,
                          loads=tuple(twos),
@@ -134,14 +135,6 @@ def alone(case: Case) -> Case:
                  dataclasses.replace(shaft, clearance_between=None))
     loads = tuple(x for x in case.loads if not isinstance(x, Passing) and x.on != "partner")
     return case.replace(partner=None, shaft=shaft, loads=loads)
-
-
-def _named(k: int, fn, *args):
-    """``fn(*args)``, a refusal naming the load by its place in the case (``loads[k].``)."""
-    try:
-        return fn(*args)
-    except ParameterError as err:
-        raise ParameterError(str(err).replace("`loads.", f"`loads[{k}].")) from None
 
 
 def _resolved(case: Case, k: int, load: Passing, d: float, ps: Pass) -> None:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError, SolverError
+from ..model.load_protocol import named
 from ..model.sampling import RESOLUTION, Grid, interpolation_loss  # noqa: F401 - theirs too
 
 __all__ = ["check_case", "check_finite", "check_pulses", "check_resolution", "idle_pulses"]
@@ -134,10 +135,7 @@ def check_pulses(loads, settings) -> None:
     """Refuse an output interval that cannot carry a load (a pulse needs ``dt <=
     duration/10``: docs/loads.md §8)."""
     for k, load in enumerate(loads):
-        try:
-            load.check_step(settings.dt)
-        except ParameterError as err:
-            raise ParameterError(str(err).replace("`loads.", f"`loads[{k}].")) from None
+        named(k, load.check_step, settings.dt)
 
 
 def check_resolution(case, loads, settings) -> None:

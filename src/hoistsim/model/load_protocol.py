@@ -12,7 +12,7 @@ from .._schema import STRING, Kinds, key
 from ..errors import ParameterError
 
 __all__ = ["AXES", "LOADS", "LOAD_KEYS", "Load", "axis_key", "check_axis", "on_key", "check_on",
-           "TARGETS", "CONVEYANCE"]
+           "TARGETS", "CONVEYANCE", "named"]
 
 #: the horizontal axes: "x" the plane of the head sheave (the excitation's), "y" normal to it
 AXES = ("x", "y")
@@ -42,6 +42,15 @@ def check_on(name: str, on) -> str:
         return on
     raise ParameterError(f"`{name}` = {on!r} must be 1 (the first conveyance), \"partner\" or "
                          "\"both\" (the default)")
+
+
+def named(k: int, fn, *args):
+    """``fn(*args)``, a refusal of a load's own keys (``loads.peak``) naming the load by its
+    place in the case file (``loads[2].peak``)."""
+    try:
+        return fn(*args)
+    except ParameterError as err:
+        raise ParameterError(str(err).replace("`loads.", f"`loads[{k}].")) from None
 
 
 def check_axis(name: str, axis) -> None:

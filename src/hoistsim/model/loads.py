@@ -34,6 +34,7 @@ from .load_protocol import (
     axis_key,
     check_axis,
     check_on,
+    named,
     on_key,
 )
 from .passages import PASSING_BAND, passages  # noqa: F401 - passages is this module's too
@@ -497,10 +498,7 @@ def prepare_loads(loads, hoist, motion) -> tuple[Load, ...]:
 
 
 def _prepared(k: int, load: Load, hoist, motion) -> Load:
-    try:
-        return load.prepare(hoist, motion)
-    except ParameterError as err:
-        raise ParameterError(str(err).replace("`loads.", f"`loads[{k}].")) from None
+    return named(k, load.prepare, hoist, motion)
 
 
 def axis_loads(loads, axis: str) -> tuple[Load, ...]:
